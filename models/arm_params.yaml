@@ -1,0 +1,7 @@
+# Parameters of the ReMeDi arm that are not geometry (models/remedi_arm.urdf has that).
+# Angles in degrees here, converted to rad once when the file is read.
+# models/README.md explains how each value was chosen.
+
+# Init pose (GoTo Init Pose): probe tip about 5 cm above the abdomen, probe axis pointing
+# down at it, elbow up, every joint at least 62 deg from its limits.
+q_init_deg: [-16.0, 19.0, 11.0, -52.0, 4.0, -57.0, -98.0]
