@@ -1,0 +1,11 @@
+# What the arm's real-time PC runs. Eigen and urdfdom only: no MuJoCo include path.
+add_library(remedi_controller
+  src/robot_model.cpp
+  src/kinematics.cpp
+)
+add_library(remedi::controller ALIAS remedi_controller)
+target_include_directories(remedi_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(remedi_controller
+  PUBLIC Eigen3::Eigen
+  PRIVATE urdfdom::urdfdom_model remedi_warnings)
+target_compile_definitions(remedi_controller PUBLIC EIGEN_MPL2_ONLY)

@@ -1,0 +1,51 @@
+#include "remedi/controller/kinematics.hpp"
+
+namespace remedi {
+
+void forwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
+  Isometry3d X_S0_parent = Isometry3d::Identity();
+  for (int i = 0; i < kNumJoints; ++i) {
+    const Isometry3d X_S0_joint = X_S0_parent * model.jointOrigins()[i];
+    const Vector3d& axis = model.jointAxes()[i];
+    data.axis_S0[i] = X_S0_joint.linear() * axis;
+    data.p_S0_J[i] = X_S0_joint.translation();
+    Isometry3d X_joint_L = Isometry3d::Identity();
+    X_joint_L.linear() = Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
+    data.X_S0_L[i] = X_S0_joint * X_joint_L;
+    X_S0_parent = data.X_S0_L[i];
+  }
+  const Isometry3d& X_S0_L7 = data.X_S0_L[kNumJoints - 1];
+  data.X_S0_flange = X_S0_L7 * model.X_L7_flange();
+  data.X_S0_ft = X_S0_L7 * model.X_L7_ft();
+  data.X_S0_P = X_S0_L7 * model.X_L7_tip();
+}
+
+Matrix67d pointJacobian(const KinematicsData& data, const Vector3d& p_S0) {
+  Matrix67d J;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const Vector3d& a = data.axis_S0[i];
+    J.block<3, 1>(0, i) = a.cross(p_S0 - data.p_S0_J[i]);
+    J.block<3, 1>(3, i) = a;
+  }
+  return J;
+}
+
+Vector7d gravityTorque(const RobotModel& model, const KinematicsData& data) {
+  // Generalised gravity force on joint j: sum over links i >= j of
+  // (a_j x (c_i - p_j)) . m_i g. Accumulating mass and first moment from the tip makes
+  // it O(n). The holding torque is its negative.
+  const Vector3d& g = model.gravity_S0();
+  double mass_below = 0.0;
+  Vector3d moment_below = Vector3d::Zero();  // sum of m_i c_i [kg m]
+  Vector7d tau;
+  for (int j = kNumJoints - 1; j >= 0; --j) {
+    const BodyInertia& link = model.links()[j];
+    mass_below += link.mass;
+    moment_below += link.mass * (data.X_S0_L[j] * link.com);
+    const Vector3d lever = moment_below - mass_below * data.p_S0_J[j];
+    tau[j] = -data.axis_S0[j].cross(lever).dot(g);
+  }
+  return tau;
+}
+
+}  // namespace remedi
