@@ -1,0 +1,11 @@
+# The plant side: MuJoCo, OSMesa, and (with the joint-level issue) drives and sensors.
+find_package(PNG REQUIRED)
+add_library(remedi_sim
+  src/plant.cpp
+  src/renderer.cpp
+)
+add_library(remedi::sim ALIAS remedi_sim)
+target_include_directories(remedi_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(remedi_sim
+  PUBLIC remedi::controller remedi::hal mujoco::mujoco
+  PRIVATE PkgConfig::OSMESA PNG::PNG remedi_warnings)

@@ -1,0 +1,103 @@
+// The MuJoCo plant: the arm, its F/T sensor and probe, the bed and the patient, stepped
+// at 1 ms. This class owns mjModel/mjData and is the only place that names MuJoCo
+// joints, actuators, sites and sensors; everything above it sees Eigen types in S0.
+#pragma once
+
+#include <array>
+#include <stdexcept>
+#include <string>
+
+#include <mujoco/mujoco.h>
+
+#include "remedi/controller/types.hpp"
+
+namespace remedi::sim {
+
+/// Thrown when the scene cannot be loaded or lacks a required element.
+class PlantError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A raw reading of the F/T sensor as MuJoCo's force/torque sensors give it: the wrench that
+/// the sensor (parent side) exerts on the tool below it, expressed in the sensor's measuring
+/// frame, torque about that frame's origin. At rest in free space it is minus the tool's
+/// weight (measured on this MuJoCo 2.2.2 build; tests/sim/test_plant.cpp checks it).
+struct FtSample {
+  Vector3d force_ft = Vector3d::Zero();   ///< [N]
+  Vector3d torque_ft = Vector3d::Zero();  ///< [N m], about the frame's origin
+};
+
+class Plant {
+ public:
+  /// Loads an MJCF file. Throws PlantError naming the path and MuJoCo's message.
+  explicit Plant(const std::string& scene_path);
+  /// Loads MJCF text (tests); `source` names it in errors.
+  static Plant fromXmlString(const std::string& mjcf, const std::string& source = "inline.xml");
+
+  Plant(Plant&& other) noexcept;
+  Plant& operator=(Plant&&) = delete;
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+  ~Plant();
+
+  /// Puts the arm at q [rad] at rest, time 0, and recomputes all derived quantities.
+  void reset(const Vector7d& q);
+  /// Joint torques [N m] applied through the motors for the next steps (clamped by MuJoCo to
+  /// the actuators' ctrlrange).
+  void setJointTorque(const Vector7d& tau);
+  /// Advances the simulation by one timestep (1 ms).
+  void step();
+
+  double time() const { return data_->time; }         ///< [s]
+  double timestep() const { return model_->opt.timestep; }  ///< [s]
+  Vector7d q() const;                                   ///< [rad]
+  Vector7d dq() const;                                  ///< [rad/s]
+
+  /// Poses in S0 (= MuJoCo's world frame) of the flange, the F/T frame and the tip P.
+  Isometry3d X_S0_flange() const { return sitePose(site_flange_); }
+  Isometry3d X_S0_ft() const { return sitePose(site_ft_); }
+  Isometry3d X_S0_P() const { return sitePose(site_tip_); }
+  /// The F/T sensor's ideal reading (no noise, no bias).
+  FtSample ftSample() const;
+  /// Jacobian of the tip site in S0, [linear; angular], from mj_jacSite.
+  Matrix67d tipJacobian() const;
+  /// Joint torques that hold the arm at q against gravity: qfrc_bias at zero velocity,
+  /// computed on a scratch mjData (the simulation is untouched).
+  Vector7d gravityTorque(const Vector7d& q) const;
+
+  /// MuJoCo warnings raised so far in this plant's mjData (all kinds added up).
+  int warningCount() const;
+  /// A readable list of the warnings raised, empty when there are none.
+  std::string warningSummary() const;
+
+  const mjModel* model() const { return model_; }
+  mjData* data() { return data_; }
+  const mjData* data() const { return data_; }
+  /// Index of a named MuJoCo object; throws PlantError when it is missing.
+  int id(mjtObj type, const std::string& name) const;
+
+ private:
+  Plant(mjModel* model, const std::string& source);
+  Isometry3d sitePose(int site) const;
+
+  mjModel* model_ = nullptr;
+  mjData* data_ = nullptr;
+  mjData* scratch_ = nullptr;  // for gravityTorque()
+  std::string source_;
+  std::array<int, kNumJoints> qpos_adr_{};
+  std::array<int, kNumJoints> dof_adr_{};
+  std::array<int, kNumJoints> actuator_{};
+  int site_flange_ = -1, site_ft_ = -1, site_tip_ = -1;
+  int sensor_force_adr_ = -1, sensor_torque_adr_ = -1;
+};
+
+/// Installs (once per process) a MuJoCo warning handler that counts warnings and prints
+/// them to stderr instead of appending to MUJOCO_LOG.TXT in the working directory.
+void installMujocoWarningHandler();
+/// Warnings that went through that handler since the process started.
+int mujocoWarningsSeen();
+/// The last message seen by the handler.
+std::string lastMujocoWarning();
+
+}  // namespace remedi::sim

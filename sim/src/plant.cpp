@@ -1,0 +1,222 @@
+#include "remedi/sim/plant.hpp"
+
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+namespace remedi::sim {
+namespace {
+
+std::atomic<int> g_warnings{0};
+std::mutex g_last_mutex;
+std::string g_last_warning;
+
+void warningHandler(const char* msg) {
+  g_warnings.fetch_add(1);
+  {
+    std::lock_guard<std::mutex> lock(g_last_mutex);
+    g_last_warning = msg;
+  }
+  std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
+}
+
+const char* kWarningNames[mjNWARNING] = {
+    "inertia", "contact-full", "constraint-full", "vgeom-full",
+    "bad-qpos", "bad-qvel",    "bad-qacc",        "bad-ctrl"};
+
+}  // namespace
+
+void installMujocoWarningHandler() {
+  static std::once_flag once;
+  std::call_once(once, [] { mju_user_warning = warningHandler; });
+}
+
+int mujocoWarningsSeen() { return g_warnings.load(); }
+
+std::string lastMujocoWarning() {
+  std::lock_guard<std::mutex> lock(g_last_mutex);
+  return g_last_warning;
+}
+
+namespace {
+mjModel* loadModelFile(const std::string& scene_path) {
+  installMujocoWarningHandler();
+  char error[1000] = "";
+  mjModel* model = mj_loadXML(scene_path.c_str(), nullptr, error, sizeof(error));
+  if (!model) {
+    throw PlantError(scene_path + ": cannot load the MuJoCo scene: " +
+                     (error[0] ? std::string(error) : "unknown error"));
+  }
+  return model;
+}
+}  // namespace
+
+Plant::Plant(const std::string& scene_path) : Plant(loadModelFile(scene_path), scene_path) {}
+
+Plant Plant::fromXmlString(const std::string& mjcf, const std::string& source) {
+  installMujocoWarningHandler();
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const std::string name = "inline_scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(mjcf.size())) != 0) {
+    throw PlantError(source + ": cannot create MuJoCo's virtual file");
+  }
+  const int index = mj_findFileVFS(vfs.get(), name.c_str());
+  std::memcpy(vfs->filedata[index], mjcf.data(), mjcf.size());
+  char error[1000] = "";
+  mjModel* model = mj_loadXML(name.c_str(), vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (!model) {
+    throw PlantError(source + ": cannot load the MuJoCo scene: " +
+                     (error[0] ? std::string(error) : "unknown error"));
+  }
+  return Plant(model, source);
+}
+
+Plant::Plant(mjModel* model, const std::string& source) : model_(model), source_(source) {
+  data_ = mj_makeData(model_);
+  scratch_ = mj_makeData(model_);
+  try {
+    for (int i = 0; i < kNumJoints; ++i) {
+      const std::string n = std::to_string(i + 1);
+      const int joint = id(mjOBJ_JOINT, "joint" + n);
+      if (model_->jnt_type[joint] != mjJNT_HINGE) {
+        throw PlantError(source_ + ": joint 'joint" + n + "': expected a hinge, got another type");
+      }
+      qpos_adr_[i] = model_->jnt_qposadr[joint];
+      dof_adr_[i] = model_->jnt_dofadr[joint];
+      actuator_[i] = id(mjOBJ_ACTUATOR, "motor" + n);
+    }
+    site_flange_ = id(mjOBJ_SITE, "flange");
+    site_ft_ = id(mjOBJ_SITE, "ft");
+    site_tip_ = id(mjOBJ_SITE, "tip");
+    sensor_force_adr_ = model_->sensor_adr[id(mjOBJ_SENSOR, "ft_force")];
+    sensor_torque_adr_ = model_->sensor_adr[id(mjOBJ_SENSOR, "ft_torque")];
+  } catch (...) {
+    mj_deleteData(scratch_);
+    mj_deleteData(data_);
+    mj_deleteModel(model_);
+    throw;
+  }
+  mj_forward(model_, data_);
+}
+
+Plant::Plant(Plant&& other) noexcept
+    : model_(other.model_),
+      data_(other.data_),
+      scratch_(other.scratch_),
+      source_(std::move(other.source_)),
+      qpos_adr_(other.qpos_adr_),
+      dof_adr_(other.dof_adr_),
+      actuator_(other.actuator_),
+      site_flange_(other.site_flange_),
+      site_ft_(other.site_ft_),
+      site_tip_(other.site_tip_),
+      sensor_force_adr_(other.sensor_force_adr_),
+      sensor_torque_adr_(other.sensor_torque_adr_) {
+  other.model_ = nullptr;
+  other.data_ = nullptr;
+  other.scratch_ = nullptr;
+}
+
+Plant::~Plant() {
+  if (scratch_) mj_deleteData(scratch_);
+  if (data_) mj_deleteData(data_);
+  if (model_) mj_deleteModel(model_);
+}
+
+int Plant::id(mjtObj type, const std::string& name) const {
+  const int index = mj_name2id(model_, type, name.c_str());
+  if (index < 0) {
+    throw PlantError(source_ + ": '" + name + "': expected this " + mju_type2Str(type) +
+                     " in the scene, got none");
+  }
+  return index;
+}
+
+void Plant::reset(const Vector7d& q) {
+  mj_resetData(model_, data_);
+  for (int i = 0; i < kNumJoints; ++i) data_->qpos[qpos_adr_[i]] = q[i];
+  mj_forward(model_, data_);
+}
+
+void Plant::setJointTorque(const Vector7d& tau) {
+  for (int i = 0; i < kNumJoints; ++i) data_->ctrl[actuator_[i]] = tau[i];
+}
+
+void Plant::step() { mj_step(model_, data_); }
+
+Vector7d Plant::q() const {
+  Vector7d q;
+  for (int i = 0; i < kNumJoints; ++i) q[i] = data_->qpos[qpos_adr_[i]];
+  return q;
+}
+
+Vector7d Plant::dq() const {
+  Vector7d dq;
+  for (int i = 0; i < kNumJoints; ++i) dq[i] = data_->qvel[dof_adr_[i]];
+  return dq;
+}
+
+Isometry3d Plant::sitePose(int site) const {
+  Isometry3d X = Isometry3d::Identity();
+  X.translation() = Eigen::Map<const Vector3d>(data_->site_xpos + 3 * site);
+  // site_xmat is row-major 3x3.
+  X.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+      data_->site_xmat + 9 * site);
+  return X;
+}
+
+FtSample Plant::ftSample() const {
+  FtSample s;
+  s.force_ft = Eigen::Map<const Vector3d>(data_->sensordata + sensor_force_adr_);
+  s.torque_ft = Eigen::Map<const Vector3d>(data_->sensordata + sensor_torque_adr_);
+  return s;
+}
+
+Matrix67d Plant::tipJacobian() const {
+  // mj_jacSite writes 3 x nv row-major blocks; the arm's dofs are picked out by address.
+  thread_local std::vector<mjtNum> jacp, jacr;
+  jacp.resize(3 * model_->nv);
+  jacr.resize(3 * model_->nv);
+  mj_jacSite(model_, data_, jacp.data(), jacr.data(), site_tip_);
+  Matrix67d J;
+  for (int r = 0; r < 3; ++r) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      J(r, i) = jacp[r * model_->nv + dof_adr_[i]];
+      J(r + 3, i) = jacr[r * model_->nv + dof_adr_[i]];
+    }
+  }
+  return J;
+}
+
+Vector7d Plant::gravityTorque(const Vector7d& q) const {
+  mj_resetData(model_, scratch_);
+  for (int i = 0; i < kNumJoints; ++i) scratch_->qpos[qpos_adr_[i]] = q[i];
+  mj_forward(model_, scratch_);
+  Vector7d tau;
+  for (int i = 0; i < kNumJoints; ++i) tau[i] = scratch_->qfrc_bias[dof_adr_[i]];
+  return tau;
+}
+
+int Plant::warningCount() const {
+  int n = 0;
+  for (int i = 0; i < mjNWARNING; ++i) n += data_->warning[i].number;
+  return n;
+}
+
+std::string Plant::warningSummary() const {
+  std::string out;
+  for (int i = 0; i < mjNWARNING; ++i) {
+    if (data_->warning[i].number == 0) continue;
+    if (!out.empty()) out += ", ";
+    out += std::string(kWarningNames[i]) + " x" + std::to_string(data_->warning[i].number) +
+           " (last info " + std::to_string(data_->warning[i].lastinfo) + ")";
+  }
+  return out;
+}
+
+}  // namespace remedi::sim
