@@ -1,0 +1,10 @@
+add_executable(remedi
+  remedi/main.cpp
+  remedi/cmd_kinematics.cpp
+)
+target_link_libraries(remedi PRIVATE remedi::scenarios remedi::sim remedi::controller
+  CLI11::CLI11 nlohmann_json::nlohmann_json remedi_warnings)
+target_compile_definitions(remedi PRIVATE
+  REMEDI_VERSION="${PROJECT_VERSION}"
+  REMEDI_DEFAULT_ROOT="${REMEDI_SOURCE_DIR}")
+set_target_properties(remedi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,28 @@
+// The `remedi` subcommands. Each registers itself on the CLI11 app and returns the process
+// exit status from its run function: 0 success, 1 a failed expectation, 2 invalid input.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace remedi::app {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailed = 1;
+inline constexpr int kExitInvalidInput = 2;
+
+/// Options every subcommand shares.
+struct GlobalOptions {
+  std::string root;  ///< project folder holding models/ and scenarios/
+  std::string urdf() const { return root + "/models/remedi_arm.urdf"; }
+  std::string scene() const { return root + "/models/remedi_scene.xml"; }
+  std::string armParams() const { return root + "/models/arm_params.yaml"; }
+};
+
+using Runner = std::function<int()>;
+
+/// `remedi fk` and `remedi gravity`.
+void addKinematicsCommands(CLI::App& app, const GlobalOptions& global, Runner& selected);
+
+}  // namespace remedi::app

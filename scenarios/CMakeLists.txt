@@ -1,0 +1,10 @@
+# The scenario runner library: parse, validate, schedule, expectations, logs.
+add_library(remedi_scenarios
+  src/yaml_util.cpp
+  src/arm_params_yaml.cpp
+)
+add_library(remedi::scenarios ALIAS remedi_scenarios)
+target_include_directories(remedi_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(remedi_scenarios
+  PUBLIC remedi::sim remedi::controller yaml-cpp
+  PRIVATE remedi_warnings)

@@ -1,0 +1,22 @@
+#include "remedi/scenarios/arm_params_yaml.hpp"
+
+#include <numbers>
+
+#include "remedi/scenarios/yaml_util.hpp"
+
+namespace remedi::scenarios {
+
+ArmParams loadArmParams(const std::string& path) {
+  const YAML::Node root = loadYamlFile(path);
+  if (!root.IsMap()) fail(path, root, "(top level)", "a mapping of parameters", describe(root));
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (key != "q_init_deg") fail(path, kv.first, key, "one of: q_init_deg", "unknown key");
+  }
+  ArmParams params;
+  const auto q = readNumbers(path, root["q_init_deg"], "q_init_deg", kNumJoints);
+  for (int i = 0; i < kNumJoints; ++i) params.q_init[i] = q[i] * std::numbers::pi / 180.0;
+  return params;
+}
+
+}  // namespace remedi::scenarios
