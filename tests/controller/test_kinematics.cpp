@@ -1,0 +1,139 @@
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "remedi/controller/kinematics.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/dh_oracle.hpp"
+#include "support/mujoco_fixture.hpp"
+#include "support/random_q.hpp"
+
+using namespace remedi;
+
+namespace {
+
+const RobotModel& armModel() {
+  static const RobotModel model =
+      RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
+  return model;
+}
+
+Isometry3d tipPose(const Vector7d& q) {
+  KinematicsData data;
+  forwardKinematics(armModel(), q, data);
+  return data.X_S0_P;
+}
+
+}  // namespace
+
+TEST_CASE("URDF forward kinematics equals the Table 1 DH product to 1e-12") {
+  test::RandomConfigurations random(armModel());
+  KinematicsData data;
+  double worst = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    const Vector7d q = (k % 2 == 0) ? random.withinLimits() : random.anyAngles();
+    forwardKinematics(armModel(), q, data);
+    const Eigen::Matrix4d T = test::dhFlange(q);
+    worst = std::max(worst, (data.X_S0_flange.matrix() - T).cwiseAbs().maxCoeff());
+  }
+  INFO("worst element error " << worst);
+  CHECK(worst < 1e-12);
+}
+
+TEST_CASE("The tip frame P sits 195 mm along the flange z axis with x along it") {
+  // models/README.md: 35 mm F/T sensor + 160 mm probe; x_P = z_7 (out of the face).
+  test::RandomConfigurations random(armModel(), 7);
+  KinematicsData data;
+  for (int k = 0; k < 200; ++k) {
+    const Vector7d q = random.withinLimits();
+    forwardKinematics(armModel(), q, data);
+    const Eigen::Matrix4d T = test::dhFlange(q);
+    const Vector3d z7 = T.block<3, 1>(0, 2);
+    const Vector3d p_expected = T.block<3, 1>(0, 3) + 0.195 * z7;
+    CHECK((data.X_S0_P.translation() - p_expected).norm() < 1e-12);
+    CHECK((data.X_S0_P.linear().col(0) - z7).norm() < 1e-12);
+    CHECK((data.X_S0_P.linear().col(1) - T.block<3, 1>(0, 1)).norm() < 1e-12);
+    CHECK((data.X_S0_ft.translation() - (T.block<3, 1>(0, 3) + 0.035 * z7)).norm() < 1e-12);
+  }
+}
+
+TEST_CASE("The tip Jacobian equals central finite differences of FK to 1e-6") {
+  test::RandomConfigurations random(armModel(), 99);
+  KinematicsData data;
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const Vector7d q = random.withinLimits();
+    forwardKinematics(armModel(), q, data);
+    const Matrix67d J = tipJacobian(data);
+    Matrix67d J_fd;
+    for (int i = 0; i < kNumJoints; ++i) {
+      Vector7d qp = q, qm = q;
+      qp[i] += h;
+      qm[i] -= h;
+      const Isometry3d Xp = tipPose(qp), Xm = tipPose(qm);
+      J_fd.block<3, 1>(0, i) = (Xp.translation() - Xm.translation()) / (2 * h);
+      const Eigen::AngleAxisd dR(Xp.linear() * Xm.linear().transpose());
+      J_fd.block<3, 1>(3, i) = dR.angle() * dR.axis() / (2 * h);
+    }
+    worst = std::max(worst, (J - J_fd).cwiseAbs().maxCoeff());
+  }
+  INFO("worst element error " << worst);
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("Gravity torque is the gradient of the potential energy") {
+  // U(q) = -sum_i m_i g . c_i(q); tau_g = dU/dq, by central differences.
+  const RobotModel& model = armModel();
+  auto potential = [&](const Vector7d& q) {
+    KinematicsData d;
+    forwardKinematics(model, q, d);
+    double U = 0.0;
+    for (int i = 0; i < kNumJoints; ++i) {
+      U -= model.links()[i].mass * model.gravity_S0().dot(d.X_S0_L[i] * model.links()[i].com);
+    }
+    return U;
+  };
+  test::RandomConfigurations random(model, 5);
+  KinematicsData data;
+  const double h = 1e-6;
+  for (int k = 0; k < 100; ++k) {
+    const Vector7d q = random.withinLimits();
+    forwardKinematics(model, q, data);
+    const Vector7d tau = gravityTorque(model, data);
+    for (int i = 0; i < kNumJoints; ++i) {
+      Vector7d qp = q, qm = q;
+      qp[i] += h;
+      qm[i] -= h;
+      CHECK(tau[i] == Approx((potential(qp) - potential(qm)) / (2 * h)).margin(1e-6));
+    }
+  }
+}
+
+TEST_CASE("Kinematics and gravity allocate nothing") {
+  const RobotModel& model = armModel();
+  KinematicsData data;
+  Vector7d q = Vector7d::Constant(0.3);
+  Matrix67d J;
+  Vector7d tau;
+  test::AllocationCounter counter;
+  for (int k = 0; k < 100; ++k) {
+    q[k % kNumJoints] += 0.01;
+    forwardKinematics(model, q, data);
+    J = tipJacobian(data);
+    tau = gravityTorque(model, data);
+  }
+  CHECK(counter.count() == 0);
+  CHECK(J.allFinite());
+  CHECK(tau.allFinite());
+}
+
+TEST_CASE("The allocation counter sees heap allocations") {
+  test::AllocationCounter counter;
+  Eigen::MatrixXd dynamic(7, 7);
+  dynamic.setIdentity();
+  std::vector<double> values(100, dynamic(0, 0));
+  CHECK(counter.count() >= 2);
+  CHECK(values.size() == 100);
+}
