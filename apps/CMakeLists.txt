@@ -1,7 +1,5 @@
-add_executable(remedi
-  remedi/main.cpp
-  remedi/cmd_kinematics.cpp
-)
+file(GLOB REMEDI_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/remedi/*.cpp)
+add_executable(remedi ${REMEDI_APP_SOURCES})
 target_link_libraries(remedi PRIVATE remedi::scenarios remedi::sim remedi::controller
   CLI11::CLI11 nlohmann_json::nlohmann_json remedi_warnings)
 target_compile_definitions(remedi PRIVATE

@@ -1,8 +1,6 @@
 # The scenario runner library: parse, validate, schedule, expectations, logs.
-add_library(remedi_scenarios
-  src/yaml_util.cpp
-  src/arm_params_yaml.cpp
-)
+file(GLOB REMEDI_SCENARIOS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(remedi_scenarios ${REMEDI_SCENARIOS_SOURCES})
 add_library(remedi::scenarios ALIAS remedi_scenarios)
 target_include_directories(remedi_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(remedi_scenarios

@@ -1,4 +1,5 @@
-# One Catch2 executable; every TEST_CASE is registered with CTest by catch_discover_tests.
+# One Catch2 executable per source folder (so a unit's tests build without the others');
+# every TEST_CASE is registered with CTest by catch_discover_tests.
 include(Catch)
 
 add_library(remedi_test_support STATIC
@@ -7,19 +8,23 @@ add_library(remedi_test_support STATIC
 )
 target_include_directories(remedi_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(remedi_test_support PUBLIC Catch2::Catch2 remedi::sim remedi::controller)
-
-add_executable(remedi_tests
-  controller/test_robot_model.cpp
-  controller/test_kinematics.cpp
-  sim/test_plant.cpp
-  sim/test_renderer.cpp
-  scenarios/test_arm_params.cpp
-  apps/test_cli_kinematics.cpp
-)
-target_link_libraries(remedi_tests PRIVATE remedi_test_support remedi::scenarios
-  urdfdom::urdfdom_model nlohmann_json::nlohmann_json remedi_warnings)
-target_compile_definitions(remedi_tests PRIVATE
+target_compile_definitions(remedi_test_support PUBLIC
   REMEDI_TEST_ROOT="${REMEDI_SOURCE_DIR}"
   REMEDI_BINARY="$<TARGET_FILE:remedi>")
-add_dependencies(remedi_tests remedi)
-catch_discover_tests(remedi_tests)
+
+function(remedi_test_folder folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  set(target remedi_tests_${folder})
+  add_executable(${target} ${sources})
+  target_link_libraries(${target} PRIVATE remedi_test_support remedi::scenarios remedi::hal
+    urdfdom::urdfdom_model nlohmann_json::nlohmann_json remedi_warnings)
+  add_dependencies(${target} remedi)
+  catch_discover_tests(${target} TEST_PREFIX "${folder}: ")
+endfunction()
+
+foreach(folder controller hal sim scenarios apps)
+  remedi_test_folder(${folder})
+endforeach()

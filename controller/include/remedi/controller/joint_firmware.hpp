@@ -1,0 +1,105 @@
+// The firmware twin: what the JointsController's main motion controller runs at 1 kHz
+// (paper section 3.1, Fig. 7). Per joint, a position loop (P, plus velocity feed-forward)
+// feeds a velocity loop (PI with anti-windup) whose output, plus gravity compensation from
+// the controller's model, plus static-friction compensation (a relay with hysteresis on
+// the demanded velocity), is the torque demand sent to the drive, saturated at the joint's
+// effort limit. The same code serves the simulated board and the UDP emulator.
+//
+// Encoder counts come in raw; the firmware turns them into angles with an offset that is
+// unknown until homing latches it at the home-switch edge.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "remedi/controller/joint_command.hpp"
+#include "remedi/controller/kinematics.hpp"
+
+namespace remedi {
+
+/// Gains and limits of one joint's cascade. Units in brackets.
+struct JointLoopParams {
+  double kp_position = 30.0;            ///< position loop gain [1/s]
+  double kp_velocity = 40.0;            ///< velocity loop proportional gain [N m s/rad]
+  double ki_velocity = 800.0;           ///< velocity loop integral gain [N m/rad]
+  double integral_limit = 10.0;         ///< anti-windup clamp of the integral term [N m]
+  double velocity_limit = 1.5;          ///< clamp of the demanded velocity [rad/s]
+  double torque_limit = 80.0;           ///< torque demand saturation [N m]
+  double static_friction = 0.0;         ///< identified static friction, compensated [N m]
+  double friction_threshold = 0.002;    ///< relay hysteresis on demanded velocity [rad/s]
+  double following_error_limit = 0.05;  ///< |q_sd - q_s| above this is a fault [rad]
+  double counts_per_rad = 1.0;          ///< encoder counts per joint radian [1/rad]
+  double home_angle = 0.0;              ///< joint angle at the home-switch edge [rad]
+};
+
+struct FirmwareParams {
+  std::array<JointLoopParams, kNumJoints> joints;
+  double dt = 0.001;                  ///< control period [s]
+  double velocity_filter_hz = 150.0;  ///< first-order filter on the count-difference velocity [Hz]
+  double homing_velocity_limit = 0.2; ///< demanded-velocity clamp while not homed [rad/s]
+};
+
+/// Inputs the board samples each period.
+struct FirmwareSample {
+  std::array<std::int64_t, kNumJoints> encoder_counts{};  ///< raw incremental counts
+  std::uint16_t home_switches = 0;                        ///< bit i: joint i's home switch on
+};
+
+/// The command as the board applies it.
+struct FirmwareCommand {
+  JointSpaceCommand c_js = JointSpaceCommand::kDrivesOff;
+  Vector7d q_sd = Vector7d::Zero();   ///< [rad]
+  Vector7d dq_ff = Vector7d::Zero();  ///< [rad/s]
+  std::uint8_t features = features::kDefault;
+};
+
+/// What the board computed this period.
+struct FirmwareOutput {
+  Vector7d q_s = Vector7d::Zero();     ///< angles from counts and offsets [rad]
+  Vector7d dq_s = Vector7d::Zero();    ///< filtered velocity estimate [rad/s]
+  Vector7d tau_d = Vector7d::Zero();   ///< saturated torque demand [N m]
+  Vector7d tau_g = Vector7d::Zero();   ///< gravity compensation part [N m]
+  Vector7d tau_f = Vector7d::Zero();   ///< static-friction compensation part [N m]
+  bool drives_enabled = false;
+  bool brakes_engaged = true;
+  std::array<std::uint16_t, kNumJoints> joint_flags{};  ///< homed, limit, following error
+};
+
+class JointFirmware {
+ public:
+  JointFirmware(const RobotModel& model, const FirmwareParams& params);
+
+  /// Power-up: counts at power-up become the zero of the unhomed angle; drives off.
+  void powerUp(const FirmwareSample& sample);
+  /// Declares the joints homed with offsets such that the current counts read `q` (for
+  /// scenarios that start "homed"); also sets the hold position to q.
+  void setHomed(const FirmwareSample& sample, const Vector7d& q);
+
+  /// One control period: updates the angle and velocity estimates from `sample`, latches
+  /// offsets at home-switch edges while homing, then computes the torque demand for
+  /// `command`. Allocation-free.
+  void step(const FirmwareSample& sample, const FirmwareCommand& command, FirmwareOutput& out);
+
+  const FirmwareParams& params() const { return params_; }
+  bool homed(int joint) const { return homed_[joint]; }
+
+ private:
+  void updateEstimates(const FirmwareSample& sample);
+
+  const RobotModel& model_;
+  FirmwareParams params_;
+  KinematicsData kin_;
+  std::array<std::int64_t, kNumJoints> offset_counts_{};
+  std::array<std::int64_t, kNumJoints> last_counts_{};
+  std::array<bool, kNumJoints> homed_{};
+  std::uint16_t last_switches_ = 0;
+  bool started_ = false;
+  Vector7d q_s_ = Vector7d::Zero();
+  Vector7d dq_s_ = Vector7d::Zero();
+  Vector7d integral_ = Vector7d::Zero();  // velocity-loop integral term [N m]
+  Vector7d relay_sign_ = Vector7d::Zero();
+  Vector7d q_hold_ = Vector7d::Zero();
+  JointSpaceCommand last_mode_ = JointSpaceCommand::kDrivesOff;
+};
+
+}  // namespace remedi

@@ -1,0 +1,96 @@
+// The simulated JointsController board: firmware twin + drives + encoders + brakes + F/T
+// electronics over the MuJoCo plant, behind the same seam as the real board. Each write()
+// is one 1 ms board period: the firmware computes torques from the latest sample and the
+// command, the drives apply them, the plant steps, and the sensors are sampled for the
+// state that the next read() returns.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <random>
+
+#include "remedi/controller/joint_firmware.hpp"
+#include "remedi/hal/joints_controller.hpp"
+#include "remedi/sim/plant.hpp"
+
+namespace remedi::sim {
+
+/// Parameters of the simulated hardware (models/plant.yaml). Units in brackets.
+struct PlantParams {
+  std::array<double, kNumJoints> gear_ratio{160, 160, 120, 120, 100, 100, 100};  ///< [-]
+  int encoder_lines = 500;                 ///< lines per motor revolution (x4 quadrature)
+  double current_time_constant = 0.0005;   ///< current loop as a first-order lag [s]; 0 = ideal
+  std::array<double, kNumJoints> brake_torque{150, 200, 100, 100, 40, 40, 20};  ///< [N m]
+  std::array<double, kNumJoints> home_angle{};  ///< joint angle at the home-switch edge [rad]
+  /// F/T electronics: white noise std and constant bias, sensor frame.
+  double ft_noise_force = 0.05;   ///< [N]
+  double ft_noise_torque = 0.002; ///< [N m]
+  Vector6d ft_bias = Vector6d::Zero();  ///< [N, N m]
+  double ft_range_force = 200.0;  ///< saturation of each force channel [N]
+  double ft_range_torque = 10.0;  ///< saturation of each torque channel [N m]
+};
+
+/// Faults the scenarios can inject into the simulated hardware.
+enum class DriveFault : std::uint8_t { kNone, kOverCurrent, kDriveError };
+enum class EncoderFault : std::uint8_t { kNone, kFrozen, kJump };
+
+/// Counts per joint radian of an incremental encoder on the motor shaft.
+double countsPerRad(const PlantParams& params, int joint);
+
+class SimJointsController : public hal::JointsController {
+ public:
+  /// `plant` and `model` must outlive this object. `seed` drives the sensor noise.
+  SimJointsController(Plant& plant, const RobotModel& model, const FirmwareParams& firmware,
+                      const PlantParams& params, std::uint64_t seed);
+
+  /// Puts the plant at rest at q. homed: the board has already latched its offsets (a
+  /// "homed, ready" initial condition); otherwise the encoders start with the unknown
+  /// power-up offset. Drives stay off and brakes on until the first command says otherwise.
+  void reset(const Vector7d& q, bool homed);
+
+  // Plant-side signals that scenarios drive.
+  void setDigitalInput(std::uint32_t bit, bool on);
+  void injectDriveFault(int joint, DriveFault fault);
+  void injectEncoderFault(int joint, EncoderFault fault, double jump_rad = 0.1);
+  void injectFtFault(std::uint8_t ft_status_bits);
+
+  // hal::JointsController
+  hal::HalStatus configure() override;
+  hal::HalStatus activate() override;
+  hal::HalStatus deactivate() override;
+  hal::HalStatus read(hal::JointsState& state) override;
+  hal::HalStatus write(const hal::JointsCommand& command) override;
+
+  /// Ground truth for logs and tests (never used by the PC side).
+  const Plant& plant() const { return plant_; }
+  Plant& plant() { return plant_; }
+  const JointFirmware& firmware() const { return firmware_; }
+  const Vector7d& appliedTorque() const { return tau_applied_; }
+
+ private:
+  void sample();
+
+  Plant& plant_;
+  const RobotModel& model_;
+  PlantParams params_;
+  JointFirmware firmware_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> unit_normal_{0.0, 1.0};
+  std::array<double, kNumJoints> counts_per_rad_{};
+  std::array<std::int64_t, kNumJoints> powerup_counts_{};
+  std::array<DriveFault, kNumJoints> drive_fault_{};
+  std::array<EncoderFault, kNumJoints> encoder_fault_{};
+  std::array<std::int64_t, kNumJoints> frozen_counts_{};
+  std::array<double, kNumJoints> encoder_jump_{};
+  std::uint8_t ft_fault_ = 0;
+  FirmwareSample sample_;
+  FirmwareOutput out_;
+  hal::JointsState state_;
+  Vector7d tau_current_ = Vector7d::Zero();  // drive current-loop state [N m]
+  Vector7d tau_applied_ = Vector7d::Zero();
+  bool configured_ = false, active_ = false, brakes_applied_ = false;
+  std::array<bool, kNumJoints> brake_on_{};
+  std::uint32_t inputs_ = 0;
+};
+
+}  // namespace remedi::sim
