@@ -89,6 +89,8 @@ Plant::Plant(mjModel* model, const std::string& source) : model_(model), source_
       qpos_adr_[i] = model_->jnt_qposadr[joint];
       dof_adr_[i] = model_->jnt_dofadr[joint];
       actuator_[i] = id(mjOBJ_ACTUATOR, "motor" + n);
+      frictionloss_[i] = model_->dof_frictionloss[dof_adr_[i]];
+      damping_[i] = model_->dof_damping[dof_adr_[i]];
     }
     site_flange_ = id(mjOBJ_SITE, "flange");
     site_ft_ = id(mjOBJ_SITE, "ft");
@@ -115,6 +117,8 @@ Plant::Plant(Plant&& other) noexcept
       site_flange_(other.site_flange_),
       site_ft_(other.site_ft_),
       site_tip_(other.site_tip_),
+      frictionloss_(other.frictionloss_),
+      damping_(other.damping_),
       sensor_force_adr_(other.sensor_force_adr_),
       sensor_torque_adr_(other.sensor_torque_adr_) {
   other.model_ = nullptr;
@@ -148,6 +152,15 @@ void Plant::setJointTorque(const Vector7d& tau) {
 }
 
 void Plant::step() { mj_step(model_, data_); }
+
+void Plant::setBrake(int joint, bool engaged, double holding_torque) {
+  // A brake is a large dry friction plus a stiff viscous term; the damping is integrated
+  // implicitly by MuJoCo's Euler integrator, so it is stable at any value.
+  constexpr double kBrakeDamping = 1.0e6;  // [N m s/rad]
+  const int dof = dof_adr_[joint];
+  model_->dof_frictionloss[dof] = engaged ? holding_torque : frictionloss_[joint];
+  model_->dof_damping[dof] = engaged ? kBrakeDamping : damping_[joint];
+}
 
 Vector7d Plant::q() const {
   Vector7d q;

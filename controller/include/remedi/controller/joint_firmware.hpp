@@ -75,10 +75,21 @@ class JointFirmware {
   /// scenarios that start "homed"); also sets the hold position to q.
   void setHomed(const FirmwareSample& sample, const Vector7d& q);
 
-  /// One control period: updates the angle and velocity estimates from `sample`, latches
-  /// offsets at home-switch edges while homing, then computes the torque demand for
-  /// `command`. Allocation-free.
-  void step(const FirmwareSample& sample, const FirmwareCommand& command, FirmwareOutput& out);
+  /// Reads a new sample: angles from counts and offsets, the velocity estimate, and (while
+  /// the board is homing) offsets latched at home-switch edges. Allocation-free.
+  void sense(const FirmwareSample& sample);
+  /// Computes the torque demand for `command` from the current estimates. Allocation-free.
+  void control(const FirmwareCommand& command, FirmwareOutput& out);
+  /// sense() then control(): one control period.
+  void step(const FirmwareSample& sample, const FirmwareCommand& command, FirmwareOutput& out) {
+    sense(sample);
+    control(command, out);
+  }
+
+  const Vector7d& q_s() const { return q_s_; }    ///< [rad]
+  const Vector7d& dq_s() const { return dq_s_; }  ///< [rad/s]
+  /// joint_flags:: bits the sensing side knows (homed, home switch, at limit).
+  std::uint16_t sensedFlags(int joint) const;
 
   const FirmwareParams& params() const { return params_; }
   bool homed(int joint) const { return homed_[joint]; }
@@ -93,6 +104,7 @@ class JointFirmware {
   std::array<std::int64_t, kNumJoints> last_counts_{};
   std::array<bool, kNumJoints> homed_{};
   std::uint16_t last_switches_ = 0;
+  std::uint16_t switches_ = 0;
   bool started_ = false;
   Vector7d q_s_ = Vector7d::Zero();
   Vector7d dq_s_ = Vector7d::Zero();

@@ -70,8 +70,9 @@ class JointsController {
   virtual ~JointsController() = default;
   /// Opens the link / loads the board's parameters. May be slow; never called in the tick.
   virtual HalStatus configure() = 0;
-  /// Starts the exchange. The board enters Hold at its measured position, so the arm stays
-  /// where it is; the PC side must copy the first state it reads into its command.
+  /// Starts the exchange. The board keeps its mode until the first command arrives; the PC
+  /// side copies the first state it reads (q_s) into its command, so that the first Track or
+  /// Hold command keeps the arm where it is.
   virtual HalStatus activate() = 0;
   /// Stops the exchange; the board falls back to drives off, brakes on.
   virtual HalStatus deactivate() = 0;

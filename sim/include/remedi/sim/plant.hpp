@@ -48,6 +48,10 @@ class Plant {
   void setJointTorque(const Vector7d& tau);
   /// Advances the simulation by one timestep (1 ms).
   void step();
+  /// Engages or releases joint i's brake: while engaged the joint's dry friction becomes
+  /// `holding_torque` [N m] and a stiff viscous term (integrated implicitly by MuJoCo)
+  /// stops creep; released restores the MJCF's harmonic-gear friction and damping.
+  void setBrake(int joint, bool engaged, double holding_torque);
 
   double time() const { return data_->time; }         ///< [s]
   double timestep() const { return model_->opt.timestep; }  ///< [s]
@@ -89,6 +93,8 @@ class Plant {
   std::array<int, kNumJoints> dof_adr_{};
   std::array<int, kNumJoints> actuator_{};
   int site_flange_ = -1, site_ft_ = -1, site_tip_ = -1;
+  std::array<double, kNumJoints> frictionloss_{};  // MJCF values, restored on brake release
+  std::array<double, kNumJoints> damping_{};
   int sensor_force_adr_ = -1, sensor_torque_adr_ = -1;
 };
 

@@ -33,6 +33,7 @@ struct PlantParams {
 /// Faults the scenarios can inject into the simulated hardware.
 enum class DriveFault : std::uint8_t { kNone, kOverCurrent, kDriveError };
 enum class EncoderFault : std::uint8_t { kNone, kFrozen, kJump };
+enum class FtFault : std::uint8_t { kNone, kSaturated, kNaN, kFrozen, kError };
 
 /// Counts per joint radian of an incremental encoder on the motor shaft.
 double countsPerRad(const PlantParams& params, int joint);
@@ -52,7 +53,7 @@ class SimJointsController : public hal::JointsController {
   void setDigitalInput(std::uint32_t bit, bool on);
   void injectDriveFault(int joint, DriveFault fault);
   void injectEncoderFault(int joint, EncoderFault fault, double jump_rad = 0.1);
-  void injectFtFault(std::uint8_t ft_status_bits);
+  void injectFtFault(FtFault fault);
 
   // hal::JointsController
   hal::HalStatus configure() override;
@@ -68,7 +69,9 @@ class SimJointsController : public hal::JointsController {
   const Vector7d& appliedTorque() const { return tau_applied_; }
 
  private:
-  void sample();
+  void sample();    // plant -> encoder counts, home switches
+  void sampleFt();  // plant -> F/T electronics
+  void publish(std::uint32_t sequence, JointSpaceCommand mode);
 
   Plant& plant_;
   const RobotModel& model_;
@@ -82,7 +85,7 @@ class SimJointsController : public hal::JointsController {
   std::array<EncoderFault, kNumJoints> encoder_fault_{};
   std::array<std::int64_t, kNumJoints> frozen_counts_{};
   std::array<double, kNumJoints> encoder_jump_{};
-  std::uint8_t ft_fault_ = 0;
+  FtFault ft_fault_ = FtFault::kNone;
   FirmwareSample sample_;
   FirmwareOutput out_;
   hal::JointsState state_;

@@ -1,0 +1,166 @@
+#include "remedi/controller/joint_firmware.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace remedi {
+namespace {
+
+bool drivesOn(JointSpaceCommand c) {
+  return c == JointSpaceCommand::kHold || c == JointSpaceCommand::kTrack ||
+         c == JointSpaceCommand::kHoming;
+}
+
+}  // namespace
+
+JointFirmware::JointFirmware(const RobotModel& model, const FirmwareParams& params)
+    : model_(model), params_(params) {}
+
+void JointFirmware::powerUp(const FirmwareSample& sample) {
+  // An incremental encoder only knows how far it turned since power-up: the counts at
+  // power-up become the zero of the (unhomed) angle.
+  for (int i = 0; i < kNumJoints; ++i) {
+    offset_counts_[i] = sample.encoder_counts[i];
+    last_counts_[i] = sample.encoder_counts[i];
+    homed_[i] = false;
+  }
+  last_switches_ = sample.home_switches;
+  started_ = true;
+  integral_.setZero();
+  relay_sign_.setZero();
+  dq_s_.setZero();
+  last_mode_ = JointSpaceCommand::kDrivesOff;
+  updateEstimates(sample);
+  q_hold_ = q_s_;
+}
+
+void JointFirmware::setHomed(const FirmwareSample& sample, const Vector7d& q) {
+  powerUp(sample);
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double cpr = params_.joints[i].counts_per_rad;
+    offset_counts_[i] = sample.encoder_counts[i] - std::llround(q[i] * cpr);
+    homed_[i] = true;
+  }
+  updateEstimates(sample);
+  q_hold_ = q_s_;
+}
+
+void JointFirmware::updateEstimates(const FirmwareSample& sample) {
+  const double alpha =
+      1.0 - std::exp(-2.0 * std::numbers::pi * params_.velocity_filter_hz * params_.dt);
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double cpr = params_.joints[i].counts_per_rad;
+    const std::int64_t counts = sample.encoder_counts[i];
+    const double raw_velocity = static_cast<double>(counts - last_counts_[i]) / cpr / params_.dt;
+    dq_s_[i] += alpha * (raw_velocity - dq_s_[i]);
+    last_counts_[i] = counts;
+    q_s_[i] = static_cast<double>(counts - offset_counts_[i]) / cpr;
+  }
+}
+
+void JointFirmware::sense(const FirmwareSample& sample) {
+  if (!started_) powerUp(sample);
+  updateEstimates(sample);
+  switches_ = sample.home_switches;
+  // Homing: at an edge of a joint's home switch, latch the offset that makes the angle
+  // read the switch's known position. Only while the board is in homing mode.
+  const std::uint16_t edges = static_cast<std::uint16_t>(sample.home_switches ^ last_switches_);
+  last_switches_ = sample.home_switches;
+  if (last_mode_ != JointSpaceCommand::kHoming) return;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (homed_[i] || !(edges & (1u << i))) continue;
+    const double cpr = params_.joints[i].counts_per_rad;
+    const double q_before = q_s_[i];
+    offset_counts_[i] = sample.encoder_counts[i] - std::llround(params_.joints[i].home_angle * cpr);
+    homed_[i] = true;
+    q_s_[i] = static_cast<double>(sample.encoder_counts[i] - offset_counts_[i]) / cpr;
+    // Keep the hold position continuous across the jump of the angle's zero.
+    q_hold_[i] += q_s_[i] - q_before;
+  }
+}
+
+std::uint16_t JointFirmware::sensedFlags(int i) const {
+  std::uint16_t flags = 0;
+  if (homed_[i]) flags |= joint_flags::kHomed;
+  if (switches_ & (1u << i)) flags |= joint_flags::kHomeSwitch;
+  if (homed_[i] && (q_s_[i] < model_.limits()[i].lower || q_s_[i] > model_.limits()[i].upper)) {
+    flags |= joint_flags::kAtLimit;
+  }
+  return flags;
+}
+
+void JointFirmware::control(const FirmwareCommand& command, FirmwareOutput& out) {
+  bool all_homed = true;
+  for (bool h : homed_) all_homed = all_homed && h;
+
+  const bool enabled = drivesOn(command.c_js);
+  if (command.c_js == JointSpaceCommand::kHold && last_mode_ != JointSpaceCommand::kHold) {
+    q_hold_ = q_s_;
+  }
+  if (!enabled) {
+    integral_.setZero();
+    relay_sign_.setZero();
+  }
+  last_mode_ = command.c_js;
+
+  // Gravity from the controller's model, only once the angles mean something.
+  const bool gravity_on =
+      enabled && all_homed && (command.features & features::kGravityCompensation);
+  if (gravity_on) {
+    forwardKinematics(model_, q_s_, kin_);
+    out.tau_g = gravityTorque(model_, kin_);
+  } else {
+    out.tau_g.setZero();
+  }
+  const bool friction_on = enabled && (command.features & features::kFrictionCompensation);
+  const bool track =
+      command.c_js == JointSpaceCommand::kTrack || command.c_js == JointSpaceCommand::kHoming;
+
+  for (int i = 0; i < kNumJoints; ++i) {
+    const JointLoopParams& p = params_.joints[i];
+    std::uint16_t flags = sensedFlags(i);
+    if (!enabled) {
+      out.tau_d[i] = 0.0;
+      out.tau_f[i] = 0.0;
+      out.joint_flags[i] = flags;
+      continue;
+    }
+    flags |= joint_flags::kEnabled;
+    const double q_ref = track ? command.q_sd[i] : q_hold_[i];
+    const double position_error = q_ref - q_s_[i];
+    if (std::abs(position_error) > p.following_error_limit) flags |= joint_flags::kFaultFollowing;
+
+    // Position loop: P plus feed-forward, clamped (much slower until homed).
+    const double v_max = homed_[i] ? p.velocity_limit : params_.homing_velocity_limit;
+    const double ff = track ? command.dq_ff[i] : 0.0;
+    const double dq_ref = std::clamp(p.kp_position * position_error + ff, -v_max, v_max);
+
+    // Static-friction compensation: a relay with hysteresis on the demanded velocity. The
+    // sign follows dq_ref and is kept while |dq_ref| is below the threshold.
+    if (dq_ref > p.friction_threshold) relay_sign_[i] = 1.0;
+    if (dq_ref < -p.friction_threshold) relay_sign_[i] = -1.0;
+    out.tau_f[i] = friction_on ? relay_sign_[i] * p.static_friction : 0.0;
+
+    // Velocity loop: PI with a clamped integral and conditional integration.
+    const double velocity_error = dq_ref - dq_s_[i];
+    const double unsaturated =
+        p.kp_velocity * velocity_error + integral_[i] + out.tau_g[i] + out.tau_f[i];
+    const bool saturated_same_way =
+        std::abs(unsaturated) >= p.torque_limit && unsaturated * velocity_error > 0.0;
+    if (!saturated_same_way) {
+      integral_[i] = std::clamp(integral_[i] + p.ki_velocity * velocity_error * params_.dt,
+                                -p.integral_limit, p.integral_limit);
+    }
+    out.tau_d[i] =
+        std::clamp(p.kp_velocity * velocity_error + integral_[i] + out.tau_g[i] + out.tau_f[i],
+                   -p.torque_limit, p.torque_limit);
+    out.joint_flags[i] = flags;
+  }
+  out.q_s = q_s_;
+  out.dq_s = dq_s_;
+  out.drives_enabled = enabled;
+  out.brakes_engaged = command.c_js == JointSpaceCommand::kDrivesOff;
+}
+
+}  // namespace remedi

@@ -1,0 +1,206 @@
+#include "remedi/sim/sim_joints_controller.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace remedi::sim {
+
+double countsPerRad(const PlantParams& params, int joint) {
+  // Quadrature decoding counts four edges per line, on the motor shaft before the gear.
+  return params.gear_ratio[joint] * 4.0 * params.encoder_lines / (2.0 * std::numbers::pi);
+}
+
+SimJointsController::SimJointsController(Plant& plant, const RobotModel& model,
+                                         const FirmwareParams& firmware, const PlantParams& params,
+                                         std::uint64_t seed)
+    : plant_(plant), model_(model), params_(params), firmware_(model, firmware), rng_(seed) {
+  for (int i = 0; i < kNumJoints; ++i) counts_per_rad_[i] = countsPerRad(params_, i);
+  reset(plant_.q(), false);
+}
+
+void SimJointsController::reset(const Vector7d& q, bool homed) {
+  plant_.reset(q);
+  tau_current_.setZero();
+  tau_applied_.setZero();
+  drive_fault_.fill(DriveFault::kNone);
+  encoder_fault_.fill(EncoderFault::kNone);
+  encoder_jump_.fill(0.0);
+  ft_fault_ = FtFault::kNone;
+  // The encoder counter of each joint powers up at an arbitrary count: the joint's angle
+  // is unknown to the board until homing (seeded, so runs are repeatable).
+  std::uniform_int_distribution<std::int64_t> powerup(-200000, 200000);
+  for (int i = 0; i < kNumJoints; ++i) {
+    powerup_counts_[i] = powerup(rng_);
+    brake_on_[i] = false;
+  }
+  sample();
+  if (homed) {
+    firmware_.setHomed(sample_, q);
+  } else {
+    firmware_.powerUp(sample_);
+  }
+  // Power-up state: drives off, brakes on.
+  FirmwareCommand off;
+  off.c_js = JointSpaceCommand::kDrivesOff;
+  firmware_.control(off, out_);
+  for (int i = 0; i < kNumJoints; ++i) {
+    brake_on_[i] = true;
+    plant_.setBrake(i, true, params_.brake_torque[i]);
+  }
+  state_ = hal::JointsState{};
+  publish(0, JointSpaceCommand::kDrivesOff);
+}
+
+void SimJointsController::setDigitalInput(std::uint32_t bit, bool on) {
+  inputs_ = on ? (inputs_ | bit) : (inputs_ & ~bit);
+}
+
+void SimJointsController::injectDriveFault(int joint, DriveFault fault) {
+  drive_fault_[joint] = fault;
+}
+
+void SimJointsController::injectEncoderFault(int joint, EncoderFault fault, double jump_rad) {
+  encoder_fault_[joint] = fault;
+  if (fault == EncoderFault::kFrozen) frozen_counts_[joint] = sample_.encoder_counts[joint];
+  if (fault == EncoderFault::kJump) encoder_jump_[joint] += jump_rad;
+}
+
+void SimJointsController::injectFtFault(FtFault fault) {
+  ft_fault_ = fault;
+}
+
+hal::HalStatus SimJointsController::configure() {
+  configured_ = true;
+  return hal::HalStatus::kOk;
+}
+
+hal::HalStatus SimJointsController::activate() {
+  if (!configured_) return hal::HalStatus::kNotActive;
+  active_ = true;
+  return hal::HalStatus::kOk;
+}
+
+hal::HalStatus SimJointsController::deactivate() {
+  active_ = false;
+  // Without a PC the board falls back to the safe state.
+  FirmwareCommand off;
+  firmware_.control(off, out_);
+  for (int i = 0; i < kNumJoints; ++i) {
+    brake_on_[i] = true;
+    plant_.setBrake(i, true, params_.brake_torque[i]);
+  }
+  return hal::HalStatus::kOk;
+}
+
+hal::HalStatus SimJointsController::read(hal::JointsState& state) {
+  if (!active_) return hal::HalStatus::kNotActive;
+  state = state_;
+  return hal::HalStatus::kOk;
+}
+
+void SimJointsController::sample() {
+  const Vector7d q = plant_.q();
+  sample_.home_switches = 0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    // Counts are quantised to whole encoder edges on the motor shaft.
+    const double true_counts = (q[i] + encoder_jump_[i]) * counts_per_rad_[i];
+    std::int64_t counts = static_cast<std::int64_t>(std::floor(true_counts)) + powerup_counts_[i];
+    if (encoder_fault_[i] == EncoderFault::kFrozen) counts = frozen_counts_[i];
+    sample_.encoder_counts[i] = counts;
+    // Home switch: a cam that is on for every angle above the switch's edge.
+    if (q[i] >= params_.home_angle[i]) sample_.home_switches |= static_cast<std::uint16_t>(1u << i);
+  }
+}
+
+void SimJointsController::sampleFt() {
+  // The sensor electronics: MuJoCo's ideal wrench plus a constant bias and white noise,
+  // saturated per channel at the sensor's range.
+  const FtSample ideal = plant_.ftSample();
+  hal::FtRawSample& ft = state_.ft;
+  if (ft_fault_ == FtFault::kFrozen) return;  // no new sample: counter and values stay
+  ft.status = 0;
+  for (int k = 0; k < 3; ++k) {
+    ft.wrench_ft[k] =
+        ideal.force_ft[k] + params_.ft_bias[k] + params_.ft_noise_force * unit_normal_(rng_);
+    ft.wrench_ft[k + 3] =
+        ideal.torque_ft[k] + params_.ft_bias[k + 3] + params_.ft_noise_torque * unit_normal_(rng_);
+  }
+  for (int k = 0; k < 6; ++k) {
+    const double range = k < 3 ? params_.ft_range_force : params_.ft_range_torque;
+    if (std::abs(ft.wrench_ft[k]) >= range) ft.status |= hal::ft_status::kSaturated;
+    ft.wrench_ft[k] = std::clamp(ft.wrench_ft[k], -range, range);
+  }
+  if (ft_fault_ == FtFault::kSaturated) {
+    ft.wrench_ft[2] = params_.ft_range_force;
+    ft.status |= hal::ft_status::kSaturated;
+  }
+  if (ft_fault_ == FtFault::kNaN) ft.wrench_ft[0] = std::numeric_limits<double>::quiet_NaN();
+  if (ft_fault_ == FtFault::kError) ft.status |= hal::ft_status::kError;
+  ft.counter += 1;
+}
+
+void SimJointsController::publish(std::uint32_t sequence, JointSpaceCommand mode) {
+  state_.sequence_echo = sequence;
+  state_.c_js = mode;
+  state_.q_s = firmware_.q_s();
+  state_.dq_s = firmware_.dq_s();
+  state_.tau_d = out_.tau_d;
+  state_.digital_inputs = inputs_;
+  for (int i = 0; i < kNumJoints; ++i) {
+    std::uint16_t flags = firmware_.sensedFlags(i);
+    flags |= static_cast<std::uint16_t>(out_.joint_flags[i] &
+                                        (joint_flags::kEnabled | joint_flags::kFaultFollowing));
+    if (brake_on_[i]) flags |= joint_flags::kBrakeEngaged;
+    if (drive_fault_[i] == DriveFault::kOverCurrent) flags |= joint_flags::kFaultOverCurrent;
+    if (drive_fault_[i] == DriveFault::kDriveError) flags |= joint_flags::kFaultDrive;
+    if (drive_fault_[i] != DriveFault::kNone) {
+      flags &= static_cast<std::uint16_t>(~joint_flags::kEnabled);
+    }
+    if (encoder_fault_[i] == EncoderFault::kFrozen) flags |= joint_flags::kFaultEncoder;
+    state_.joint_flags[i] = flags;
+  }
+  sampleFt();
+}
+
+hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
+  if (!active_) return hal::HalStatus::kNotActive;
+  // 1. The firmware: torque demands from the latest sample and this command.
+  FirmwareCommand fw;
+  fw.c_js = command.c_js;
+  fw.q_sd = command.q_sd;
+  fw.dq_ff = command.dq_ff;
+  fw.features = command.features;
+  firmware_.control(fw, out_);
+
+  // 2. Drives: current loop (first-order lag), saturation at the effort limit, faults.
+  const double dt = plant_.timestep();
+  const double a = params_.current_time_constant > 0.0
+                       ? 1.0 - std::exp(-dt / params_.current_time_constant)
+                       : 1.0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const bool faulted = drive_fault_[i] != DriveFault::kNone;
+    const double demand = (out_.drives_enabled && !faulted) ? out_.tau_d[i] : 0.0;
+    tau_current_[i] += a * (demand - tau_current_[i]);
+    const double limit = model_.limits()[i].effort;
+    tau_applied_[i] = std::clamp(tau_current_[i], -limit, limit);
+    const bool brake = out_.brakes_engaged;
+    if (brake != brake_on_[i]) {
+      plant_.setBrake(i, brake, params_.brake_torque[i]);
+      brake_on_[i] = brake;
+    }
+  }
+  plant_.setJointTorque(tau_applied_);
+
+  // 3. One 1 ms period of physics.
+  plant_.step();
+
+  // 4. Sample the sensors; the firmware reads them, and that is the state the PC reads next.
+  sample();
+  firmware_.sense(sample_);
+  state_.board_tick += 1;
+  publish(command.sequence, command.c_js);
+  return hal::HalStatus::kOk;
+}
+
+}  // namespace remedi::sim
