@@ -37,14 +37,24 @@
   </asset>
 
   <default>
-    <!-- contype/conaffinity: arm (2) collides with environment (1), not with itself. -->
+    <!-- contype/conaffinity: arm (2) and probe (4) collide with the environment (1), not
+         with themselves. -->
     <default class="arm">
       <geom contype="2" conaffinity="0" material="arm_white" condim="3" friction="0.6 0.005 0.0001"/>
       <joint limited="true"/>
       <motor ctrllimited="true"/>
     </default>
     <default class="env">
-      <geom contype="1" conaffinity="2" condim="3"/>
+      <geom contype="1" conaffinity="6" condim="3"/>
+    </default>
+    <!-- The patient: rigid for the arm's links (2), not for the probe (4), whose contact
+         with the skin is the tissue law in sim/tissue.cpp. -->
+    <default class="patient">
+      <geom contype="1" conaffinity="2" condim="3" material="skin"/>
+    </default>
+    <!-- The probe: collides with bed and floor, never rigidly with the patient. -->
+    <default class="probe">
+      <geom contype="4" conaffinity="0" condim="3" material="probe_body"/>
     </default>
     <default class="decor">
       <geom contype="0" conaffinity="0"/>
@@ -83,17 +93,17 @@
     <!-- Supine patient along y, head towards -y, left side towards the robot (-x).
          Rigid geometry for now; the probe-skin contact law lives in sim/. -->
     <body name="patient" pos="0.62 0 -0.17">
-      <geom name="abdomen" class="env" type="ellipsoid" pos="0 0.2 0" size="0.17 0.2 0.2" material="skin"/>
-      <geom name="chest" class="env" type="ellipsoid" pos="0 -0.15 0" size="0.19 0.2 0.22" material="skin"/>
-      <geom name="pelvis" class="env" type="ellipsoid" pos="0 0.45 0" size="0.18 0.15 0.16" material="gown"/>
-      <geom name="neck" class="env" type="capsule" fromto="0 -0.33 0.06 0 -0.42 0.07" size="0.055" material="skin"/>
-      <geom name="head" class="env" type="sphere" pos="0 -0.53 0.09" size="0.1" material="skin"/>
-      <geom name="arm_left_upper" class="env" type="capsule" fromto="-0.22 -0.27 0.04 -0.25 0.0 0.02" size="0.045" material="skin"/>
-      <geom name="arm_left_lower" class="env" type="capsule" fromto="-0.25 0.0 0.02 -0.24 0.26 0.03" size="0.038" material="skin"/>
-      <geom name="arm_right_upper" class="env" type="capsule" fromto="0.22 -0.27 0.04 0.25 0.0 0.02" size="0.045" material="skin"/>
-      <geom name="arm_right_lower" class="env" type="capsule" fromto="0.25 0.0 0.02 0.24 0.26 0.03" size="0.038" material="skin"/>
-      <geom name="leg_left" class="env" type="capsule" fromto="-0.09 0.55 0.04 -0.1 1.22 0.04" size="0.07" material="gown"/>
-      <geom name="leg_right" class="env" type="capsule" fromto="0.09 0.55 0.04 0.1 1.22 0.04" size="0.07" material="gown"/>
+      <geom name="abdomen" class="patient" type="ellipsoid" pos="0 0.2 0" size="0.17 0.2 0.2" material="skin"/>
+      <geom name="chest" class="patient" type="ellipsoid" pos="0 -0.15 0" size="0.19 0.2 0.22" material="skin"/>
+      <geom name="pelvis" class="patient" type="ellipsoid" pos="0 0.45 0" size="0.18 0.15 0.16" material="gown"/>
+      <geom name="neck" class="patient" type="capsule" fromto="0 -0.33 0.06 0 -0.42 0.07" size="0.055" material="skin"/>
+      <geom name="head" class="patient" type="sphere" pos="0 -0.53 0.09" size="0.1" material="skin"/>
+      <geom name="arm_left_upper" class="patient" type="capsule" fromto="-0.22 -0.27 0.04 -0.25 0.0 0.02" size="0.045" material="skin"/>
+      <geom name="arm_left_lower" class="patient" type="capsule" fromto="-0.25 0.0 0.02 -0.24 0.26 0.03" size="0.038" material="skin"/>
+      <geom name="arm_right_upper" class="patient" type="capsule" fromto="0.22 -0.27 0.04 0.25 0.0 0.02" size="0.045" material="skin"/>
+      <geom name="arm_right_lower" class="patient" type="capsule" fromto="0.25 0.0 0.02 0.24 0.26 0.03" size="0.038" material="skin"/>
+      <geom name="leg_left" class="patient" type="capsule" fromto="-0.09 0.55 0.04 -0.1 1.22 0.04" size="0.07" material="gown"/>
+      <geom name="leg_right" class="patient" type="capsule" fromto="0.09 0.55 0.04 0.1 1.22 0.04" size="0.07" material="gown"/>
     </body>
 
     <camera name="overview" pos="1.7 1.5 0.9" xyaxes="-0.7446 0.6675 0 -0.3049 -0.3401 0.8896" fovy="45"/>
@@ -149,10 +159,10 @@
                     <body name="probe" pos="0 0 0.035">
                       <inertial pos="0 0 0.07" mass="0.35" diaginertia="0.0007729166666666667 0.0008195833333333333 9.916666666666667e-05"/>
                       <site name="ft" pos="0 0 0" size="0.005" group="4"/>
-                      <geom name="probe_mount" type="cylinder" fromto="0 0 0 0 0 0.02" size="0.032" material="steel"/>
-                      <geom name="probe_handle" type="capsule" fromto="0 0 0.035 0 0 0.11" size="0.019" material="probe_body"/>
-                      <geom name="probe_neck" type="box" pos="0 0 0.125" size="0.012 0.022 0.018" material="probe_body"/>
-                      <geom name="probe_head" type="cylinder" fromto="0 -0.03 0.147 0 0.03 0.147" size="0.013" material="probe_face"/>
+                      <geom name="probe_mount" class="probe" type="cylinder" fromto="0 0 0 0 0 0.02" size="0.032" material="steel"/>
+                      <geom name="probe_handle" class="probe" type="capsule" fromto="0 0 0.035 0 0 0.11" size="0.019" material="probe_body"/>
+                      <geom name="probe_neck" class="probe" type="box" pos="0 0 0.125" size="0.012 0.022 0.018" material="probe_body"/>
+                      <geom name="probe_head" class="probe" type="cylinder" fromto="0 -0.03 0.147 0 0.03 0.147" size="0.013" material="probe_face"/>
                       <site name="tip" pos="0 0 0.16" euler="0 -1.5707963267948966 0" size="0.004" group="4"/>
                     </body>
                   </body>

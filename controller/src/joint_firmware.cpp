@@ -72,7 +72,7 @@ void JointFirmware::sense(const FirmwareSample& sample) {
     if (homed_[i] || !(edges & (1u << i))) continue;
     const double cpr = params_.joints[i].counts_per_rad;
     const double q_before = q_s_[i];
-    offset_counts_[i] = sample.encoder_counts[i] - std::llround(params_.joints[i].home_angle * cpr);
+    offset_counts_[i] = sample.edge_counts[i] - std::llround(params_.joints[i].home_angle * cpr);
     homed_[i] = true;
     q_s_[i] = static_cast<double>(sample.encoder_counts[i] - offset_counts_[i]) / cpr;
     // Keep the hold position continuous across the jump of the angle's zero.

@@ -108,8 +108,12 @@ void SimJointsController::sample() {
     std::int64_t counts = static_cast<std::int64_t>(std::floor(true_counts)) + powerup_counts_[i];
     if (encoder_fault_[i] == EncoderFault::kFrozen) counts = frozen_counts_[i];
     sample_.encoder_counts[i] = counts;
-    // Home switch: a cam that is on for every angle above the switch's edge.
+    // Home switch: a cam that is on for every angle above the switch's edge; the encoder
+    // interface captures the count at which the edge passes.
     if (q[i] >= params_.home_angle[i]) sample_.home_switches |= static_cast<std::uint16_t>(1u << i);
+    sample_.edge_counts[i] = static_cast<std::int64_t>(std::floor(
+                                 (params_.home_angle[i] + encoder_jump_[i]) * counts_per_rad_[i])) +
+                             powerup_counts_[i];
   }
 }
 

@@ -160,12 +160,11 @@ TEST_CASE_METHOD(test::MujocoTest, "Encoders are quantised, offset until homed, 
   }
   REQUIRE(rig.state.joint_flags[0] & joint_flags::kHomed);
   rig.tick();
+  rig.board.read(rig.state);  // the sample taken after the last step, as the plant is now
   const double cpr0 = sim::countsPerRad(rig.plant_params, 0);
   INFO("homed angle " << rig.state.q_s[0] << " true " << rig.plant.q()[0]);
-  // The latch happens at the first sample past the edge: within one control period of
-  // motion at the homing speed limit, plus quantisation.
-  const double period_motion = rig.firmware.homing_velocity_limit * 0.001;
-  CHECK(std::abs(rig.state.q_s[0] - rig.plant.q()[0]) < period_motion + 3.0 / cpr0);
+  // The encoder interface captures the count at the edge: the latch is exact to a count.
+  CHECK(std::abs(rig.state.q_s[0] - rig.plant.q()[0]) < 2.0 / cpr0);
   // Joints not yet homed keep their offset.
   CHECK(std::abs(rig.state.q_s[3] - rig.plant.q()[3]) > 0.5);
 }

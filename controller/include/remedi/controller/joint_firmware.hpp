@@ -43,6 +43,9 @@ struct FirmwareParams {
 struct FirmwareSample {
   std::array<std::int64_t, kNumJoints> encoder_counts{};  ///< raw incremental counts
   std::uint16_t home_switches = 0;                        ///< bit i: joint i's home switch on
+  /// Counts captured by the encoder interface at each joint's last home-switch edge (a
+  /// hardware capture input, so the latch does not depend on the joint's speed).
+  std::array<std::int64_t, kNumJoints> edge_counts{};
 };
 
 /// The command as the board applies it.
