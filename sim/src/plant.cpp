@@ -110,6 +110,7 @@ Plant::Plant(Plant&& other) noexcept
     : model_(other.model_),
       data_(other.data_),
       scratch_(other.scratch_),
+      hook_(other.hook_),
       source_(std::move(other.source_)),
       qpos_adr_(other.qpos_adr_),
       dof_adr_(other.dof_adr_),
@@ -151,7 +152,16 @@ void Plant::setJointTorque(const Vector7d& tau) {
   for (int i = 0; i < kNumJoints; ++i) data_->ctrl[actuator_[i]] = tau[i];
 }
 
-void Plant::step() { mj_step(model_, data_); }
+void Plant::step() {
+  if (!hook_) {
+    mj_step(model_, data_);
+    return;
+  }
+  // Positions and velocities first, then the hook's forces, then dynamics and integration.
+  mj_step1(model_, data_);
+  hook_->beforeStep(*this);
+  mj_step2(model_, data_);
+}
 
 void Plant::setBrake(int joint, bool engaged, double holding_torque) {
   // A brake is a large dry friction plus a stiff viscous term; the damping is integrated

@@ -28,6 +28,17 @@ struct FtSample {
   Vector3d torque_ft = Vector3d::Zero();  ///< [N m], about the frame's origin
 };
 
+class Plant;
+
+/// Something that applies forces computed from the current state before each step (the
+/// tissue contact). Called between mj_step1 and mj_step2, so positions and velocities are
+/// those of the step being taken.
+class StepHook {
+ public:
+  virtual ~StepHook() = default;
+  virtual void beforeStep(Plant& plant) = 0;
+};
+
 class Plant {
  public:
   /// Loads an MJCF file. Throws PlantError naming the path and MuJoCo's message.
@@ -48,6 +59,8 @@ class Plant {
   void setJointTorque(const Vector7d& tau);
   /// Advances the simulation by one timestep (1 ms).
   void step();
+  /// Installs (or with nullptr removes) the hook called inside every step.
+  void setStepHook(StepHook* hook) { hook_ = hook; }
   /// Engages or releases joint i's brake: while engaged the joint's dry friction becomes
   /// `holding_torque` [N m] and a stiff viscous term (integrated implicitly by MuJoCo)
   /// stops creep; released restores the MJCF's harmonic-gear friction and damping.
@@ -88,6 +101,7 @@ class Plant {
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
   mjData* scratch_ = nullptr;  // for gravityTorque()
+  StepHook* hook_ = nullptr;
   std::string source_;
   std::array<int, kNumJoints> qpos_adr_{};
   std::array<int, kNumJoints> dof_adr_{};

@@ -1,0 +1,83 @@
+// The probe-skin contact: a nonlinear, physically parameterised tissue law applied to the
+// probe through MuJoCo, because MuJoCo's own soft contact (solref/solimp) is acceleration
+// based and depends on the effective mass of whatever touches it, so it cannot give a
+// force-indentation law in N per mm by itself (DESIGN.md).
+//
+// Law (Hunt-Crossley):  F_n = k d^n + lambda d^n d',  F_n >= 0, with d the indentation of the
+// probe tip into the skin along the skin's outward normal [m] and d' its rate [m/s].
+// Gel friction:         F_t = -mu F_n v_t / max(|v_t|, v_slip), a regularised Coulomb law.
+// The skin is the surface of the patient's ellipsoids ("abdomen", "chest"), which breathe
+// along their normal. The probe's geoms do not collide with the patient; the arm's links do.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "remedi/sim/plant.hpp"
+
+namespace remedi::sim {
+
+/// Tissue of one skin region.
+struct TissueParams {
+  double stiffness = 5443.0;  ///< k [N/m^n]
+  double exponent = 1.5;      ///< n [-]
+  double damping = 2500.0;    ///< lambda [N s/m^(n+1)], the Hunt-Crossley damping
+  double friction = 0.1;      ///< mu of ultrasound gel on skin [-]
+};
+
+struct PatientParams {
+  TissueParams abdomen;
+  TissueParams chest{21500.0, 1.5, 10000.0, 0.1};
+  double breathing_amplitude = 0.004;  ///< peak-to-peak rise of the skin [m]
+  double breathing_rate = 0.25;        ///< breaths per second [Hz] (15 per minute)
+  double slip_velocity = 0.01;         ///< friction regularisation v_slip [m/s]
+};
+
+/// Ground truth of the contact at the last step, for logs and tests.
+struct ContactTruth {
+  bool in_contact = false;
+  int region = -1;                        ///< index into PatientParams regions, -1 none
+  double indentation = 0.0;               ///< d [m]
+  double indentation_rate = 0.0;          ///< d' [m/s]
+  Vector3d normal_S0 = Vector3d::UnitZ(); ///< skin's outward normal at the contact
+  Vector3d f_S0 = Vector3d::Zero();       ///< force the patient exerts on the probe [N]
+  Vector3d p_S0 = Vector3d::Zero();       ///< where it acts (the probe tip) [m]
+};
+
+class TissueContact : public StepHook {
+ public:
+  /// Resolves the skin geoms, the probe body and tip site in `plant`, removes rigid
+  /// probe-patient contacts, and registers itself as the plant's step hook.
+  TissueContact(Plant& plant, const PatientParams& params);
+  ~TissueContact() override;
+  TissueContact(const TissueContact&) = delete;
+  TissueContact& operator=(const TissueContact&) = delete;
+
+  /// Called by the plant before every step: moves the skin (breathing), computes the law
+  /// and applies it to the probe body as xfrc_applied.
+  void beforeStep(Plant& plant) override;
+
+  const ContactTruth& truth() const { return truth_; }
+  const PatientParams& params() const { return params_; }
+  /// Breathing displacement of the skin along its normal at time t [m], in [0, amplitude].
+  double breathing(double t) const;
+  /// Signed distance from p to region r's skin (negative inside), first order in the
+  /// ellipsoid's implicit function, exact on its principal axes; fills the outward normal.
+  double signedDistance(int region, const Vector3d& p_S0, double t, Vector3d& normal_S0) const;
+  /// The law itself: normal force [N] for indentation d [m] and rate d' [m/s] in region r.
+  double normalForce(int region, double d, double d_dot) const;
+
+ private:
+  static constexpr int kRegions = 2;
+  Plant& plant_;
+  PatientParams params_;
+  std::array<int, kRegions> geom_{};
+  std::array<Vector3d, kRegions> semi_axes_{};  // at rest (exhaled)
+  int probe_body_ = -1;
+  int tip_site_ = -1;
+  double last_indentation_ = 0.0;
+  int last_region_ = -1;
+  ContactTruth truth_;
+};
+
+}  // namespace remedi::sim

@@ -1,0 +1,146 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "remedi/scenarios/arm_params_yaml.hpp"
+#include "remedi/scenarios/params_yaml.hpp"
+#include "remedi/scenarios/yaml_util.hpp"
+#include "remedi/sim/sim_joints_controller.hpp"
+#include "remedi/sim/tissue.hpp"
+#include "support/ik_solve.hpp"
+#include "support/mujoco_fixture.hpp"
+
+using namespace remedi;
+
+namespace {
+
+// Top of the abdomen ellipsoid at rest, from the MJCF: patient body at (0.62, 0, -0.17),
+// abdomen geom at (0, 0.2, 0) with semi-axes (0.17, 0.2, 0.2).
+const Vector3d kAbdomenTop(0.62, 0.2, 0.03);
+
+// Probe pointing straight down (x_P = -z), transducer array along +x of S0.
+Matrix3d probeDown() {
+  Matrix3d R;
+  R.col(0) = -Vector3d::UnitZ();
+  R.col(1) = Vector3d::UnitX();
+  R.col(2) = R.col(0).cross(R.col(1));
+  return R;
+}
+
+struct Rig {
+  RobotModel model = RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
+  sim::Plant plant{test::projectPath("models/remedi_scene.xml")};
+  sim::PlantParams plant_params = scenarios::loadPlantParams(
+      scenarios::loadYamlFile(test::projectPath("models/plant.yaml")), "plant.yaml");
+  FirmwareParams firmware = scenarios::loadFirmwareParams(
+      scenarios::loadYamlFile(test::projectPath("models/firmware.yaml")), "firmware.yaml", model,
+      plant_params);
+  Vector7d q_init = scenarios::loadArmParams(test::projectPath("models/arm_params.yaml")).q_init;
+};
+
+}  // namespace
+
+TEST_CASE_METHOD(test::MujocoTest, "Skin distance is exact on the ellipsoid's axis") {
+  Rig rig;
+  sim::PatientParams patient;
+  patient.breathing_amplitude = 0.0;
+  sim::TissueContact tissue(rig.plant, patient);
+  Vector3d n;
+  CHECK(tissue.signedDistance(0, kAbdomenTop + Vector3d(0, 0, 0.05), 0.0, n) ==
+        Approx(0.05).margin(1e-12));
+  CHECK((n - Vector3d::UnitZ()).norm() < 1e-12);
+  CHECK(tissue.signedDistance(0, kAbdomenTop - Vector3d(0, 0, 0.012), 0.0, n) ==
+        Approx(-0.012).margin(1e-12));
+  // On the side (x axis of the ellipsoid) the normal points sideways.
+  CHECK(tissue.signedDistance(0, Vector3d(0.62 - 0.17 - 0.01, 0.2, -0.17), 0.0, n) ==
+        Approx(0.01).margin(1e-12));
+  CHECK((n + Vector3d::UnitX()).norm() < 1e-12);
+}
+
+TEST_CASE_METHOD(test::MujocoTest, "Breathing raises the skin by its amplitude at the set rate") {
+  Rig rig;
+  sim::PatientParams patient;
+  patient.breathing_amplitude = 0.004;
+  patient.breathing_rate = 0.25;
+  sim::TissueContact tissue(rig.plant, patient);
+  Vector3d n;
+  // Inhaled at half a period (2 s): the top is 4 mm higher.
+  CHECK(tissue.signedDistance(0, kAbdomenTop, 2.0, n) == Approx(-0.004).margin(1e-12));
+  CHECK(tissue.signedDistance(0, kAbdomenTop, 4.0, n) == Approx(0.0).margin(1e-12));
+  // The rendered geom follows.
+  rig.plant.reset(rig.q_init);
+  for (int k = 0; k < 2000; ++k) rig.plant.step();
+  const int abdomen = rig.plant.id(mjOBJ_GEOM, "abdomen");
+  CHECK(rig.plant.model()->geom_size[3 * abdomen + 2] == Approx(0.2 + 0.004).margin(1e-5));
+}
+
+TEST_CASE_METHOD(test::MujocoTest, "Quasi-static pressing follows the tissue law within 2%") {
+  Rig rig;
+  sim::PatientParams patient;
+  patient.breathing_amplitude = 0.0;
+  sim::TissueContact tissue(rig.plant, patient);
+  sim::SimJointsController board(rig.plant, rig.model, rig.firmware, rig.plant_params, 1);
+  REQUIRE(board.configure() == hal::HalStatus::kOk);
+  REQUIRE(board.activate() == hal::HalStatus::kOk);
+
+  bool ok = false;
+  const Vector7d q_above =
+      test::solveTipPose(rig.model, rig.q_init, kAbdomenTop + Vector3d(0, 0, 0.01), probeDown(), &ok);
+  REQUIRE(ok);
+  board.reset(q_above, true);
+  hal::JointsState state;
+  hal::JointsCommand cmd;
+  cmd.c_js = JointSpaceCommand::kTrack;
+  cmd.q_sd = q_above;
+  int checked = 0;
+  for (double target_depth : {0.005, 0.010, 0.015, 0.020, 0.025}) {
+    const Vector7d q_target = test::solveTipPose(
+        rig.model, q_above, kAbdomenTop - Vector3d(0, 0, target_depth), probeDown(), &ok);
+    REQUIRE(ok);
+    // Move there slowly (2 s), then settle (1 s).
+    const Vector7d q_start = cmd.q_sd;
+    for (int k = 0; k < 3000; ++k) {
+      const double s = std::min(1.0, k / 2000.0);
+      cmd.q_sd = q_start + (q_target - q_start) * (3 * s * s - 2 * s * s * s);
+      board.read(state);
+      ++cmd.sequence;
+      board.write(cmd);
+    }
+    const sim::ContactTruth& c = tissue.truth();
+    REQUIRE(c.in_contact);
+    // Independent oracle: indentation from the tip's height under the ellipsoid's top.
+    const double depth = kAbdomenTop.z() - rig.plant.X_S0_P().translation().z();
+    const double law = patient.abdomen.stiffness * std::pow(depth, patient.abdomen.exponent);
+    INFO("target " << target_depth << " m, depth " << depth << " m, force " << c.f_S0.transpose()
+                   << " N, law " << law << " N");
+    CHECK(c.f_S0.z() == Approx(law).epsilon(0.02));
+    CHECK(std::abs(c.indentation - depth) < 1e-5);
+    // At rest the gel friction carries no load: the force is along the normal.
+    CHECK(c.f_S0.head<2>().norm() < 0.02 * law);
+    ++checked;
+  }
+  CHECK(checked == 5);
+  // The probe never touches the patient through MuJoCo's rigid contacts.
+  const mjModel* m = rig.plant.model();
+  const int probe = rig.plant.id(mjOBJ_BODY, "probe");
+  for (int i = 0; i < rig.plant.data()->ncon; ++i) {
+    const mjContact& con = rig.plant.data()->contact[i];
+    CHECK(m->geom_bodyid[con.geom1] != probe);
+    CHECK(m->geom_bodyid[con.geom2] != probe);
+  }
+  requireNoWarnings(rig.plant);
+}
+
+TEST_CASE_METHOD(test::MujocoTest, "Default tissue: about 10 N at 10-20 mm on the abdomen") {
+  sim::PatientParams patient;
+  Rig rig;
+  sim::TissueContact tissue(rig.plant, patient);
+  CHECK(tissue.normalForce(0, 0.010, 0.0) > 5.0);
+  CHECK(tissue.normalForce(0, 0.020, 0.0) < 20.0);
+  // The chest is stiffer at every depth, and nothing pulls the probe in.
+  for (double d : {0.002, 0.005, 0.01, 0.02}) {
+    CHECK(tissue.normalForce(1, d, 0.0) > tissue.normalForce(0, d, 0.0));
+  }
+  CHECK(tissue.normalForce(0, 0.01, -10.0) == 0.0);
+  CHECK(tissue.normalForce(0, -0.01, 0.0) == 0.0);
+}
