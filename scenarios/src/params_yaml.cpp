@@ -124,4 +124,46 @@ sim::PlantParams loadPlantParams(const YAML::Node& tree, const std::string& sour
   return p;
 }
 
+sim::PatientParams loadPatientParams(const YAML::Node& tree, const std::string& source) {
+  rejectUnknownKeys(tree, source, {"abdomen", "chest", "breathing", "slip_velocity"}, "");
+  auto tissue = [&](const std::string& region) {
+    const YAML::Node node = tree[region];
+    rejectUnknownKeys(node, source, {"stiffness", "exponent", "damping", "friction"},
+                      region + ".");
+    sim::TissueParams t;
+    t.stiffness = positive(source, node["stiffness"], region + ".stiffness");
+    t.exponent = positive(source, node["exponent"], region + ".exponent");
+    if (t.exponent < 1.0 || t.exponent > 3.0) {
+      fail(source, node["exponent"], region + ".exponent", "a number in [1, 3]",
+           describe(node["exponent"]));
+    }
+    t.damping = readNumber(source, node["damping"], region + ".damping");
+    t.friction = readNumber(source, node["friction"], region + ".friction");
+    if (t.damping < 0.0) fail(source, node["damping"], region + ".damping", "a number >= 0",
+                              describe(node["damping"]));
+    if (t.friction < 0.0 || t.friction > 1.0) {
+      fail(source, node["friction"], region + ".friction", "a number in [0, 1]",
+           describe(node["friction"]));
+    }
+    return t;
+  };
+  sim::PatientParams p;
+  p.abdomen = tissue("abdomen");
+  p.chest = tissue("chest");
+  const YAML::Node breathing = tree["breathing"];
+  rejectUnknownKeys(breathing, source, {"amplitude", "rate"}, "breathing.");
+  p.breathing_amplitude = readNumber(source, breathing["amplitude"], "breathing.amplitude");
+  p.breathing_rate = readNumber(source, breathing["rate"], "breathing.rate");
+  if (p.breathing_amplitude < 0.0 || p.breathing_amplitude > 0.05) {
+    fail(source, breathing["amplitude"], "breathing.amplitude", "a number in [0, 0.05] m",
+         describe(breathing["amplitude"]));
+  }
+  if (p.breathing_rate < 0.0 || p.breathing_rate > 2.0) {
+    fail(source, breathing["rate"], "breathing.rate", "a number in [0, 2] Hz",
+         describe(breathing["rate"]));
+  }
+  p.slip_velocity = positive(source, tree["slip_velocity"], "slip_velocity");
+  return p;
+}
+
 }  // namespace remedi::scenarios

@@ -144,3 +144,20 @@ TEST_CASE_METHOD(test::MujocoTest, "Default tissue: about 10 N at 10-20 mm on th
   CHECK(tissue.normalForce(0, 0.01, -10.0) == 0.0);
   CHECK(tissue.normalForce(0, -0.01, 0.0) == 0.0);
 }
+
+TEST_CASE("models/patient.yaml loads; bad tissue values are rejected with the key") {
+  const auto tree = scenarios::loadYamlFile(test::projectPath("models/patient.yaml"));
+  const sim::PatientParams p = scenarios::loadPatientParams(tree, "patient.yaml");
+  CHECK(p.abdomen.stiffness == 5443.0);
+  CHECK(p.chest.stiffness > p.abdomen.stiffness);
+  CHECK(p.breathing_rate == 0.25);
+  YAML::Node bad = YAML::Clone(tree);
+  bad["abdomen"]["exponent"] = 7;
+  CHECK_THROWS_WITH(scenarios::loadPatientParams(bad, "p.yaml"),
+                    Catch::Matchers::Contains("abdomen.exponent") &&
+                        Catch::Matchers::Contains("[1, 3]"));
+  YAML::Node unknown = YAML::Clone(tree);
+  unknown["liver"] = 1;
+  CHECK_THROWS_WITH(scenarios::loadPatientParams(unknown, "p.yaml"),
+                    Catch::Matchers::Contains("liver") && Catch::Matchers::Contains("unknown key"));
+}

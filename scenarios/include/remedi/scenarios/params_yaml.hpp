@@ -10,6 +10,7 @@
 
 #include "remedi/controller/joint_firmware.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
+#include "remedi/sim/tissue.hpp"
 
 namespace remedi::scenarios {
 
@@ -18,5 +19,6 @@ namespace remedi::scenarios {
 FirmwareParams loadFirmwareParams(const YAML::Node& tree, const std::string& source,
                                   const RobotModel& model, const sim::PlantParams& plant);
 sim::PlantParams loadPlantParams(const YAML::Node& tree, const std::string& source);
+sim::PatientParams loadPatientParams(const YAML::Node& tree, const std::string& source);
 
 }  // namespace remedi::scenarios
