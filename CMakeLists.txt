@@ -42,6 +42,7 @@ add_subdirectory(hal)
 add_subdirectory(sim)
 add_subdirectory(scenarios)
 add_subdirectory(apps)
+add_subdirectory(fuzz)
 
 include(CTest)
 if(BUILD_TESTING)

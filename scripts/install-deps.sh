@@ -18,6 +18,7 @@ packages=(
   libcli11-dev           # the remedi command line
   nlohmann-json3-dev     # summary.json and the JSON printed by remedi fk
   ffmpeg                 # H.264 video encoding
+  clang libclang-rt-14-dev  # libFuzzer target of the wire protocol (scripts/fuzz.sh)
 )
 
 missing=()

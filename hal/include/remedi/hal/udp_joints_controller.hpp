@@ -1,0 +1,104 @@
+// The real JointsController behind the seam: the PC side of the UDP protocol
+// (docs/jointscontroller-protocol.md). One exchange per 1 ms tick: write() sends one
+// command datagram, read() drains the socket and keeps the newest valid state. The socket
+// is non-blocking; read() may wait a bounded time (ppoll) for the state echoing the last
+// command, which lockstep runs against the emulator need. Allocation-free in read()/write().
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "remedi/hal/joints_controller.hpp"
+#include "remedi/hal/udp_link_stats.hpp"
+#include "remedi/hal/udp_socket.hpp"
+#include "remedi/hal/wire.hpp"
+#include "remedi/hal/wire_filter.hpp"
+
+namespace remedi::hal {
+
+struct UdpJointsControllerConfig {
+  std::string board_host = "127.0.0.1";  ///< the board's address (IPv4 or a name)
+  std::uint16_t board_port = 0;          ///< the board's UDP port
+  std::string local_host;                ///< address to bind; "" = any
+  std::uint16_t local_port = 0;          ///< port to bind; 0 = ephemeral
+  /// read() returns kError once this many consecutive read() calls (1 ms ticks) found no
+  /// valid new state [ticks = ms]; then it stays kError until activate().
+  int state_timeout_ms = 10;
+  /// In read(): wait up to this long for the state echoing the last command sent [us].
+  /// 0 = purely non-blocking. Lockstep runs on loopback use a few ms.
+  int receive_wait_us = 0;
+  /// activate(): how long to wait for the board's answer to the link start [ms].
+  int activate_timeout_ms = 1000;
+  /// activate(): the link start is repeated at this period until answered [ms].
+  int link_start_retry_ms = 20;
+};
+
+class UdpJointsController : public JointsController {
+ public:
+  explicit UdpJointsController(UdpJointsControllerConfig config);
+
+  /// Validates the config, resolves the board's address, opens and binds the socket.
+  /// On failure returns kError and lastError() says why.
+  HalStatus configure() override;
+  /// Sends a link start (c_js = Hold) and waits for the board's answering state, which the
+  /// first read() then returns. kError (lastError()) when the board does not answer.
+  HalStatus activate() override;
+  /// Sends one drives-off command (sequence = last + 1); the board's watchdog covers a loss.
+  HalStatus deactivate() override;
+  HalStatus read(JointsState& state) override;
+  HalStatus write(const JointsCommand& command) override;
+
+  /// Why the last call returned kError ("" when it did not).
+  std::string_view lastError() const { return std::string_view(error_.data()); }
+  const UdpLinkStats& stats() const { return stats_; }
+  void resetStats() { stats_ = UdpLinkStats(); }
+  /// The bound local address (valid after configure()).
+  UdpAddress localAddress() const { return socket_.localAddress(); }
+  UdpAddress boardAddress() const { return board_; }
+  const UdpJointsControllerConfig& config() const { return config_; }
+
+ private:
+  // One sent command, for the round-trip time of the state that echoes it.
+  struct SentRecord {
+    std::uint32_t sequence = 0;
+    std::int64_t sent_ns = 0;  // steady clock [ns]
+    bool pending = false;
+  };
+  static constexpr std::size_t kSentRing = 256;  // power of two
+
+  enum class Drain : std::uint8_t { kNothing, kNewState, kError };
+  // Receives every pending datagram; accepted states go to newest_. `linking`: only the
+  // answer to a link start is accepted.
+  Drain drain(bool linking);
+  void handleDatagram(std::size_t size, const UdpAddress& from, bool linking, bool& got);
+  bool sendCommand(const JointsCommand& command, std::uint8_t flags);
+  void setError(const char* format, ...) __attribute__((format(printf, 2, 3)));
+  static std::int64_t nowNs();
+
+  UdpJointsControllerConfig config_;
+  UdpSocket socket_;
+  UdpAddress board_;
+  UdpLinkStats stats_;
+  wire::SequenceFilter state_filter_;
+  std::array<SentRecord, kSentRing> sent_{};
+  std::array<std::uint8_t, wire::kMaxDatagramSize> rx_{};
+  std::array<std::uint8_t, wire::kCommandSize> tx_{};
+  std::array<char, 256> error_{};
+  std::array<char, 32> board_name_{};  // "A.B.C.D:PORT" for messages
+  JointsState newest_;
+  JointsState scratch_;             // decode target, copied to newest_ once accepted
+  std::uint64_t tick_ = 0;          // commands sent since configure() [1 ms ticks]
+  std::uint32_t last_sent_ = 0;     // sequence of the last command sent
+  std::uint32_t last_echo_ = 0;     // sequence_echo of the last accepted state
+  bool echo_armed_ = false;         // a state echoing a command of this session arrived
+  bool sent_in_session_ = false;    // write() was called since activate()
+  bool echo_of_last_sent_ = false;  // the state echoing last_sent_ has arrived
+  bool pending_ = false;            // newest_ not yet returned by read()
+  int ticks_without_state_ = 0;     // consecutive read() calls without a new state
+  bool configured_ = false, active_ = false, timed_out_ = false;
+};
+
+}  // namespace remedi::hal

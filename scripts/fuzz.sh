@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer target of the wire format with clang in build-fuzz/ and runs it for a
+# bounded time. Usage: scripts/fuzz.sh [SECONDS] (default 30). Exits non-zero on a crash
+# (the crashing input is left in build-fuzz/fuzz-artifacts/).
+# Needs clang and libFuzzer: Debian packages clang-14 and libclang-rt-14-dev.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+seconds="${1:-30}"
+if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then
+  echo "fuzz.sh: SECONDS: expected a positive integer, got '$seconds'" >&2
+  exit 2
+fi
+build="$root/build-fuzz"
+CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DBUILD_TESTING=OFF >/dev/null
+cmake --build "$build" --target remedi_fuzz_wire -j1 -- --no-print-directory
+
+corpus="$build/fuzz-corpus"
+artifacts="$build/fuzz-artifacts"
+mkdir -p "$corpus" "$artifacts"
+# libFuzzer exits non-zero on a crash, a leak or a sanitizer report; set -e passes it on.
+# fuzz/seeds/ holds one valid command and one valid state (mode byte 0x01 in front).
+"$build/fuzz/remedi_fuzz_wire" "$corpus" "$root/fuzz/seeds" -max_total_time="$seconds" \
+  -dict="$root/fuzz/wire.dict" -max_len=600 -print_final_stats=1 \
+  -artifact_prefix="$artifacts/"
