@@ -85,6 +85,14 @@ void DecisionMaker::enter(ArmState s, std::uint8_t row) {
   stopped_ = false;
 }
 
+void DecisionMaker::startIn(ArmState s) {
+  out_ = DecisionOutputs{};
+  out_.state = s;
+  out_.previous = s;
+  stopped_ = false;
+  setModes();
+}
+
 const DecisionOutputs& DecisionMaker::step(const DecisionInputs& in) {
   out_.entered = false;
   out_.command_rejected = false;

@@ -63,6 +63,7 @@ void JointFirmware::sense(const FirmwareSample& sample) {
   if (!started_) powerUp(sample);
   updateEstimates(sample);
   switches_ = sample.home_switches;
+  emergency_stop_ = sample.emergency_stop;
   // Homing: at an edge of a joint's home switch, latch the offset that makes the angle
   // read the switch's known position. Only while the board is in homing mode.
   const std::uint16_t edges = static_cast<std::uint16_t>(sample.home_switches ^ last_switches_);
@@ -91,18 +92,19 @@ std::uint16_t JointFirmware::sensedFlags(int i) const {
 }
 
 void JointFirmware::control(const FirmwareCommand& command, FirmwareOutput& out) {
+  const JointSpaceCommand mode = emergency_stop_ ? JointSpaceCommand::kDrivesOff : command.c_js;
   bool all_homed = true;
   for (bool h : homed_) all_homed = all_homed && h;
 
-  const bool enabled = drivesOn(command.c_js);
-  if (command.c_js == JointSpaceCommand::kHold && last_mode_ != JointSpaceCommand::kHold) {
+  const bool enabled = drivesOn(mode);
+  if (mode == JointSpaceCommand::kHold && last_mode_ != JointSpaceCommand::kHold) {
     q_hold_ = q_s_;
   }
   if (!enabled) {
     integral_.setZero();
     relay_sign_.setZero();
   }
-  last_mode_ = command.c_js;
+  last_mode_ = mode;
 
   // Gravity from the controller's model, only once the angles mean something.
   const bool gravity_on =
@@ -114,8 +116,7 @@ void JointFirmware::control(const FirmwareCommand& command, FirmwareOutput& out)
     out.tau_g.setZero();
   }
   const bool friction_on = enabled && (command.features & features::kFrictionCompensation);
-  const bool track =
-      command.c_js == JointSpaceCommand::kTrack || command.c_js == JointSpaceCommand::kHoming;
+  const bool track = mode == JointSpaceCommand::kTrack || mode == JointSpaceCommand::kHoming;
 
   for (int i = 0; i < kNumJoints; ++i) {
     const JointLoopParams& p = params_.joints[i];
@@ -160,7 +161,7 @@ void JointFirmware::control(const FirmwareCommand& command, FirmwareOutput& out)
   out.q_s = q_s_;
   out.dq_s = dq_s_;
   out.drives_enabled = enabled;
-  out.brakes_engaged = command.c_js == JointSpaceCommand::kDrivesOff;
+  out.brakes_engaged = mode == JointSpaceCommand::kDrivesOff;
 }
 
 }  // namespace remedi

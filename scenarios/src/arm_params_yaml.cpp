@@ -11,11 +11,17 @@ ArmParams loadArmParams(const std::string& path) {
   if (!root.IsMap()) fail(path, root, "(top level)", "a mapping of parameters", describe(root));
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
-    if (key != "q_init_deg") fail(path, kv.first, key, "one of: q_init_deg", "unknown key");
+    if (key != "q_init_deg" && key != "q_park_deg") {
+      fail(path, kv.first, key, "one of: q_init_deg, q_park_deg", "unknown key");
+    }
   }
   ArmParams params;
   const auto q = readNumbers(path, root["q_init_deg"], "q_init_deg", kNumJoints);
-  for (int i = 0; i < kNumJoints; ++i) params.q_init[i] = q[i] * std::numbers::pi / 180.0;
+  const auto park = readNumbers(path, root["q_park_deg"], "q_park_deg", kNumJoints);
+  for (int i = 0; i < kNumJoints; ++i) {
+    params.q_init[i] = q[i] * std::numbers::pi / 180.0;
+    params.q_park[i] = park[i] * std::numbers::pi / 180.0;
+  }
   return params;
 }
 

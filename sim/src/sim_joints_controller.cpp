@@ -102,6 +102,7 @@ hal::HalStatus SimJointsController::read(hal::JointsState& state) {
 void SimJointsController::sample() {
   const Vector7d q = plant_.q();
   sample_.home_switches = 0;
+  sample_.emergency_stop = inputs_ & digital_inputs::kEmergencyButton;
   for (int i = 0; i < kNumJoints; ++i) {
     // Counts are quantised to whole encoder edges on the motor shaft.
     const double true_counts = (q[i] + encoder_jump_[i]) * counts_per_rad_[i];
@@ -203,7 +204,7 @@ hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
   sample();
   firmware_.sense(sample_);
   state_.board_tick += 1;
-  publish(command.sequence, command.c_js);
+  publish(command.sequence, firmware_.mode());
   return hal::HalStatus::kOk;
 }
 

@@ -39,7 +39,9 @@ TissueContact::TissueContact(Plant& plant, const PatientParams& params)
   plant.setStepHook(this);
 }
 
-TissueContact::~TissueContact() { plant_.setStepHook(nullptr); }
+TissueContact::~TissueContact() {
+  plant_.setStepHook(nullptr);
+}
 
 double TissueContact::breathing(double t) const {
   // Smooth rise and fall between exhaled (0) and inhaled (amplitude).
@@ -86,9 +88,6 @@ void TissueContact::beforeStep(Plant& plant) {
     size[2] = semi_axes_[r].z() + breathing(t);
     m->geom_rbound[geom_[r]] = std::max({size[0], size[1], size[2]});
   }
-  double* xfrc = d->xfrc_applied + 6 * probe_body_;
-  for (int k = 0; k < 6; ++k) xfrc[k] = 0.0;
-
   const Vector3d p_tip = Eigen::Map<const Vector3d>(d->site_xpos + 3 * tip_site_);
   int region = -1;
   double distance = 0.0;
@@ -106,11 +105,18 @@ void TissueContact::beforeStep(Plant& plant) {
   truth_ = ContactTruth{};
   truth_.p_S0 = p_tip;
   truth_.normal_S0 = normal;
+  Vector3d f = Vector3d::Zero();
   if (depth <= 0.0) {
     last_indentation_ = 0.0;
     last_region_ = -1;
-    return;
+  } else {
+    f = contactForce(m, d, region, depth, normal);
   }
+  applyAtTip(d, p_tip, f + push_S0_);
+}
+
+Vector3d TissueContact::contactForce(const mjModel* m, mjData* d, int region, double depth,
+                                     const Vector3d& normal) {
   const double dt = m->opt.timestep;
   const double prev = (last_region_ == region) ? last_indentation_ : 0.0;
   const double depth_rate = (depth - prev) / dt;
@@ -124,22 +130,25 @@ void TissueContact::beforeStep(Plant& plant) {
   const Vector3d v(velocity[3], velocity[4], velocity[5]);
   const Vector3d v_t = v - v.dot(normal) * normal;
   const TissueParams& tissue = region == 0 ? params_.abdomen : params_.chest;
-  const Vector3d ft =
-      -tissue.friction * fn * v_t / std::max(v_t.norm(), params_.slip_velocity);
+  const Vector3d ft = -tissue.friction * fn * v_t / std::max(v_t.norm(), params_.slip_velocity);
   const Vector3d f = fn * normal + ft;
+  truth_.in_contact = true;
+  truth_.region = region;
+  truth_.indentation = depth;
+  truth_.indentation_rate = depth_rate;
+  truth_.f_S0 = f;
+  return f;
+}
 
+void TissueContact::applyAtTip(mjData* d, const Vector3d& p_tip, const Vector3d& f) {
   // xfrc_applied acts at the body's centre of mass: carry the moment of the contact point.
+  double* xfrc = d->xfrc_applied + 6 * probe_body_;
   const Vector3d com = Eigen::Map<const Vector3d>(d->xipos + 3 * probe_body_);
   const Vector3d torque = (p_tip - com).cross(f);
   for (int k = 0; k < 3; ++k) {
     xfrc[k] = f[k];
     xfrc[3 + k] = torque[k];
   }
-  truth_.in_contact = true;
-  truth_.region = region;
-  truth_.indentation = depth;
-  truth_.indentation_rate = depth_rate;
-  truth_.f_S0 = f;
 }
 
 }  // namespace remedi::sim

@@ -149,8 +149,9 @@ TEST_CASE_METHOD(test::MujocoTest, "Encoders are quantised, offset until homed, 
     CHECK(std::abs(counts - std::round(counts)) < 1e-6);
   }
 
-  // Homing joint 1: move it across its home-switch edge (0 rad) with the drives on.
-  rig.board.reset((Vector7d() << 0.05, 0.35, 0, -1.0, 0, -1.0, 0).finished(), false);
+  // Homing joint 1: move it across its home-switch edge with the drives on.
+  const double edge = rig.plant_params.home_angle[0];
+  rig.board.reset((Vector7d() << edge + 0.05, 0.35, 0, -1.0, 0, -1.0, 0).finished(), false);
   rig.command.c_js = JointSpaceCommand::kHoming;
   rig.tick();
   rig.command.q_sd = rig.state.q_s;

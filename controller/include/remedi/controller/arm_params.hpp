@@ -10,6 +10,8 @@ namespace remedi {
 struct ArmParams {
   /// Init pose: the probe a few centimetres above the abdomen, pointing at it [rad].
   Vector7d q_init = Vector7d::Zero();
+  /// Parking pose: folded beside the robot, where the assistant secures the arm [rad].
+  Vector7d q_park = Vector7d::Zero();
 };
 
 }  // namespace remedi

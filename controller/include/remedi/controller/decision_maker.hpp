@@ -89,6 +89,8 @@ class DecisionMaker {
   /// Power on: Startup.
   DecisionMaker() = default;
   const DecisionOutputs& step(const DecisionInputs& in);
+  /// Scenario set-up only: starts in `s` as if the arm had got there (no row fires).
+  void startIn(ArmState s);
   const DecisionOutputs& outputs() const { return out_; }
   ArmState state() const { return out_.state; }
   std::uint32_t rejectedCommands() const { return rejected_; }

@@ -46,6 +46,9 @@ struct FirmwareSample {
   /// Counts captured by the encoder interface at each joint's last home-switch edge (a
   /// hardware capture input, so the latch does not depend on the joint's speed).
   std::array<std::int64_t, kNumJoints> edge_counts{};
+  /// The emergency button's hardware interlock: drives off and brakes on in this period,
+  /// whatever the PC commands.
+  bool emergency_stop = false;
 };
 
 /// The command as the board applies it.
@@ -96,6 +99,8 @@ class JointFirmware {
 
   const FirmwareParams& params() const { return params_; }
   bool homed(int joint) const { return homed_[joint]; }
+  /// The mode the board is in: the command's, or drives off under the emergency interlock.
+  JointSpaceCommand mode() const { return last_mode_; }
 
  private:
   void updateEstimates(const FirmwareSample& sample);
@@ -108,6 +113,7 @@ class JointFirmware {
   std::array<bool, kNumJoints> homed_{};
   std::uint16_t last_switches_ = 0;
   std::uint16_t switches_ = 0;
+  bool emergency_stop_ = false;
   bool started_ = false;
   Vector7d q_s_ = Vector7d::Zero();
   Vector7d dq_s_ = Vector7d::Zero();

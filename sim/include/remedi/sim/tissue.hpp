@@ -57,6 +57,11 @@ class TissueContact : public StepHook {
   /// and applies it to the probe body as xfrc_applied.
   void beforeStep(Plant& plant) override;
 
+  /// A force [N] in S0 that someone (the assistant, in Hand Lead) applies at the probe tip,
+  /// on top of the patient's; zero to stop pushing.
+  void setPush(const Vector3d& f_S0) { push_S0_ = f_S0; }
+  const Vector3d& push() const { return push_S0_; }
+
   const ContactTruth& truth() const { return truth_; }
   const PatientParams& params() const { return params_; }
   /// Breathing displacement of the skin along its normal at time t [m], in [0, amplitude].
@@ -68,6 +73,10 @@ class TissueContact : public StepHook {
   double normalForce(int region, double d, double d_dot) const;
 
  private:
+  Vector3d contactForce(const mjModel* m, mjData* d, int region, double depth,
+                        const Vector3d& normal);
+  void applyAtTip(mjData* d, const Vector3d& p_tip, const Vector3d& f);
+
   static constexpr int kRegions = 2;
   Plant& plant_;
   PatientParams params_;
@@ -75,6 +84,7 @@ class TissueContact : public StepHook {
   std::array<Vector3d, kRegions> semi_axes_{};  // at rest (exhaled)
   int probe_body_ = -1;
   int tip_site_ = -1;
+  Vector3d push_S0_ = Vector3d::Zero();
   double last_indentation_ = 0.0;
   int last_region_ = -1;
   ContactTruth truth_;

@@ -1,0 +1,97 @@
+// The arm monitoring system (paper 3.4): detects and isolates faults from what the PC knows
+// each tick, and reports the first one (latched until reset) to the decision maker, which
+// puts the arm in Failure in the same tick. Allocation-free, never throws.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "remedi/controller/robot_model.hpp"
+
+namespace remedi {
+
+enum class FaultCode : std::uint8_t {
+  kNone,
+  kEmergencyButton,
+  kDriveFault,      ///< a drive reports a fault
+  kOverCurrent,     ///< a drive tripped on over-current
+  kEncoderFault,    ///< the encoder interface reports an error
+  kEncoderJump,     ///< an implausible jump of a joint angle between two ticks
+  kFollowingError,  ///< |q_sd - q_s| above the limit
+  kJointLimit,      ///< a joint beyond its limit (plus margin)
+  kFtSaturated,
+  kFtNotFinite,
+  kFtFrozen,
+  kFtSensorError,
+  kContactForce,    ///< |f_s| above the arm's 40 N
+  kBoardSilent,     ///< no state from the JointsController for too long
+  kMasterSilent,    ///< no message from the master for too long during teleoperation
+};
+inline constexpr int kNumFaultCodes = 15;
+const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
+
+struct Fault {
+  FaultCode code = FaultCode::kNone;
+  int joint = -1;      ///< 0-based joint index, -1 when not a joint's
+  double value = 0.0;  ///< what was measured (units of the check)
+  double limit = 0.0;  ///< the threshold it crossed
+  bool active() const { return code != FaultCode::kNone; }
+};
+
+/// Writes "drive_fault:j3" (1-based joint) or "ft_frozen" into buf; returns its length.
+std::size_t formatFault(const Fault& f, char* buf, std::size_t size);
+
+struct MonitoringParams {
+  std::array<double, kNumJoints> following_error_limit{};  ///< [rad]
+  double joint_limit_margin = 0.035;   ///< allowed beyond the URDF limits [rad]
+  double encoder_jump_factor = 3.0;    ///< jump = factor x velocity limit x dt [-]
+  double encoder_jump_floor = 0.005;   ///< ... but at least this [rad]
+  double contact_force_limit = 40.0;   ///< [N]
+  int board_timeout_ticks = 10;        ///< [ticks]
+  int master_timeout_ticks = 300;      ///< [ticks]
+  double dt = 0.001;                   ///< [s]
+};
+
+/// What monitoring looks at in one tick.
+struct MonitoringInputs {
+  bool board_fresh = true;            ///< a valid state arrived this tick
+  bool board_error = false;           ///< the link reports an error
+  const Vector7d* q_s = nullptr;      ///< measured joint angles [rad]
+  const Vector7d* q_sd = nullptr;     ///< the command the board is tracking [rad]
+  const std::array<std::uint16_t, kNumJoints>* joint_flags = nullptr;
+  bool tracking = false;              ///< drives on and homed: following error applies
+  bool homed = false;                 ///< angles are absolute: limits and jumps apply
+  bool emergency_button = false;
+  std::uint8_t ft_faults = 0;         ///< ft_fault:: bits from the F/T processing
+  double contact_force = 0.0;         ///< |f_s| [N]
+  bool master_required = false;       ///< teleoperation coupled: the master link matters
+  bool master_fresh = true;           ///< a master message arrived this tick
+};
+
+class Monitoring {
+ public:
+  Monitoring(const RobotModel& model, const MonitoringParams& params);
+  /// Checks this tick; returns the latched fault (the first since reset()).
+  const Fault& check(const MonitoringInputs& in);
+  const Fault& latched() const { return latched_; }
+  /// The fault found in the last check, even when another one was latched earlier.
+  const Fault& current() const { return current_; }
+  /// Acknowledge (RESET): forgets the latched fault and the watchdog counters.
+  void reset();
+  const MonitoringParams& params() const { return params_; }
+
+ private:
+  Fault firstFault(const MonitoringInputs& in);
+
+  const RobotModel& model_;
+  MonitoringParams params_;
+  Fault latched_, current_;
+  Vector7d last_q_ = Vector7d::Zero();
+  bool have_last_q_ = false;
+  std::uint16_t last_homed_mask_ = 0;
+  int board_silent_ = 0;
+  int master_silent_ = 0;
+};
+
+}  // namespace remedi

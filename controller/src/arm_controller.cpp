@@ -1,0 +1,259 @@
+#include "remedi/controller/arm_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace remedi {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Shrinks a vector's magnitude by a dead band (zero inside it), keeping its direction.
+Vector3d deadBand(const Vector3d& v, double band) {
+  const double n = v.norm();
+  return n <= band ? Vector3d::Zero() : Vector3d(v * ((n - band) / n));
+}
+
+Vector3d clampNorm(const Vector3d& v, double max) {
+  const double n = v.norm();
+  return n <= max ? v : Vector3d(v * (max / n));
+}
+
+}  // namespace
+
+ArmController::ArmController(const RobotModel& model, const ArmControllerParams& params)
+    : model_(model),
+      params_(params),
+      monitoring_(model, params.monitoring),
+      ft_(model.toolBelowFt(), model.gravity_S0(), params.ft),
+      admittance_(params.admittance),
+      ik_(model, params.ik),
+      force_cap_(params.force_cap),
+      next_tool_(model.toolBelowFt()) {
+  for (int i = 0; i < kNumJoints; ++i) v_limit_[i] = model.limits()[i].velocity;
+  out_.x_d.setConstant(kNaN);
+  out_.x_sd.setConstant(kNaN);
+}
+
+void ArmController::setReference(const Vector3d& x_d, const Matrix3d& R_d) {
+  x_d_ = x_d;
+  R_d_ = R_d;
+  reference_set_ = true;
+}
+
+bool ArmController::allHomed(const ArmFeedback& fb) const {
+  for (auto f : fb.joint_flags) {
+    if (!(f & joint_flags::kHomed)) return false;
+  }
+  return true;
+}
+
+void ArmController::startIn(ArmState state, const ArmFeedback& fb) {
+  forwardKinematics(model_, fb.q_s, kin_s_);
+  ft_.update(fb.ft, kin_s_.X_S0_ft, kin_s_.X_S0_P);
+  if (state != ArmState::kStartup && state != ArmState::kWaitForArmUnsecure &&
+      state != ArmState::kHoming) {
+    ft_.tare();  // the state implies GoTo Init Pose has run, which tares the sensor
+  }
+  dm_.startIn(state);
+  started_ = true;
+  q_sd_prev_ = fb.q_s;
+  out_.q_sd = fb.q_s;
+  homed_mask_ = 0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (fb.joint_flags[i] & joint_flags::kHomed) homed_mask_ |= static_cast<std::uint16_t>(1u << i);
+  }
+  onEnter(state, state, 0.0);
+}
+
+void ArmController::onEnter(ArmState s, ArmState previous, double t) {
+  const Vector7d v_max = v_limit_ * params_.trajectory_velocity_fraction;
+  const Vector7d a_max = Vector7d::Constant(params_.trajectory_acceleration);
+  switch (s) {
+    case ArmState::kGoToInitPose:
+      trajectory_.plan(q_sd_prev_, params_.arm.q_init, t, v_max, a_max);
+      break;
+    case ArmState::kParking:
+      trajectory_.plan(q_sd_prev_, params_.arm.q_park, t, v_max, a_max);
+      break;
+    case ArmState::kHoldPose:
+      if (previous == ArmState::kGoToInitPose) ft_.tare();  // paper 3.4: F/T initialised here
+      if (previous == ArmState::kToolChange && dm_.outputs().row == 19) {
+        ft_.setTool(next_tool_);
+        ft_.tare();
+      }
+      break;
+    case ArmState::kHandLead:
+      ik_.reset(q_sd_prev_);
+      break;
+    case ArmState::kRemoteExamination:
+      startTeleoperation();
+      break;
+    case ArmState::kStartup:
+      monitoring_.reset();
+      break;
+    case ArmState::kShutdown:
+      at_rest_ticks_ = 0;
+      break;
+    default:
+      break;
+  }
+}
+
+void ArmController::startTeleoperation() {
+  ik_.reset(q_sd_prev_);
+  const Isometry3d& X = ik_.data().X_S0_P;
+  admittance_.reset(X.translation(), X.linear());
+  force_cap_.reset(X.translation());
+  if (!reference_set_) {  // nothing commanded yet: hold where the probe is
+    x_d_ = X.translation();
+    R_d_ = X.linear();
+  }
+}
+
+const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
+  if (fb.fresh) started_ = true;
+  // A joint that has just homed has a new zero: what the board tracks moved with it.
+  for (int i = 0; i < kNumJoints; ++i) {
+    const bool homed_now = fb.joint_flags[i] & joint_flags::kHomed;
+    if (homed_now && !(homed_mask_ & (1u << i))) q_sd_prev_[i] = fb.q_s[i];
+    if (homed_now) homed_mask_ |= static_cast<std::uint16_t>(1u << i);
+    else homed_mask_ &= static_cast<std::uint16_t>(~(1u << i));
+  }
+  forwardKinematics(model_, fb.q_s, kin_s_);
+  out_.X_S0_P = kin_s_.X_S0_P;
+  const bool homed = allHomed(fb);
+  const FtStatus& ft = ft_.update(fb.ft, kin_s_.X_S0_ft, kin_s_.X_S0_P);
+  out_.h_s = (homed && ft.tared) ? ft_.h_s() : Vector6d::Zero();
+
+  const RccsCommand command = pending_command_;
+  pending_command_ = RccsCommand::kNone;
+  const bool button = fb.digital_inputs & digital_inputs::kEmergencyButton;
+  if (command == RccsCommand::kReset && dm_.state() == ArmState::kFailure) monitoring_.reset();
+
+  MonitoringInputs mi;
+  mi.board_fresh = fb.fresh || !started_;
+  mi.board_error = fb.link_error;
+  mi.q_s = &fb.q_s;
+  mi.q_sd = &q_sd_prev_;
+  mi.joint_flags = &fb.joint_flags;
+  mi.tracking = homed && out_.c_js == JointSpaceCommand::kTrack;
+  mi.homed = homed;
+  mi.emergency_button = button;
+  mi.ft_faults = ft.faults;
+  mi.contact_force = out_.h_s.head<3>().norm();
+  mi.master_required = master_coupled_ && dm_.state() == ArmState::kRemoteExamination;
+  mi.master_fresh = master_fresh_;
+  const Fault& fault = monitoring_.check(mi);
+
+  DecisionInputs di;
+  di.command = command;
+  di.startup_done = started_;
+  di.homing_done = homed;
+  di.arm_secured = fb.digital_inputs & digital_inputs::kArmSecured;
+  di.emergency_button = button;
+  di.fault = fault.active();
+  di.motion_done = false;
+  if (dm_.outputs().c_ts == TaskSpaceMode::kJointTrajectory) {
+    di.motion_done = trajectory_.done(t) &&
+                     (fb.q_s - trajectory_.goal()).cwiseAbs().maxCoeff() < params_.settle_tolerance;
+  } else if (dm_.state() == ArmState::kShutdown) {
+    at_rest_ticks_ = fb.dq_s.cwiseAbs().maxCoeff() < params_.rest_velocity ? at_rest_ticks_ + 1 : 0;
+    di.motion_done = at_rest_ticks_ >= 50;
+  }
+  const DecisionOutputs& d = dm_.step(di);
+  if (d.entered) onEnter(d.state, d.previous, t);
+
+  out_.state = d.state;
+  out_.c_ts = d.c_ts;
+  out_.c_js = d.c_js;
+  out_.fault = fault;
+  runMode(t, fb);
+  safetyStage();
+  q_sd_prev_ = out_.q_sd;
+  return out_;
+}
+
+void ArmController::runMode(double t, const ArmFeedback& fb) {
+  const double dt = params_.dt;
+  out_.reference_valid = false;
+  out_.dq_ff.setZero();
+  switch (out_.c_ts) {
+    case TaskSpaceMode::kNone:
+      out_.q_sd = fb.q_s;  // drives off: the command follows the arm, so enabling holds it
+      break;
+    case TaskSpaceMode::kHoming:
+      out_.q_sd = q_sd_prev_;
+      for (int i = 0; i < kNumJoints; ++i) {
+        if (fb.joint_flags[i] & joint_flags::kHomed) continue;
+        // Towards the switch's edge: down while it is on, up while it is off.
+        const double dir = (fb.joint_flags[i] & joint_flags::kHomeSwitch) ? -1.0 : 1.0;
+        out_.dq_ff[i] = dir * params_.homing_speed;
+        out_.q_sd[i] += out_.dq_ff[i] * dt;
+      }
+      break;
+    case TaskSpaceMode::kJointTrajectory:
+      trajectory_.sample(t + dt, out_.q_sd, out_.dq_ff);
+      break;
+    case TaskSpaceMode::kHold:
+      out_.q_sd = q_sd_prev_;
+      break;
+    case TaskSpaceMode::kHandLead: {
+      const HandLeadParams& hl = params_.hand_lead;
+      Vector6d twist;
+      twist.head<3>() =
+          clampNorm(deadBand(out_.h_s.head<3>(), hl.dead_band_force) / hl.damping, hl.max_speed);
+      twist.tail<3>() = clampNorm(deadBand(out_.h_s.tail<3>(), hl.dead_band_torque) / hl.damping_o,
+                                  hl.max_angular_speed);
+      ik_.step(twist);
+      out_.q_sd = ik_.q_sd();
+      out_.dq_ff = ik_.dq_sd();
+      out_.x_sd = ik_.data().X_S0_P.translation();
+      out_.R_sd = ik_.data().X_S0_P.linear();
+      out_.x_d.setConstant(kNaN);
+      out_.reference_valid = true;
+      break;
+    }
+    case TaskSpaceMode::kTeleoperation: {
+      const Vector3d f_s = out_.h_s.head<3>();
+      const Vector3d x_d_capped =
+          force_cap_.limit(x_d_, admittance_.x_sd(), f_s, kin_s_.X_S0_P.linear().col(0),
+                           admittance_.params().stiffness);
+      admittance_.step(x_d_capped, R_d_, out_.h_s);
+      ik_.step(admittance_.twist_sd(), admittance_.x_sd(), admittance_.R_sd());
+      out_.q_sd = ik_.q_sd();
+      out_.dq_ff = ik_.dq_sd();
+      out_.x_d = x_d_;
+      out_.R_d = R_d_;
+      out_.x_sd = admittance_.x_sd();
+      out_.R_sd = admittance_.R_sd();
+      out_.reference_valid = true;
+      break;
+    }
+  }
+  if (!out_.reference_valid) {
+    out_.x_d.setConstant(kNaN);
+    out_.x_sd.setConstant(kNaN);
+  }
+}
+
+void ArmController::safetyStage() {
+  // limit -> rate-limit -> finite-check, before anything leaves the PC (STYLE 8).
+  const bool drives_on =
+      out_.c_js == JointSpaceCommand::kTrack || out_.c_js == JointSpaceCommand::kHoming;
+  for (int i = 0; i < kNumJoints; ++i) {
+    double q = out_.q_sd[i];
+    if (!std::isfinite(q)) q = q_sd_prev_[i];
+    if (!std::isfinite(out_.dq_ff[i])) out_.dq_ff[i] = 0.0;
+    if (drives_on) {
+      const JointLimits& lim = model_.limits()[i];
+      if (out_.c_js == JointSpaceCommand::kTrack) q = std::clamp(q, lim.lower, lim.upper);
+      const double step = 1.5 * v_limit_[i] * params_.dt;
+      q = std::clamp(q, q_sd_prev_[i] - step, q_sd_prev_[i] + step);
+    }
+    out_.q_sd[i] = q;
+  }
+}
+
+}  // namespace remedi

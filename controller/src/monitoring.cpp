@@ -1,0 +1,138 @@
+#include "remedi/controller/monitoring.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "remedi/controller/ft_processing.hpp"
+#include "remedi/controller/joint_command.hpp"
+
+namespace remedi {
+namespace {
+constexpr const char* kNames[kNumFaultCodes] = {
+    "",
+    "emergency_button",
+    "drive_fault",
+    "over_current",
+    "encoder_fault",
+    "encoder_jump",
+    "following_error",
+    "joint_limit",
+    "ft_saturated",
+    "ft_not_finite",
+    "ft_frozen",
+    "ft_sensor_error",
+    "contact_force",
+    "board_silent",
+    "master_silent",
+};
+}  // namespace
+
+const char* toString(FaultCode c) {
+  return kNames[static_cast<int>(c)];
+}
+
+std::size_t formatFault(const Fault& f, char* buf, std::size_t size) {
+  if (size == 0) return 0;
+  int n = f.joint >= 0 ? std::snprintf(buf, size, "%s:j%d", toString(f.code), f.joint + 1)
+                       : std::snprintf(buf, size, "%s", toString(f.code));
+  if (n < 0) n = 0;
+  return std::min(static_cast<std::size_t>(n), size - 1);
+}
+
+Monitoring::Monitoring(const RobotModel& model, const MonitoringParams& params)
+    : model_(model), params_(params) {}
+
+void Monitoring::reset() {
+  latched_ = Fault{};
+  current_ = Fault{};
+  have_last_q_ = false;
+  board_silent_ = 0;
+  master_silent_ = 0;
+}
+
+const Fault& Monitoring::check(const MonitoringInputs& in) {
+  current_ = firstFault(in);
+  if (!latched_.active() && current_.active()) latched_ = current_;
+  return latched_;
+}
+
+Fault Monitoring::firstFault(const MonitoringInputs& in) {
+  auto fault = [](FaultCode code, int joint = -1, double value = 0.0, double limit = 0.0) {
+    return Fault{code, joint, value, limit};
+  };
+  if (in.emergency_button) return fault(FaultCode::kEmergencyButton);
+
+  // Watchdog on the JointsController: its state must keep coming.
+  board_silent_ = in.board_fresh ? 0 : board_silent_ + 1;
+  if (in.board_error || board_silent_ > params_.board_timeout_ticks) {
+    return fault(FaultCode::kBoardSilent, -1, board_silent_, params_.board_timeout_ticks);
+  }
+  master_silent_ = (!in.master_required || in.master_fresh) ? 0 : master_silent_ + 1;
+  if (master_silent_ > params_.master_timeout_ticks) {
+    return fault(FaultCode::kMasterSilent, -1, master_silent_, params_.master_timeout_ticks);
+  }
+
+  if (in.joint_flags && in.board_fresh) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      const std::uint16_t f = (*in.joint_flags)[i];
+      if (f & joint_flags::kFaultOverCurrent) return fault(FaultCode::kOverCurrent, i);
+      if (f & joint_flags::kFaultDrive) return fault(FaultCode::kDriveFault, i);
+      if (f & joint_flags::kFaultEncoder) return fault(FaultCode::kEncoderFault, i);
+    }
+  }
+  if (in.q_s && in.board_fresh) {
+    const Vector7d& q = *in.q_s;
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (!std::isfinite(q[i])) return fault(FaultCode::kEncoderFault, i);
+    }
+    // Encoders: a change no drive could produce within one tick is a fault of the encoder.
+    // Not across a homing latch, where the angle's zero moves by design.
+    std::uint16_t homed_mask = 0;
+    if (in.joint_flags) {
+      for (int i = 0; i < kNumJoints; ++i) {
+        if ((*in.joint_flags)[i] & joint_flags::kHomed) homed_mask |= 1u << i;
+      }
+    }
+    const std::uint16_t stable = homed_mask & last_homed_mask_;
+    last_homed_mask_ = homed_mask;
+    if (have_last_q_ && in.homed) {
+      for (int i = 0; i < kNumJoints; ++i) {
+        if (in.joint_flags && !(stable & (1u << i))) continue;
+        const double limit =
+            std::max(params_.encoder_jump_floor,
+                     params_.encoder_jump_factor * model_.limits()[i].velocity * params_.dt);
+        const double jump = std::abs(q[i] - last_q_[i]);
+        if (jump > limit) return fault(FaultCode::kEncoderJump, i, jump, limit);
+      }
+    }
+    last_q_ = q;
+    have_last_q_ = true;
+    if (in.homed) {
+      for (int i = 0; i < kNumJoints; ++i) {
+        const JointLimits& lim = model_.limits()[i];
+        if (q[i] < lim.lower - params_.joint_limit_margin ||
+            q[i] > lim.upper + params_.joint_limit_margin) {
+          return fault(FaultCode::kJointLimit, i, q[i], q[i] < lim.lower ? lim.lower : lim.upper);
+        }
+      }
+    }
+    if (in.tracking && in.q_sd) {
+      for (int i = 0; i < kNumJoints; ++i) {
+        const double e = std::abs((*in.q_sd)[i] - q[i]);
+        if (e > params_.following_error_limit[i]) {
+          return fault(FaultCode::kFollowingError, i, e, params_.following_error_limit[i]);
+        }
+      }
+    }
+  }
+  if (in.ft_faults & ft_fault::kNotFinite) return fault(FaultCode::kFtNotFinite);
+  if (in.ft_faults & ft_fault::kSaturated) return fault(FaultCode::kFtSaturated);
+  if (in.ft_faults & ft_fault::kFrozen) return fault(FaultCode::kFtFrozen);
+  if (in.ft_faults & ft_fault::kSensorStatus) return fault(FaultCode::kFtSensorError);
+  if (in.contact_force > params_.contact_force_limit) {
+    return fault(FaultCode::kContactForce, -1, in.contact_force, params_.contact_force_limit);
+  }
+  return Fault{};
+}
+
+}  // namespace remedi

@@ -1,0 +1,138 @@
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "remedi/controller/ft_processing.hpp"
+#include "remedi/controller/joint_command.hpp"
+#include "remedi/controller/monitoring.hpp"
+#include "support/mujoco_fixture.hpp"
+
+using namespace remedi;
+
+namespace {
+
+struct Rig {
+  RobotModel model = RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
+  MonitoringParams params;
+  Vector7d q = Vector7d::Constant(-0.3);
+  Vector7d q_sd = Vector7d::Constant(-0.3);
+  std::array<std::uint16_t, kNumJoints> flags{};
+  MonitoringInputs in;
+  Rig() {
+    params.following_error_limit.fill(0.05);
+    flags.fill(joint_flags::kHomed);
+    in.q_s = &q;
+    in.q_sd = &q_sd;
+    in.joint_flags = &flags;
+    in.tracking = true;
+    in.homed = true;
+  }
+};
+
+std::string name(const Fault& f) {
+  char buf[64];
+  formatFault(f, buf, sizeof buf);
+  return buf;
+}
+
+}  // namespace
+
+TEST_CASE("A healthy tick raises nothing") {
+  Rig rig;
+  Monitoring mon(rig.model, rig.params);
+  for (int k = 0; k < 100; ++k) CHECK_FALSE(mon.check(rig.in).active());
+}
+
+TEST_CASE("Each fault is detected and isolated to its joint") {
+  Rig rig;
+  struct Case {
+    std::string expected;
+    std::function<void(Rig&)> inject;
+  };
+  const std::vector<Case> cases = {
+      {"emergency_button", [](Rig& r) { r.in.emergency_button = true; }},
+      {"drive_fault:j3", [](Rig& r) { r.flags[2] |= joint_flags::kFaultDrive; }},
+      {"over_current:j2", [](Rig& r) { r.flags[1] |= joint_flags::kFaultOverCurrent; }},
+      {"encoder_fault:j6", [](Rig& r) { r.flags[5] |= joint_flags::kFaultEncoder; }},
+      {"encoder_jump:j4", [](Rig& r) { r.q[3] += 0.1; r.q_sd[3] += 0.1; }},
+      {"following_error:j5", [](Rig& r) { r.q_sd[4] += 0.06; }},
+      {"ft_saturated", [](Rig& r) { r.in.ft_faults = ft_fault::kSaturated; }},
+      {"ft_not_finite", [](Rig& r) { r.in.ft_faults = ft_fault::kNotFinite; }},
+      {"ft_frozen", [](Rig& r) { r.in.ft_faults = ft_fault::kFrozen; }},
+      {"ft_sensor_error", [](Rig& r) { r.in.ft_faults = ft_fault::kSensorStatus; }},
+      {"contact_force", [](Rig& r) { r.in.contact_force = 40.5; }},
+      {"board_error", [](Rig& r) { r.in.board_error = true; }},
+  };
+  for (const auto& c : cases) {
+    Rig r;
+    Monitoring mon(r.model, r.params);
+    REQUIRE_FALSE(mon.check(r.in).active());
+    c.inject(r);
+    const Fault& f = mon.check(r.in);
+    const std::string expected = c.expected == "board_error" ? "board_silent" : c.expected;
+    CHECK(name(f) == expected);
+  }
+}
+
+TEST_CASE("Joint limits: beyond the margin is a fault, within it is not") {
+  Rig rig;
+  Monitoring mon(rig.model, rig.params);
+  const double upper = rig.model.limits()[3].upper;
+  // Creep there slowly so that no encoder jump is seen.
+  for (double q = -0.3; q < upper + 0.02; q += 0.001) {
+    rig.q[3] = rig.q_sd[3] = q;
+    REQUIRE_FALSE(mon.check(rig.in).active());
+  }
+  for (double q = upper + 0.02; q < upper + 0.05; q += 0.001) {
+    rig.q[3] = rig.q_sd[3] = q;
+    mon.check(rig.in);
+  }
+  CHECK(name(mon.latched()) == "joint_limit:j4");
+}
+
+TEST_CASE("Watchdogs: a silent board or master is a fault after the timeout only") {
+  Rig rig;
+  Monitoring mon(rig.model, rig.params);
+  rig.in.board_fresh = false;
+  for (int k = 0; k < rig.params.board_timeout_ticks; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+  CHECK(name(mon.check(rig.in)) == "board_silent");
+
+  Monitoring mon2(rig.model, rig.params);
+  rig.in.board_fresh = true;
+  rig.in.master_required = true;
+  rig.in.master_fresh = false;
+  for (int k = 0; k < rig.params.master_timeout_ticks; ++k) REQUIRE_FALSE(mon2.check(rig.in).active());
+  CHECK(name(mon2.check(rig.in)) == "master_silent");
+  // Not coupled: a silent master does not matter.
+  Monitoring mon3(rig.model, rig.params);
+  rig.in.master_required = false;
+  for (int k = 0; k < 1000; ++k) REQUIRE_FALSE(mon3.check(rig.in).active());
+}
+
+TEST_CASE("A homing latch is not an encoder jump") {
+  Rig rig;
+  rig.flags[2] = 0;  // joint 3 not yet homed
+  Monitoring mon(rig.model, rig.params);
+  mon.check(rig.in);
+  rig.flags[2] = joint_flags::kHomed;  // latched: its angle's zero moves by a lot
+  rig.q[2] += 1.0;
+  rig.q_sd[2] += 1.0;
+  CHECK_FALSE(mon.check(rig.in).active());
+  rig.q[2] += 0.1;  // but a jump after that is one
+  rig.q_sd[2] += 0.1;
+  CHECK(name(mon.check(rig.in)) == "encoder_jump:j3");
+}
+
+TEST_CASE("The first fault stays latched until reset") {
+  Rig rig;
+  Monitoring mon(rig.model, rig.params);
+  rig.flags[0] |= joint_flags::kFaultDrive;
+  mon.check(rig.in);
+  rig.flags[0] = joint_flags::kHomed;
+  rig.in.contact_force = 50.0;
+  CHECK(name(mon.check(rig.in)) == "drive_fault:j1");
+  CHECK(name(mon.current()) == "contact_force");
+  rig.in.contact_force = 0.0;
+  mon.reset();
+  CHECK_FALSE(mon.check(rig.in).active());
+}
