@@ -5,4 +5,4 @@ add_library(remedi::scenarios ALIAS remedi_scenarios)
 target_include_directories(remedi_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(remedi_scenarios
   PUBLIC remedi::sim remedi::controller yaml-cpp
-  PRIVATE remedi_warnings)
+  PRIVATE nlohmann_json::nlohmann_json remedi_warnings)

@@ -24,5 +24,6 @@ using Runner = std::function<int()>;
 
 /// `remedi fk` and `remedi gravity`.
 void addKinematicsCommands(CLI::App& app, const GlobalOptions& global, Runner& selected);
+void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 
 }  // namespace remedi::app

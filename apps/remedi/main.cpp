@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
 
   Runner selected;
   addKinematicsCommands(app, global, selected);
+  addRunCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);

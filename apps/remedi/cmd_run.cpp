@@ -1,0 +1,146 @@
+// remedi run: runs a scenario (docs/scenarios.md) on the simulated arm and writes log.csv,
+// summary.json and the resolved scenario.yaml. Exit 0 when every expectation holds, 1 when
+// one fails (or the run is interrupted), 2 on invalid input.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "remedi/scenarios/runner.hpp"
+#include "remedi/scenarios/scenario.hpp"
+
+namespace remedi::app {
+namespace {
+
+struct RunCliOptions {
+  std::string scenario;
+  std::string out;
+  std::uint64_t seed = 0;
+  std::vector<std::string> sets;
+  bool realtime = false;
+  bool quiet = false;
+  int decimate = 0;
+  CLI::Option* seed_option = nullptr;
+  CLI::Option* decimate_option = nullptr;
+};
+
+std::atomic<bool> g_stop{false};
+extern "C" void onInterrupt(int) {
+  g_stop.store(true);
+}
+
+// A one-line progress bar on a terminal, redrawn at most every 100 ms of wall time. It
+// formats into a stack buffer: it runs inside the loop, between ticks.
+class ProgressBar {
+ public:
+  void operator()(double t, double duration, double wall) {
+    if (wall - last_wall_ < 0.1 && t < duration) return;
+    last_wall_ = wall;
+    constexpr int kWidth = 30;
+    const int filled = duration > 0 ? static_cast<int>(kWidth * t / duration) : kWidth;
+    char bar[kWidth + 1];
+    for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[kWidth] = '\0';
+    const double rtf = wall > 0 ? t / wall : 0.0;
+    std::fprintf(stderr, "\r[%s] %7.2f / %.2f s  %6.1fx real time", bar, t, duration, rtf);
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+  void clear() const {
+    if (drawn_) std::fprintf(stderr, "\r\033[K");
+  }
+
+ private:
+  double last_wall_ = -1.0;
+  bool drawn_ = false;
+};
+
+std::string valueText(double v, const std::string& unit) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return std::string(buf) + (unit.empty() ? "" : " " + unit);
+}
+
+void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const std::string& dir,
+            bool quiet) {
+  int passed = 0;
+  for (const auto& e : r.expectations) passed += e.passed;
+  for (const auto& e : r.expectations) {
+    const std::string limit =
+        e.text_limit.empty() ? valueText(e.limit, e.unit) : "'" + e.text_limit + "'";
+    const std::string line = std::string(e.passed ? "  ok    " : "  FAIL  ") + e.name + ": " +
+                             valueText(e.value, e.unit) + " (limit " + limit + ")" +
+                             (e.detail.empty() ? "" : ", " + e.detail);
+    if (!e.passed)
+      std::cerr << "remedi: expectation failed: " << e.name << ": " << valueText(e.value, e.unit)
+                << " (limit " << limit << ")\n";
+    if (!quiet) std::cout << line << "\n";
+  }
+  if (r.interrupted) {
+    std::cerr << "remedi: interrupted at t = " << r.sim_time_s << " s; expectations not judged\n";
+  }
+  if (quiet) return;
+  char head[256];
+  std::snprintf(head, sizeof head,
+                "%s: %s (%d/%zu expectations), %.3f s simulated in %.3f s (%.1fx real time)",
+                sc.name.c_str(), r.passed ? "passed" : "FAILED", passed, r.expectations.size(),
+                r.sim_time_s, r.wall_time_s, r.realtime_factor);
+  std::cout << head << "\noutputs in " << dir << "\n";
+}
+
+}  // namespace
+
+void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected) {
+  auto opt = std::make_shared<RunCliOptions>();
+  auto* cmd = app.add_subcommand(
+      "run", "run a scenario on the simulated arm: DIR/log.csv, summary.json, scenario.yaml");
+  cmd->add_option("scenario", opt->scenario, "scenario file (YAML; see docs/scenarios.md)")
+      ->required();
+  cmd->add_option("--out", opt->out, "output folder (default: <root>/renders/<scenario name>/)");
+  opt->seed_option =
+      cmd->add_option("--seed", opt->seed, "seed of the sensor noise (overrides the file's)");
+  cmd->add_option("--set", opt->sets,
+                  "override KEY=VALUE in the scenario (e.g. duration=2, firmware.kp_position=20); "
+                  "repeatable")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_flag("--realtime", opt->realtime, "pace the run to the wall clock (1 ms per tick)");
+  cmd->add_flag("--quiet", opt->quiet, "no progress bar and no report (failures still on stderr)");
+  opt->decimate_option =
+      cmd->add_option("--decimate", opt->decimate, "log every N-th tick (default: the file's, 1)")
+          ->check(CLI::PositiveNumber);
+  cmd->callback([&global, &selected, opt] {
+    selected = [&global, opt]() -> int {
+      scenarios::LoadOptions load;
+      load.root = global.root;
+      load.sets = opt->sets;
+      if (opt->seed_option->count()) load.seed = opt->seed;
+      if (opt->decimate_option->count()) load.decimate = opt->decimate;
+      const scenarios::Scenario sc = scenarios::loadScenario(opt->scenario, load);
+      const std::string dir = opt->out.empty() ? global.root + "/renders/" + sc.name : opt->out;
+
+      scenarios::RunOptions run;
+      run.out_dir = dir;
+      run.realtime = opt->realtime;
+      run.stop = &g_stop;
+      auto bar = std::make_shared<ProgressBar>();
+      if (!opt->quiet && ::isatty(STDERR_FILENO)) {
+        run.progress = [bar](double t, double d, double w) { (*bar)(t, d, w); };
+      }
+      std::signal(SIGINT, onInterrupt);
+      std::signal(SIGTERM, onInterrupt);
+      const scenarios::RunResult r = scenarios::runScenario(sc, run);
+      std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
+      bar->clear();
+      report(sc, r, dir, opt->quiet);
+      return r.passed ? kExitOk : kExitFailed;
+    };
+  });
+}
+
+}  // namespace remedi::app

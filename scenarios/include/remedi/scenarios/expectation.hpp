@@ -1,0 +1,96 @@
+// Expectations of a scenario: a statistic of a logged signal over a time window compared
+// with a limit, or a condition on a text column (the decision maker's state, the fault).
+// They are accumulated tick by tick at the full 1 kHz (whatever the log's decimation), with
+// fixed storage, and judged once at the end.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "remedi/controller/types.hpp"
+#include "remedi/scenarios/log.hpp"
+
+namespace remedi::scenarios {
+
+enum class Stat : std::uint8_t {
+  // numeric signals
+  kMax,
+  kMin,
+  kMaxAbs,
+  kMean,
+  kRms,
+  kFinal,
+  kAt,
+  // text signals
+  kVisits,
+  kReaches,
+  kNever,
+  kAlways,
+  kTextAt,
+};
+const char* toString(Stat s);
+
+enum class Compare : std::uint8_t { kBelow, kAbove, kEquals };
+const char* toString(Compare c);
+
+/// One expectation, resolved: SI units, ticks computed.
+struct ExpectationSpec {
+  std::string name;
+  std::string signal;       ///< as written: following_error, q, qd, tau, a column, state, fault
+  std::uint8_t joints = 0;  ///< per-joint signals: bit i = joint i+1; 0 otherwise
+  bool text = false;        ///< state or fault
+  Dimension dim = Dimension::kNone;
+  Stat stat = Stat::kMax;
+  Compare compare = Compare::kBelow;
+  double limit = 0.0;                                    ///< [SI unit of the signal]
+  double tolerance = 0.0;                                ///< with kEquals [SI unit of the signal]
+  std::string text_value;                                ///< text signals: the state or fault name
+  double from_s = 0.0, to_s = 0.0, at_s = 0.0;           ///< window and instant [s]
+  std::int64_t from_tick = 0, to_tick = 0, at_tick = 0;  ///< the same in ticks, inclusive
+};
+
+/// Per-joint signals: following_error (qd - q, in the same row), q, qd, tau.
+bool isPerJointSignal(const std::string& signal);
+
+struct ExpectationResult {
+  std::string name;
+  bool passed = false;
+  double value = 0.0;      ///< the statistic [SI]; nan when it could not be computed
+  double limit = 0.0;      ///< [SI]
+  std::string unit;        ///< SI unit of value and limit ("" dimensionless)
+  std::string text_limit;  ///< text signals: the name looked for
+  std::string detail;      ///< e.g. "worst joint 3"
+};
+
+/// Accumulates every expectation of a scenario over the run.
+class ExpectationChecker {
+ public:
+  explicit ExpectationChecker(const std::vector<ExpectationSpec>& specs);
+  /// One row at tick `tick`. Allocation-free.
+  void update(std::int64_t tick, const LogRow& row);
+  std::vector<ExpectationResult> results() const;
+
+ private:
+  struct Channel {           // one scalar signal (one joint of a per-joint signal)
+    int column = -1;         // numeric column, or q column for following error
+    bool following = false;  // value = v[qd] - v[q]
+    double max = -std::numeric_limits<double>::infinity();
+    double min = std::numeric_limits<double>::infinity();
+    double max_abs = 0.0, sum = 0.0, sum_sq = 0.0;
+    double final = std::numeric_limits<double>::quiet_NaN();
+    double at = std::numeric_limits<double>::quiet_NaN();
+    std::int64_t n = 0;
+  };
+  struct Acc {
+    std::vector<Channel> channels;  // sized at construction, never in update()
+    std::int64_t text_rows = 0, text_hits = 0, first_hit = -1;
+    bool last_hit = false, at_hit = false, at_seen = false;
+  };
+  const std::vector<ExpectationSpec>& specs_;
+  std::vector<Acc> acc_;
+};
+
+}  // namespace remedi::scenarios

@@ -1,0 +1,127 @@
+#include "remedi/scenarios/log.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace remedi::scenarios {
+namespace {
+
+constexpr std::size_t kMaxRowBytes = 4096;  // 59 numbers of <= 16 chars, two short names
+
+std::array<ColumnInfo, col::kCount> makeColumns() {
+  std::array<ColumnInfo, col::kCount> c{};
+  // Names must outlive the program: a static table of literals.
+  static const char* const kQ[] = {"q1", "q2", "q3", "q4", "q5", "q6", "q7"};
+  static const char* const kQd[] = {"qd1", "qd2", "qd3", "qd4", "qd5", "qd6", "qd7"};
+  static const char* const kTau[] = {"tau1", "tau2", "tau3", "tau4", "tau5", "tau6", "tau7"};
+  static const char* const kTip[] = {"tip_x",  "tip_y",  "tip_z", "tip_qw",
+                                     "tip_qx", "tip_qy", "tip_qz"};
+  static const char* const kRef[] = {"ref_x",  "ref_y",  "ref_z", "ref_qw",
+                                     "ref_qx", "ref_qy", "ref_qz"};
+  static const char* const kSd[] = {"sd_x", "sd_y", "sd_z", "sd_qw", "sd_qx", "sd_qy", "sd_qz"};
+  static const char* const kF[] = {"f_x", "f_y", "f_z", "m_x", "m_y", "m_z"};
+  static const char* const kFc[] = {"fc_x", "fc_y", "fc_z"};
+  c[col::kT] = {"t", Dimension::kTime};
+  for (int i = 0; i < 7; ++i) {
+    c[col::kQ + i] = {kQ[i], Dimension::kAngle};
+    c[col::kQd + i] = {kQd[i], Dimension::kAngle};
+    c[col::kTau + i] = {kTau[i], Dimension::kTorque};
+    const Dimension pose = i < 3 ? Dimension::kLength : Dimension::kNone;
+    c[col::kTip + i] = {kTip[i], pose};
+    c[col::kRef + i] = {kRef[i], pose};
+    c[col::kSd + i] = {kSd[i], pose};
+  }
+  for (int i = 0; i < 6; ++i)
+    c[col::kF + i] = {kF[i], i < 3 ? Dimension::kForce : Dimension::kTorque};
+  for (int i = 0; i < 3; ++i) c[col::kFc + i] = {kFc[i], Dimension::kForce};
+  c[col::kIndent] = {"indent", Dimension::kLength};
+  c[col::kPedal] = {"pedal", Dimension::kNone};
+  c[col::kCoupled] = {"coupled", Dimension::kNone};
+  c[col::kEstop] = {"estop", Dimension::kNone};
+  c[col::kArmSecured] = {"arm_secured", Dimension::kNone};
+  c[col::kDrives] = {"drives", Dimension::kNone};
+  c[col::kBrakes] = {"brakes", Dimension::kNone};
+  return c;
+}
+
+// %.9g without printf: shortest-path formatting of at most 9 significant digits.
+char* appendNumber(char* p, char* end, double v) {
+  if (std::isnan(v)) {
+    std::memcpy(p, "nan", 3);
+    return p + 3;
+  }
+  return std::to_chars(p, end, v, std::chars_format::general, 9).ptr;
+}
+
+char* appendText(char* p, const char* s) {
+  const std::size_t n = std::strlen(s);
+  std::memcpy(p, s, n);
+  return p + n;
+}
+
+}  // namespace
+
+const std::array<ColumnInfo, col::kCount>& numericColumns() {
+  static const std::array<ColumnInfo, col::kCount> columns = makeColumns();
+  return columns;
+}
+
+int findNumericColumn(std::string_view name) {
+  const auto& c = numericColumns();
+  for (int i = 0; i < col::kCount; ++i) {
+    if (name == c[i].name) return i;
+  }
+  return -1;
+}
+
+std::string csvHeader() {
+  const auto& c = numericColumns();
+  std::string h = "t,state";
+  for (int i = 1; i < col::kCount; ++i) h += std::string(",") + c[i].name;
+  h += ",fault";
+  return h;
+}
+
+CsvLogWriter::CsvLogWriter(const std::string& path, std::size_t buffer_bytes)
+    : buffer_(std::max(buffer_bytes, 2 * kMaxRowBytes)) {
+  file_ = std::fopen(path.c_str(), "wb");
+  if (!file_)
+    throw std::runtime_error(path + ": expected a writable file, got an error opening it");
+  std::setvbuf(file_, nullptr, _IONBF, 0);  // our buffer is the only one
+  const std::string header = csvHeader() + "\n";
+  std::memcpy(buffer_.data(), header.data(), header.size());
+  used_ = header.size();
+}
+
+CsvLogWriter::~CsvLogWriter() {
+  flush();
+  if (file_) std::fclose(file_);
+}
+
+void CsvLogWriter::write(const LogRow& row) {
+  if (buffer_.size() - used_ < kMaxRowBytes) flush();
+  char* p = buffer_.data() + used_;
+  char* const end = buffer_.data() + buffer_.size();
+  p = appendNumber(p, end, row.v[col::kT]);
+  *p++ = ',';
+  p = appendText(p, row.state);
+  for (int i = 1; i < col::kCount; ++i) {
+    *p++ = ',';
+    p = appendNumber(p, end, row.v[i]);
+  }
+  *p++ = ',';
+  p = appendText(p, row.fault);
+  *p++ = '\n';
+  used_ = static_cast<std::size_t>(p - buffer_.data());
+  ++rows_;
+}
+
+void CsvLogWriter::flush() {
+  if (!file_ || used_ == 0) return;
+  if (std::fwrite(buffer_.data(), 1, used_, file_) != used_) ok_ = false;
+  used_ = 0;
+}
+
+}  // namespace remedi::scenarios

@@ -1,0 +1,65 @@
+// summary.json: the run's verdict, its expectations and metrics. Wall time and the
+// real-time factor live here, never in log.csv, which must be byte-identical across runs.
+#include <nlohmann/json.hpp>
+
+#include "remedi/scenarios/runner.hpp"
+
+namespace remedi::scenarios {
+namespace {
+
+nlohmann::json numberOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json perJoint(const Vector7d& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int j = 0; j < kNumJoints; ++j) a.push_back(numberOrNull(v[j]));
+  return a;
+}
+
+}  // namespace
+
+std::string summaryJson(const Scenario& sc, const RunResult& r) {
+  nlohmann::json expectations = nlohmann::json::array();
+  for (const ExpectationResult& e : r.expectations) {
+    nlohmann::json j = {{"name", e.name}, {"passed", e.passed}, {"value", numberOrNull(e.value)}};
+    if (e.text_limit.empty()) {
+      j["limit"] = numberOrNull(e.limit);
+    } else {
+      j["limit"] = e.text_limit;
+    }
+    j["unit"] = e.unit;
+    if (!e.detail.empty()) j["detail"] = e.detail;
+    expectations.push_back(j);
+  }
+  const RunMetrics& m = r.metrics;
+  const double rms_all = std::sqrt(m.following_error_rms.squaredNorm() / kNumJoints);
+  nlohmann::json metrics = {
+      {"following_error_rms_rad", perJoint(m.following_error_rms)},
+      {"following_error_rms_all_joints_rad", numberOrNull(rms_all)},
+      {"following_error_max_abs_rad", perJoint(m.following_error_max_abs)},
+      {"tau_max_abs_Nm", perJoint(m.tau_max_abs)},
+      {"ticks", r.ticks},
+      {"log_rows", r.log_rows},
+      {"decimate", sc.decimate},
+      {"hal_errors", m.hal_errors},
+      {"physics_warnings", m.physics_warnings},
+  };
+  nlohmann::json out = {
+      {"scenario", sc.name},
+      {"source", sc.source},
+      {"seed", sc.seed},
+      {"passed", r.passed},
+      {"interrupted", r.interrupted},
+      {"sim_time_s", r.sim_time_s},
+      {"wall_time_s", r.wall_time_s},
+      {"realtime_factor", r.realtime_factor},
+      {"cpu_time_s", r.cpu_time_s},
+      {"realtime_factor_cpu", r.realtime_factor_cpu},
+      {"expectations", expectations},
+      {"metrics", metrics},
+  };
+  return out.dump(2) + "\n";
+}
+
+}  // namespace remedi::scenarios

@@ -1,0 +1,212 @@
+// loadScenario(): the top level of the format, the initial condition, and the helpers the
+// other scenario*.cpp files share.
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "remedi/scenarios/arm_params_yaml.hpp"
+#include "remedi/scenarios/scenario_parse.hpp"
+#include "remedi/scenarios/yaml_util.hpp"
+
+namespace remedi::scenarios {
+
+const char* toString(InitialCondition c) {
+  switch (c) {
+    case InitialCondition::kQInitHomedEnabled:
+      return "q_init_homed_enabled";
+    case InitialCondition::kQInitHomedOff:
+      return "q_init_homed_off";
+    case InitialCondition::kPowerOff:
+      return "power_off";
+  }
+  return "?";
+}
+
+namespace detail {
+
+int countJoints(JointMask m) {
+  int n = 0;
+  for (int j = 0; j < kNumJoints; ++j) n += (m >> j) & 1;
+  return n;
+}
+
+JointMask parseJoints(const MapReader& r, const std::string& key) {
+  if (!r.has(key)) return kAllJoints;
+  const YAML::Node n = r.get(key);
+  const std::string expected =
+      "'all', a joint number 1..7, or a list of joint numbers in ascending order";
+  if (n.IsScalar() && n.Scalar() == "all") return kAllJoints;
+  auto joint = [&](const YAML::Node& e, const std::string& k) {
+    const double v =
+        readScalarNumber(r.source(), e, k, 1, kNumJoints, unitsOf(Dimension::kNone)[0]);
+    if (v != std::floor(v)) r.source().fail(e, k, expected, describe(e));
+    return static_cast<int>(v);
+  };
+  if (n.IsScalar()) return static_cast<JointMask>(1u << (joint(n, r.keyPath(key)) - 1));
+  if (!n.IsSequence() || n.size() == 0) r.source().fail(n, r.keyPath(key), expected, describe(n));
+  JointMask m = 0;
+  int last = 0;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string k = r.keyPath(key) + "[" + std::to_string(i) + "]";
+    const int j = joint(n[i], k);
+    if (j <= last)
+      r.source().fail(n[i], k, expected,
+                      "joint " + std::to_string(j) + " after joint " + std::to_string(last));
+    last = j;
+    m = static_cast<JointMask>(m | (1u << (j - 1)));
+  }
+  return m;
+}
+
+double readTime(const MapReader& r, const std::string& key, double min, double max,
+                std::int64_t& tick) {
+  if (!r.has(key)) r.failMissing(key, "a time in s");
+  const double t = readScalarNumber(r.source(), r.get(key), r.keyPath(key), min, max,
+                                    unitsOf(Dimension::kTime)[0]);
+  const double ticks = t / kTickSeconds;
+  if (std::abs(ticks - std::round(ticks)) > 1e-6) {
+    r.fail(key, "a time in s on the 1 ms grid of the 1 kHz tick", describe(r.get(key)));
+  }
+  tick = std::llround(ticks);
+  return static_cast<double>(tick) * kTickSeconds;
+}
+
+double readTimeOr(const MapReader& r, const std::string& key, double fallback, double min,
+                  double max, std::int64_t& tick) {
+  if (r.has(key)) return readTime(r, key, min, max, tick);
+  tick = std::llround(fallback / kTickSeconds);
+  return fallback;
+}
+
+Unit unitOfKey(const std::string& key) {
+  const auto us = key.rfind('_');
+  if (us != std::string::npos) {
+    const std::string suffix = key.substr(us + 1);
+    for (Dimension d : {Dimension::kAngle, Dimension::kLength, Dimension::kForce,
+                        Dimension::kTorque, Dimension::kTime}) {
+      for (const Unit& u : unitsOf(d)) {
+        if (suffix == u.suffix) return u;
+      }
+    }
+  }
+  return unitsOf(Dimension::kNone)[0];
+}
+
+void checkJointLimits(const MapReader& r, const std::string& base, const Vector7d& q,
+                      JointMask joints, const RobotModel& model) {
+  const std::string key = r.quantityKey(base);
+  const Unit u = unitOfKey(key);
+  const YAML::Node n = r.node()[key];
+  int k = 0;  // index in the list: one value per selected joint
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (!(joints & (1u << j))) continue;
+    const auto& lim = model.limits()[j];
+    const YAML::Node e = n.IsSequence() ? n[k] : n;
+    const std::string path =
+        n.IsSequence() ? r.keyPath(key) + "[" + std::to_string(k) + "]" : r.keyPath(key);
+    if (q[j] < lim.lower || q[j] > lim.upper) {
+      r.source().fail(e, path,
+                      "a value within joint " + std::to_string(j + 1) + "'s limits [" +
+                          formatNumber(lim.lower / u.to_si) + ", " +
+                          formatNumber(lim.upper / u.to_si) + "] " + u.suffix,
+                      describe(e));
+    }
+    ++k;
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
+bool validName(const std::string& s) {
+  if (s.empty() || s == "." || s == "..") return false;
+  for (char c : s) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void parseInitial(const Source& src, const YAML::Node& node, Scenario& sc) {
+  sc.initial = InitialCondition::kQInitHomedEnabled;
+  sc.q0 = sc.q_init;
+  if (!node.IsDefined() || node.IsNull()) return;
+  // yaml-cpp nodes are references: reset() rebinds, operator= would overwrite `node`.
+  YAML::Node map;
+  map.reset(node);
+  if (node.IsScalar()) {  // shorthand: initial: power_off
+    map.reset(YAML::Node(YAML::NodeType::Map));
+    map["condition"] = node;
+  }
+  const MapReader r(src, map, "initial", {"condition", "q@angle"});
+  const std::string c =
+      r.has("condition")
+          ? r.choice("condition", {"q_init_homed_enabled", "q_init_homed_off", "power_off"})
+          : "q_init_homed_enabled";
+  if (c == "q_init_homed_off") sc.initial = InitialCondition::kQInitHomedOff;
+  if (c == "power_off") sc.initial = InitialCondition::kPowerOff;
+  if (r.has("q")) {
+    const auto q = r.quantities("q", kNumJoints, -2 * std::numbers::pi, 2 * std::numbers::pi);
+    if (!r.node()[r.quantityKey("q")].IsSequence()) {
+      r.fail(r.quantityKey("q"), "a list of 7 joint angles",
+             describe(r.node()[r.quantityKey("q")]));
+    }
+    for (int i = 0; i < kNumJoints; ++i) sc.q0[i] = q[i];
+    detail::checkJointLimits(r, "q", sc.q0, kAllJoints, *sc.model);
+  }
+}
+
+}  // namespace
+
+Scenario loadScenario(const std::string& path, const LoadOptions& options) {
+  YAML::Node doc = loadYamlFile(path);
+  Source src(path);
+  if (doc.IsNull())
+    doc.reset(YAML::Node(YAML::NodeType::Map));  // an empty file: say what is missing
+  if (doc.IsMap()) {
+    for (const auto& s : options.sets) detail::applySet(doc, s, src);
+    if (options.seed) {
+      detail::applySet(doc, "seed=" + std::to_string(*options.seed), src,
+                       "--seed " + std::to_string(*options.seed));
+    }
+    if (options.decimate) {
+      detail::applySet(doc, "log.decimate=" + std::to_string(*options.decimate), src,
+                       "--decimate " + std::to_string(*options.decimate));
+    }
+  }
+  const MapReader top(src, doc, "",
+                      {"name", "description", "seed", "duration", "log", "initial", "plant",
+                       "firmware", "patient", "timeline", "expect"});
+  Scenario sc;
+  sc.source = path;
+  sc.root = options.root;
+  sc.name = top.stringOr("name", std::filesystem::path(path).stem().string());
+  if (!validName(sc.name)) {
+    top.fail("name", "a name of letters, digits, '_', '-' and '.' (it names the output folder)",
+             "'" + sc.name + "'");
+  }
+  sc.description = top.stringOr("description", "");
+  sc.seed = top.has("seed") ? top.unsignedInt("seed", UINT64_MAX) : 1;
+  if (!top.has("duration")) top.failMissing("duration", "the scenario's length in s");
+  sc.duration_s = detail::readTime(top, "duration", kTickSeconds, 86400.0, sc.ticks);
+  if (top.has("log")) {
+    const MapReader log(src, top.get("log"), "log", {"decimate"});
+    if (log.has("decimate")) sc.decimate = static_cast<int>(log.unsignedInt("decimate", 1000000));
+    if (sc.decimate < 1) log.fail("decimate", "a whole number >= 1", describe(log.get("decimate")));
+  }
+
+  sc.urdf_path = options.root + "/models/remedi_arm.urdf";
+  sc.scene_path = options.root + "/models/remedi_scene.xml";
+  sc.model = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(sc.urdf_path));
+  sc.q_init = loadArmParams(options.root + "/models/arm_params.yaml").q_init;
+  parseInitial(src, top.get("initial"), sc);
+  detail::resolveParameters(src, top, sc);
+  sc.timeline = detail::parseTimeline(src, top.get("timeline"), sc);
+  sc.expectations = detail::parseExpectations(src, top.get("expect"), sc);
+  return sc;
+}
+
+}  // namespace remedi::scenarios
