@@ -25,5 +25,7 @@ using Runner = std::function<int()>;
 /// `remedi fk` and `remedi gravity`.
 void addKinematicsCommands(CLI::App& app, const GlobalOptions& global, Runner& selected);
 void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi emulate`: the simulated board over the UDP protocol.
+void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 
 }  // namespace remedi::app

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   Runner selected;
   addKinematicsCommands(app, global, selected);
   addRunCommand(app, global, selected);
+  addEmulateCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);

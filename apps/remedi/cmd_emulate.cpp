@@ -1,0 +1,124 @@
+// remedi emulate: serves the JointsController protocol (docs/jointscontroller-protocol.md)
+// from the simulated board, so that `remedi run S.yaml --hal udp://HOST:PORT` and the real
+// PC software can be tested on loopback. Prints a JSON report when it ends.
+#include <atomic>
+#include <csignal>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "remedi/hal/udp_socket.hpp"
+#include "remedi/scenarios/scenario.hpp"
+#include "remedi/scenarios/yaml_util.hpp"
+#include "remedi/sim/board_emulator.hpp"
+#include "remedi/sim/tissue.hpp"
+
+namespace remedi::app {
+namespace {
+
+struct EmulateCliOptions {
+  std::string listen = "127.0.0.1:5700";
+  std::string scenario;
+  bool lockstep = false;
+  bool realtime = false;
+  double duration = 0.0;
+  double hold_after_ms = hal::BoardWatchdog::kDefaultHoldAfterMs;
+  double brake_after_ms = hal::BoardWatchdog::kDefaultBrakeAfterMs;
+};
+
+std::atomic<bool> g_stop_emulator{false};
+extern "C" void onEmulatorSignal(int) {
+  g_stop_emulator.store(true);
+}
+
+void printPort(std::uint16_t port, void*) {
+  std::cerr << "remedi emulate: listening on port " << port << "\n";
+}
+
+int runEmulator(const GlobalOptions& global, const EmulateCliOptions& o) {
+  if (o.lockstep && o.realtime) {
+    std::cerr << "remedi emulate: --lockstep and --realtime: expected one of them, got both\n";
+    return kExitInvalidInput;
+  }
+  sim::EmulatorOptions options;
+  options.lockstep = !o.realtime;
+  std::string error;
+  if (!hal::parseHostPort(o.listen, "--listen", options.endpoint.listen_host,
+                          options.endpoint.listen_port, error, true)) {
+    std::cerr << "remedi emulate: " << error << "\n";
+    return kExitInvalidInput;
+  }
+  if (!(o.duration >= 0.0)) {
+    std::cerr << "remedi emulate: --duration: expected seconds >= 0, got " << o.duration << "\n";
+    return kExitInvalidInput;
+  }
+  options.duration_s = o.duration;
+  options.hold_after_ms = o.hold_after_ms;
+  options.brake_after_ms = o.brake_after_ms;
+  if (!(o.hold_after_ms > 0.0 && o.hold_after_ms <= o.brake_after_ms)) {
+    std::cerr << "remedi emulate: --hold-after-ms/--brake-after-ms: expected 0 < hold <= brake, "
+                 "got "
+              << o.hold_after_ms << " and " << o.brake_after_ms << "\n";
+    return kExitInvalidInput;
+  }
+  // The board's hardware and initial condition: from the scenario when one is given, so
+  // that the emulated arm is the one the scenario would simulate in process.
+  const std::string path =
+      o.scenario.empty() ? global.root + "/scenarios/joint_hold.yaml" : o.scenario;
+  scenarios::LoadOptions load;
+  load.root = global.root;
+  const scenarios::Scenario sc = scenarios::loadScenario(path, load);
+
+  sim::installMujocoWarningHandler();
+  sim::Plant plant(sc.scene_path);
+  sim::TissueContact tissue(plant, sc.patient);
+  sim::SimJointsController board(plant, *sc.model, sc.firmware, sc.plant, sc.seed);
+  board.reset(sc.q0, sc.initial != scenarios::InitialCondition::kPowerOff);
+
+  std::signal(SIGINT, onEmulatorSignal);
+  std::signal(SIGTERM, onEmulatorSignal);
+  options.stop = &g_stop_emulator;
+  options.on_listening = printPort;
+  sim::BoardEmulator emulator(board, options);
+  const sim::EmulatorReport report = emulator.run();
+  std::cout << sim::emulatorReportJson(report, options.lockstep) << std::endl;
+  if (!report.error.empty()) {
+    std::cerr << "remedi emulate: " << report.error << "\n";
+    return kExitInvalidInput;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selected) {
+  auto o = std::make_shared<EmulateCliOptions>();
+  auto* cmd = app.add_subcommand(
+      "emulate", "serve the JointsController UDP protocol from the simulated board");
+  cmd->add_option("--listen", o->listen, "HOST:PORT to bind (port 0: any free port)")
+      ->capture_default_str();
+  cmd->add_option("--scenario", o->scenario,
+                  "take the plant, firmware and initial condition from this scenario");
+  cmd->add_flag("--lockstep", o->lockstep,
+                "one board period per valid command: deterministic (the default)");
+  cmd->add_flag("--realtime", o->realtime, "run 1 kHz on the wall clock; report its timing");
+  cmd->add_option("--duration", o->duration, "stop after this many seconds (0: until Ctrl-C)");
+  cmd->add_option("--hold-after-ms", o->hold_after_ms,
+                  "board watchdog: hold after this long without a valid command [ms]")
+      ->capture_default_str();
+  cmd->add_option("--brake-after-ms", o->brake_after_ms,
+                  "board watchdog: drives off, brakes on after this long [ms]")
+      ->capture_default_str();
+  cmd->callback([&global, &selected, o] {
+    selected = [&global, o]() -> int {
+      try {
+        return runEmulator(global, *o);
+      } catch (const scenarios::InputError& e) {
+        std::cerr << "remedi emulate: " << e.what() << "\n";
+        return kExitInvalidInput;
+      }
+    };
+  });
+}
+
+}  // namespace remedi::app

@@ -1,0 +1,74 @@
+// `remedi emulate`: the simulated JointsController board (plant, drives, firmware twin)
+// served over the UDP protocol of docs/jointscontroller-protocol.md, so that the PC side's
+// UdpJointsController can be tested on loopback exactly as it would talk to the real board.
+//
+// Lockstep: one board period per valid command (the plant steps only when the PC speaks):
+// deterministic, for CI; a silent PC freezes simulated time, so nothing moves. Realtime: a
+// 1 kHz loop on the wall clock that applies the newest command each period, runs the
+// board-side watchdog (hold after N1 ms, drives off and brakes after N2 ms) when the PC
+// falls silent, and measures its own timing.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "remedi/hal/udp_board_endpoint.hpp"
+#include "remedi/sim/sim_joints_controller.hpp"
+
+namespace remedi::sim {
+
+struct EmulatorOptions {
+  hal::UdpBoardEndpointConfig endpoint;
+  bool lockstep = true;
+  double hold_after_ms = hal::BoardWatchdog::kDefaultHoldAfterMs;    ///< N1 [ms]
+  double brake_after_ms = hal::BoardWatchdog::kDefaultBrakeAfterMs;  ///< N2 [ms]
+  double duration_s = 0.0;  ///< stop after this much wall time; 0 = until `stop`
+  const std::atomic<bool>* stop = nullptr;
+  /// Called once the socket is bound, with its port (tests use an ephemeral port).
+  void (*on_listening)(std::uint16_t port, void* user) = nullptr;
+  void* user = nullptr;
+};
+
+/// Loop timing in realtime mode [us]: lateness of each period's start against its deadline.
+struct TimingFigures {
+  double p50 = 0.0, p99 = 0.0, max = 0.0;
+};
+
+struct EmulatorReport {
+  std::uint64_t periods = 0;          ///< board periods run (plant steps)
+  std::uint64_t commands = 0;         ///< valid commands applied
+  std::uint64_t watchdog_holds = 0;   ///< periods run in watchdog Hold
+  std::uint64_t watchdog_brakes = 0;  ///< times the watchdog braked and ended the session
+  std::uint64_t deadline_misses = 0;  ///< realtime: periods that ended after their deadline
+  TimingFigures jitter_us;            ///< realtime: period start lateness
+  hal::BoardLinkStats link;
+  std::string error;                  ///< non-empty when the emulator stopped on an error
+};
+
+class BoardEmulator {
+ public:
+  /// `board` must outlive the emulator; it should be reset to its initial condition.
+  BoardEmulator(SimJointsController& board, const EmulatorOptions& options);
+  /// Runs until the duration elapses or `stop` is set. Never throws in the loop.
+  EmulatorReport run();
+
+ private:
+  void applyCommand(const hal::JointsCommand& cmd);
+  void answer(bool link_start);
+  EmulatorReport runLockstep();
+  EmulatorReport runRealtime();
+
+  SimJointsController& board_;
+  EmulatorOptions options_;
+  hal::UdpBoardEndpoint endpoint_;
+  hal::BoardWatchdog watchdog_;
+  hal::JointsState state_;
+  hal::JointsCommand last_;
+  EmulatorReport report_;
+};
+
+/// The emulator report as JSON (printed by `remedi emulate` when it ends).
+std::string emulatorReportJson(const EmulatorReport& r, bool lockstep);
+
+}  // namespace remedi::sim
