@@ -1,8 +1,9 @@
 #include "remedi/controller/force_limit.hpp"
 
+#include "remedi/controller/param_check.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -10,18 +11,8 @@ namespace remedi {
 
 namespace {
 
-// Set-up errors print numbers as a person would type them ("got 0", not "0.000000").
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 void check(bool ok, const char* what, const char* expected, double got) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("ForceCapParams: ") + what + ": expected " + expected +
-                                ", got " + number(got));
-  }
+  requireParam(ok, "ForceCapParams", what, expected, got);
 }
 
 }  // namespace
@@ -85,10 +76,8 @@ Vector3d ForceCap::limit(const Vector3d& x_d, const Vector3d& x_sd, const Vector
 }
 
 ForceMonitor::ForceMonitor(const ForceMonitorParams& params) : params_(params) {
-  if (!(std::isfinite(params.limit) && params.limit > 0.0)) {
-    throw std::invalid_argument("ForceMonitorParams: limit: expected > 0 N, got " +
-                                number(params.limit));
-  }
+  requireParam(std::isfinite(params.limit) && params.limit > 0.0, "ForceMonitorParams", "limit",
+               "> 0 N", params.limit);
 }
 
 bool ForceMonitor::check(const Vector3d& f_s) {

@@ -1,8 +1,9 @@
 #include "remedi/controller/ik.hpp"
 
+#include "remedi/controller/param_check.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -12,18 +13,8 @@ namespace remedi {
 
 namespace {
 
-// Set-up errors print numbers as a person would type them ("got 0", not "0.000000").
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 void check(bool ok, const char* what, const char* expected, double got) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("IkParams: ") + what + ": expected " + expected +
-                                ", got " + number(got));
-  }
+  requireParam(ok, "IkParams", what, expected, got);
 }
 
 }  // namespace

@@ -7,13 +7,20 @@
 #include <cstring>
 
 namespace remedi::sim {
+namespace {
+// The probe_track view: from the patient's feet and right, above the bed, far enough for
+// the arm to come into the frame from the top and the torso to fill its lower half.
+constexpr double kTrackDistance = 0.8;     // [m]
+constexpr double kTrackAzimuth = 225.0;    // [deg], 180 looks along -x
+constexpr double kTrackElevation = -35.0;  // [deg], negative looks down
+}  // namespace
 
 struct Renderer::GlContext {
   OSMesaContext ctx = nullptr;
   std::vector<unsigned char> buffer;  // OSMesa's colour buffer, RGBA
 };
 
-Renderer::Renderer(const mjModel* model, int width, int height)
+Renderer::Renderer(const mjModel* model, int width, int height, const RenderOptions& options)
     : gl_(std::make_unique<GlContext>()), model_(model), width_(width), height_(height) {
   if (width <= 0 || height <= 0) {
     throw RenderError("render size: expected positive width and height, got " +
@@ -24,6 +31,10 @@ Renderer::Renderer(const mjModel* model, int width, int height)
                       std::to_string(model->vis.global.offwidth) + "x" +
                       std::to_string(model->vis.global.offheight) + ", got " +
                       std::to_string(width) + "x" + std::to_string(height));
+  }
+  if (options.multisamples < -1 || options.multisamples > 16) {
+    throw RenderError("render multisamples: expected -1 (the model's) or 0..16, got " +
+                      std::to_string(options.multisamples));
   }
   gl_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
   if (!gl_->ctx) throw RenderError("OSMesa: cannot create an offscreen GL context");
@@ -39,41 +50,88 @@ Renderer::Renderer(const mjModel* model, int width, int height)
   mjv_defaultOption(&option_);
   mjr_defaultContext(&context_);
   mjv_makeScene(model, &scene_, 2000);
-  mjr_makeContext(model, &context_, mjFONTSCALE_150);
+  if (options.multisamples >= 0) {
+    // mjr_makeContext takes the sample count from the model and keeps no pointer to it: a
+    // shallow copy with another count changes only the GL buffers.
+    mjModel tweaked = *model;
+    tweaked.vis.quality.offsamples = options.multisamples;
+    mjr_makeContext(&tweaked, &context_, fontScaleForHeight(height));
+  } else {
+    mjr_makeContext(model, &context_, fontScaleForHeight(height));
+  }
+  scene_.flags[mjRND_SHADOW] = options.shadows ? 1 : 0;
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   if (context_.currentBuffer != mjFB_OFFSCREEN) {
     throw RenderError("MuJoCo: the offscreen framebuffer is not supported by this GL context");
   }
   camera_.type = mjCAMERA_FREE;
+  tip_site_ = mj_name2id(model, mjOBJ_SITE, "tip");
   rgb_.resize(static_cast<size_t>(width) * height * 3);
   flipped_.resize(rgb_.size());
 }
 
 Renderer::~Renderer() {
+  makeCurrent();  // the GL objects to free live in this context
   mjr_freeContext(&context_);
   mjv_freeScene(&scene_);
   if (gl_->ctx) OSMesaDestroyContext(gl_->ctx);
 }
 
-void Renderer::setCamera(const std::string& name) {
-  const int cam = mj_name2id(model_, mjOBJ_CAMERA, name.c_str());
-  if (cam < 0) {
-    std::string names;
-    for (int i = 0; i < model_->ncam; ++i) {
-      if (!names.empty()) names += ", ";
-      names += mj_id2name(model_, mjOBJ_CAMERA, i);
-    }
-    throw RenderError("camera '" + name + "': expected one of the scene's cameras (" + names +
-                      "), got no such camera");
+void Renderer::makeCurrent() {
+  // Several renderers may coexist; GL calls go to whichever context is current.
+  if (gl_->ctx && OSMesaGetCurrentContext() != gl_->ctx) {
+    OSMesaMakeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE, model_->vis.global.offwidth,
+                      model_->vis.global.offheight);
   }
-  camera_.type = mjCAMERA_FIXED;
-  camera_.fixedcamid = cam;
 }
 
-void Renderer::render(const mjModel* model, mjData* data) {
+std::vector<std::string> Renderer::cameraNames() const {
+  std::vector<std::string> names;
+  for (int i = 0; i < model_->ncam; ++i) names.emplace_back(mj_id2name(model_, mjOBJ_CAMERA, i));
+  const bool model_has_track = mj_name2id(model_, mjOBJ_CAMERA, kProbeTrackCamera) >= 0;
+  if (tip_site_ >= 0 && !model_has_track) names.emplace_back(kProbeTrackCamera);
+  return names;
+}
+
+void Renderer::setCamera(const std::string& name) {
+  const int cam = mj_name2id(model_, mjOBJ_CAMERA, name.c_str());
+  if (cam >= 0) {  // the model's own cameras win over ours
+    camera_.type = mjCAMERA_FIXED;
+    camera_.fixedcamid = cam;
+    tracking_ = false;
+    camera_name_ = name;
+    return;
+  }
+  if (name == kProbeTrackCamera && tip_site_ >= 0) {
+    camera_.type = mjCAMERA_FREE;
+    camera_.fixedcamid = -1;
+    camera_.trackbodyid = -1;
+    camera_.distance = kTrackDistance;
+    camera_.azimuth = kTrackAzimuth;
+    camera_.elevation = kTrackElevation;
+    tracking_ = true;
+    camera_name_ = name;
+    return;
+  }
+  std::string names;
+  for (const std::string& n : cameraNames()) names += (names.empty() ? "" : ", ") + n;
+  throw RenderError("camera '" + name + "': expected one of " + names + ", got no such camera");
+}
+
+void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* overlay) {
+  makeCurrent();
+  // site_xpos comes from the same kinematics pass as the geom poses the scene is built from,
+  // so the camera and the arrow sit exactly on the drawn tip.
+  const mjtNum* tip = tip_site_ >= 0 ? data->site_xpos + 3 * tip_site_ : nullptr;
+  if (tracking_) mju_copy3(camera_.lookat, tip);
   mjv_updateScene(model, data, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+  if (overlay && tip) {
+    addForceArrow(scene_, Vector3d(tip[0], tip[1], tip[2]), overlay->f_S0_contact,
+                  overlay->force_limit);
+  }
   const mjrRect rect = viewport();
   mjr_render(rect, &scene_, &context_);
+  if (overlay) drawOverlay(*overlay, rect, context_);
   mjr_readPixels(flipped_.data(), nullptr, rect, &context_);
   const size_t row = static_cast<size_t>(width_) * 3;
   for (int y = 0; y < height_; ++y) {  // OpenGL rows are bottom-up

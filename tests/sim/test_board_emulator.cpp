@@ -113,7 +113,10 @@ TEST_CASE_METHOD(test::MujocoTest, "Lockstep over UDP gives the in-process board
     REQUIRE(local.board.write(cmd) == hal::HalStatus::kOk);
   }
   CHECK(compared == 1500);
-  CHECK((emu.emulated.plant.q() - local.plant.q()).cwiseAbs().maxCoeff() == 0.0);
+  // The last command's state too (reading it waits until the emulator has stepped).
+  REQUIRE(udp.read(a) == hal::HalStatus::kOk);
+  REQUIRE(local.board.read(b) == hal::HalStatus::kOk);
+  CHECK(a.q_s == b.q_s);
 }
 
 TEST_CASE_METHOD(test::MujocoTest, "A silent PC: the emulated board holds, then brakes") {

@@ -9,6 +9,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include "remedi/sim/overlay.hpp"
+
 namespace remedi::sim {
 
 class RenderError : public std::runtime_error {
@@ -16,28 +18,57 @@ class RenderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Image quality against speed. The defaults keep the model's look; llvmpipe (OSMesa's
+/// software rasteriser) spends most of a frame on multisampling (which also keeps it on one
+/// thread) and on the extra shadow pass. CPU per 1280x720 frame measured on the 2-core dev
+/// machine (bench/bench_render.cpp): about 170 ms with the model's 4 samples and shadows,
+/// 75 ms with no multisampling, 32 ms with neither.
+struct RenderOptions {
+  int multisamples = -1;  ///< MSAA samples [-], 0..16; -1 keeps the model's <quality offsamples>
+  bool shadows = true;    ///< shadow mapping for the lights that cast shadows
+};
+
 class Renderer {
  public:
   /// Creates an OSMesa context of width x height pixels for `model`. Throws RenderError when
   /// the size exceeds the model's offscreen buffer (<visual><global offwidth/offheight>)
   /// or the context cannot be created.
-  Renderer(const mjModel* model, int width, int height);
+  Renderer(const mjModel* model, int width, int height, const RenderOptions& options = {});
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  /// Selects a camera by name; throws RenderError listing the model's cameras when unknown.
+  /// The camera that follows the probe tip (a free camera whose lookat is the "tip" site),
+  /// offered in addition to the model's cameras when the model has that site.
+  static constexpr const char* kProbeTrackCamera = "probe_track";
+
+  /// Selects a camera by name: one of the model's or probe_track. Throws RenderError listing
+  /// all of cameraNames() when unknown.
   void setCamera(const std::string& name);
+  /// The names setCamera() accepts, the model's cameras first.
+  std::vector<std::string> cameraNames() const;
+  /// The selected camera's name; empty for the default free camera.
+  const std::string& cameraName() const { return camera_name_; }
+
   /// Renders the current state of `data` into rgb() (width * height * 3 bytes, top row first).
-  void render(const mjModel* model, mjData* data);
+  /// Writes nothing in `data` that physics reads: stepping gives bit-identical states with
+  /// or without rendering (tests/sim/test_renderer.cpp).
+  void render(const mjModel* model, mjData* data) { render(model, data, nullptr); }
+  /// The same, with `overlay` (when not null) drawn into the frame: a force arrow at the
+  /// probe tip in the scene, and text and a force bar over it (see overlay.hpp).
+  void render(const mjModel* model, mjData* data, const OverlayInfo* overlay);
   const std::vector<unsigned char>& rgb() const { return rgb_; }
   int width() const { return width_; }
   int height() const { return height_; }
   mjvScene& scene() { return scene_; }
   mjrContext& context() { return context_; }
   mjrRect viewport() const { return {0, 0, width_, height_}; }
+  mjvCamera& camera() { return camera_; }
+  mjvOption& option() { return option_; }
 
  private:
+  void makeCurrent();
+
   struct GlContext;
   std::unique_ptr<GlContext> gl_;
   const mjModel* model_;
@@ -46,6 +77,9 @@ class Renderer {
   mjvCamera camera_;
   mjvOption option_;
   mjrContext context_;
+  std::string camera_name_;
+  int tip_site_ = -1;      // the probe tip, -1 when the model has none
+  bool tracking_ = false;  // probe_track selected: lookat follows the tip
   std::vector<unsigned char> rgb_, flipped_;
 };
 

@@ -1,0 +1,76 @@
+// H.264 MP4 output: raw RGB frames piped to an ffmpeg child process. ffmpeg is started
+// with an argument vector (never through a shell), so user paths need no quoting; its
+// stderr goes to an unlinked temporary file whose last lines end up in error messages.
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace remedi::sim {
+
+/// Thrown when ffmpeg cannot be found or started, the output cannot be written, or ffmpeg
+/// fails; the message names what was expected and what was found.
+class VideoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct VideoOptions {
+  int width = 1280;                 ///< [px], even (yuv420p halves the chroma planes)
+  int height = 720;                 ///< [px], even
+  int fps = 30;                     ///< frame rate [1/s]
+  int crf = 23;                     ///< x264 constant rate factor [-], 0 (lossless) .. 51
+  std::string preset = "veryfast";  ///< x264 speed/size trade-off
+  int threads = 0;                  ///< x264 threads [-]; 0 lets ffmpeg choose
+  std::string program = "ffmpeg";   ///< looked up on PATH unless it contains a '/'
+};
+
+class VideoWriter {
+ public:
+  /// Checks the options, ffmpeg's presence and that `path`'s folder exists and is writable,
+  /// then starts ffmpeg writing `path` (overwritten if it exists). Throws VideoError.
+  VideoWriter(const std::string& path, const VideoOptions& options = {});
+  /// Closes (see close()); an error at that point is printed to stderr, not thrown.
+  ~VideoWriter();
+  VideoWriter(const VideoWriter&) = delete;
+  VideoWriter& operator=(const VideoWriter&) = delete;
+
+  /// Appends one frame: width * height * 3 bytes of RGB, top row first (Renderer::rgb()).
+  /// Throws VideoError on a wrong size, after close(), or when ffmpeg has died (SIGPIPE is
+  /// kept from this process; ffmpeg's last stderr lines are in the message).
+  void write(const unsigned char* rgb, std::size_t size);
+  void write(const std::vector<unsigned char>& rgb) { write(rgb.data(), rgb.size()); }
+  /// Ends the stream and waits for ffmpeg. Throws VideoError naming its exit status and its
+  /// last stderr lines unless it exited with 0. Calling it again does nothing.
+  void close();
+
+  bool isOpen() const { return pid_ > 0; }
+  int framesWritten() const { return frames_; }
+  const std::string& path() const { return path_; }
+  const VideoOptions& options() const { return options_; }
+  /// The ffmpeg command line (for logs): argv joined with spaces.
+  std::string commandLine() const;
+
+ private:
+  [[noreturn]] void failAfterChildDied(const std::string& what);
+  int reap();  // waits for ffmpeg, returns its raw wait status
+  std::string stderrTail() const;
+
+  std::string path_;
+  VideoOptions options_;
+  std::vector<std::string> argv_;
+  pid_t pid_ = -1;
+  int pipe_fd_ = -1;    // our end of ffmpeg's stdin
+  int stderr_fd_ = -1;  // ffmpeg's stderr, an unlinked temporary file
+  int frames_ = 0;
+};
+
+/// The path of `program` as execvp would find it on PATH (or `program` itself when it
+/// contains a '/' and is executable); empty when there is none.
+std::string findOnPath(const std::string& program);
+
+}  // namespace remedi::sim
