@@ -39,7 +39,6 @@ ArmController::ArmController(const RobotModel& model, const ArmControllerParams&
 void ArmController::setReference(const Vector3d& x_d, const Matrix3d& R_d) {
   x_d_ = x_d;
   R_d_ = R_d;
-  reference_set_ = true;
 }
 
 bool ArmController::allHomed(const ArmFeedback& fb) const {
@@ -106,10 +105,10 @@ void ArmController::startTeleoperation() {
   const Isometry3d& X = ik_.data().X_S0_P;
   admittance_.reset(X.translation(), X.linear());
   force_cap_.reset(X.translation());
-  if (!reference_set_) {  // nothing commanded yet: hold where the probe is
-    x_d_ = X.translation();
-    R_d_ = X.linear();
-  }
+  // A new examination starts where the probe is: the reference of an earlier one is stale
+  // (the setpoint or the scenario sends a fresh one from the next tick on).
+  x_d_ = X.translation();
+  R_d_ = X.linear();
 }
 
 const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {

@@ -132,7 +132,6 @@ class ArmController {
   RccsCommand pending_command_ = RccsCommand::kNone;
   Vector3d x_d_ = Vector3d::Zero();
   Matrix3d R_d_ = Matrix3d::Identity();
-  bool reference_set_ = false;
   BodyInertia next_tool_;
   bool master_coupled_ = false, master_fresh_ = true;
   bool started_ = false;
