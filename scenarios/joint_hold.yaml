@@ -4,6 +4,7 @@
 name: joint_hold
 description: Drives enabled at q_init, holding the pose for 10 s.
 seed: 1
+pc_side: joint_level            # the joint-level bench mode: joint events straight to the board
 duration: 10
 initial: q_init_homed_enabled
 expect:

@@ -4,6 +4,7 @@
 name: joint_tracking
 description: 0.2 Hz, 0.05 rad sinusoids on all joints around q_init, friction compensation on.
 seed: 1
+pc_side: joint_level            # the joint-level bench mode: joint events straight to the board
 duration: 10
 initial: q_init_homed_enabled
 timeline:

@@ -4,6 +4,7 @@
 name: joint_tracking_no_friction_comp
 description: 0.2 Hz, 0.05 rad sinusoids on all joints around q_init, friction compensation off.
 seed: 1
+pc_side: joint_level            # the joint-level bench mode: joint events straight to the board
 duration: 10
 initial: q_init_homed_enabled
 timeline:

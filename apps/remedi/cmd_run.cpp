@@ -1,6 +1,8 @@
-// remedi run: runs a scenario (docs/scenarios.md) on the simulated arm and writes log.csv,
-// summary.json and the resolved scenario.yaml. Exit 0 when every expectation holds, 1 when
-// one fails (or the run is interrupted), 2 on invalid input.
+// remedi run: runs a scenario (docs/scenarios.md) on the simulated arm, or with
+// --hal udp://HOST:PORT against a JointsController board over UDP (a real one, or
+// `remedi emulate`), and writes log.csv, summary.json and the resolved scenario.yaml.
+// Exit 0 when every expectation holds, 1 when one fails (or the run is interrupted), 2 on
+// invalid input (a bad --hal, or a board that does not answer: nothing is run).
 #include <unistd.h>
 
 #include <atomic>
@@ -10,8 +12,11 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "remedi/hal/udp_joints_controller.hpp"
+#include "remedi/hal/udp_socket.hpp"
 #include "remedi/scenarios/runner.hpp"
 #include "remedi/scenarios/scenario.hpp"
+#include "remedi/scenarios/yaml_util.hpp"
 
 namespace remedi::app {
 namespace {
@@ -24,6 +29,7 @@ struct RunCliOptions {
   bool realtime = false;
   bool quiet = false;
   int decimate = 0;
+  std::string hal;
   CLI::Option* seed_option = nullptr;
   CLI::Option* decimate_option = nullptr;
 };
@@ -59,6 +65,34 @@ class ProgressBar {
   bool drawn_ = false;
 };
 
+// The receive wait of a lockstep run against an emulator on loopback: each read() waits
+// (bounded) for the state echoing the command just sent, so the log equals the in-process
+// run. With --realtime the read never blocks (a real board answers within its period).
+constexpr int kLockstepReceiveWaitUs = 5000;
+
+// "--hal udp://HOST:PORT" into the client's configuration; false with `error` otherwise.
+bool parseHalUrl(const std::string& url, hal::UdpJointsControllerConfig& config,
+                 std::string& error) {
+  const std::string scheme = "udp://";
+  if (url.rfind(scheme, 0) != 0) {
+    error =
+        "--hal: expected udp://HOST:PORT (the JointsController board, e.g. "
+        "udp://127.0.0.1:5005 for `remedi emulate`), got '" +
+        url + "'";
+    return false;
+  }
+  std::string host;
+  std::uint16_t port = 0;
+  if (!hal::parseHostPort(std::string_view(url).substr(scheme.size()), "--hal " + url, host, port,
+                          error, false)) {
+    error += " (after udp://)";
+    return false;
+  }
+  config.board_host = host;
+  config.board_port = port;
+  return true;
+}
+
 std::string valueText(double v, const std::string& unit) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -70,8 +104,7 @@ void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const 
   int passed = 0;
   for (const auto& e : r.expectations) passed += e.passed;
   for (const auto& e : r.expectations) {
-    const std::string limit =
-        e.text_limit.empty() ? valueText(e.limit, e.unit) : "'" + e.text_limit + "'";
+    const std::string limit = !e.text ? valueText(e.limit, e.unit) : "'" + e.text_limit + "'";
     const std::string line = std::string(e.passed ? "  ok    " : "  FAIL  ") + e.name + ": " +
                              valueText(e.value, e.unit) + " (limit " + limit + ")" +
                              (e.detail.empty() ? "" : ", " + e.detail);
@@ -90,6 +123,18 @@ void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const 
                 sc.name.c_str(), r.passed ? "passed" : "FAILED", passed, r.expectations.size(),
                 r.sim_time_s, r.wall_time_s, r.realtime_factor);
   std::cout << head << "\noutputs in " << dir << "\n";
+  if (r.has_link) {
+    std::snprintf(head, sizeof head,
+                  "link: %llu sent, %llu accepted, %llu lost, %llu late, rtt p50 %.0f us, p99 "
+                  "%.0f us, max %.0f us",
+                  static_cast<unsigned long long>(r.link.sent),
+                  static_cast<unsigned long long>(r.link.accepted),
+                  static_cast<unsigned long long>(r.link.lost),
+                  static_cast<unsigned long long>(r.link.late),
+                  1e6 * r.link.rtt.percentileSeconds(0.5), 1e6 * r.link.rtt.percentileSeconds(0.99),
+                  1e6 * r.link.rtt.maxSeconds());
+    std::cout << head << "\n";
+  }
 }
 
 }  // namespace
@@ -113,8 +158,17 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
   opt->decimate_option =
       cmd->add_option("--decimate", opt->decimate, "log every N-th tick (default: the file's, 1)")
           ->check(CLI::PositiveNumber);
+  cmd->add_option("--hal", opt->hal,
+                  "run against a JointsController board over UDP instead of the simulated arm: "
+                  "udp://HOST:PORT (a real board, or `remedi emulate`)");
   cmd->callback([&global, &selected, opt] {
     selected = [&global, opt]() -> int {
+      hal::UdpJointsControllerConfig udp;
+      if (!opt->hal.empty()) {
+        std::string error;
+        if (!parseHalUrl(opt->hal, udp, error)) throw scenarios::InputError(error);
+        udp.receive_wait_us = opt->realtime ? 0 : kLockstepReceiveWaitUs;
+      }
       scenarios::LoadOptions load;
       load.root = global.root;
       load.sets = opt->sets;
@@ -133,7 +187,26 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       }
       std::signal(SIGINT, onInterrupt);
       std::signal(SIGTERM, onInterrupt);
-      const scenarios::RunResult r = scenarios::runScenario(sc, run);
+      scenarios::RunResult r;
+      if (opt->hal.empty()) {
+        r = scenarios::runScenario(sc, run);
+      } else {
+        hal::UdpJointsController board(udp);
+        run.link_stats = &board.stats();
+        // No plant behind a UDP board: plant-side events are an InputError here.
+        scenarios::ScenarioRun srun(sc, board, nullptr, run);
+        try {
+          srun.start();
+        } catch (const std::runtime_error& e) {
+          // configure()/activate() failed: the board is not there (nothing was written).
+          throw scenarios::InputError("--hal " + opt->hal + ": " + e.what() + ": " +
+                                      std::string(board.lastError()));
+        }
+        while (srun.tick()) {
+        }
+        r = srun.finish();
+        board.deactivate();  // one drives-off command; the board's watchdog covers its loss
+      }
       std::signal(SIGINT, SIG_DFL);
       std::signal(SIGTERM, SIG_DFL);
       bar->clear();

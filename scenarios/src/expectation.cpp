@@ -9,7 +9,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kTick = 0.001;  // [s]
 
-bool holds(Compare c, double value, double limit, double tolerance) {
+bool compareHolds(Compare c, double value, double limit, double tolerance) {
   switch (c) {
     case Compare::kBelow:
       return value < limit;
@@ -49,8 +49,57 @@ const char* toString(Stat s) {
       return "always";
     case Stat::kTextAt:
       return "at";
+    case Stat::kLatency:
+      return "latency";
+    case Stat::kStays:
+      return "stays";
+    case Stat::kEntersOnlyWhen:
+      return "enters_only_when";
+    case Stat::kInOrder:
+      return "in_order";
   }
   return "?";
+}
+
+double SignalRef::value(const LogRow& row) const {
+  const auto& v = row.v;
+  switch (kind) {
+    case Kind::kColumn:
+      return v[a];
+    case Kind::kFollowing:
+      return v[a + (col::kQd - col::kQ)] - v[a];
+    case Kind::kNorm:
+      return std::sqrt(v[a] * v[a] + v[a + 1] * v[a + 1] + v[a + 2] * v[a + 2]);
+    case Kind::kDistance: {
+      const double dx = v[a] - v[b], dy = v[a + 1] - v[b + 1], dz = v[a + 2] - v[b + 2];
+      return std::sqrt(dx * dx + dy * dy + dz * dz);
+    }
+    case Kind::kState:
+    case Kind::kFault:
+      break;
+  }
+  return kNaN;
+}
+
+const char* SignalRef::textValue(const LogRow& row) const {
+  return kind == Kind::kState ? row.state : row.fault.data();
+}
+
+bool Condition::holds(const LogRow& row) const {
+  if (ref.text()) return std::strcmp(ref.textValue(row), text_value.c_str()) == 0;
+  return compareHolds(compare, ref.value(row), limit, tolerance);
+}
+
+Condition mainCondition(const ExpectationSpec& s) {
+  Condition c;
+  c.signal = s.signal;
+  c.ref = s.ref;
+  c.dim = s.dim;
+  c.compare = s.compare;
+  c.limit = s.limit;
+  c.tolerance = s.tolerance;
+  c.text_value = s.text_value;
+  return c;
 }
 
 const char* toString(Compare c) {
@@ -69,25 +118,80 @@ bool isPerJointSignal(const std::string& signal) {
   return signal == "following_error" || signal == "q" || signal == "qd" || signal == "tau";
 }
 
+bool isConditionStat(Stat s) {
+  return s == Stat::kLatency || s == Stat::kStays || s == Stat::kEntersOnlyWhen ||
+         s == Stat::kInOrder;
+}
+
 ExpectationChecker::ExpectationChecker(const std::vector<ExpectationSpec>& specs)
     : specs_(specs), acc_(specs.size()) {
   for (std::size_t e = 0; e < specs.size(); ++e) {
     const ExpectationSpec& s = specs[e];
-    if (s.text) continue;
+    acc_[e].cond = mainCondition(s);
+    if (s.text || isConditionStat(s.stat)) continue;
     if (isPerJointSignal(s.signal)) {
       const int base = s.signal == "qd" ? col::kQd : s.signal == "tau" ? col::kTau : col::kQ;
       for (int j = 0; j < kNumJoints; ++j) {
         if (!(s.joints & (1u << j))) continue;
         Channel c;
-        c.column = base + j;
-        c.following = s.signal == "following_error";
+        c.ref.kind =
+            s.signal == "following_error" ? SignalRef::Kind::kFollowing : SignalRef::Kind::kColumn;
+        c.ref.a = base + j;
         acc_[e].channels.push_back(c);
       }
     } else {
       Channel c;
-      c.column = findNumericColumn(s.signal);
+      c.ref = s.ref;
       acc_[e].channels.push_back(c);
     }
+  }
+}
+
+void ExpectationChecker::updateCondition(const ExpectationSpec& s, Acc& a, std::int64_t tick,
+                                         const LogRow& row, bool in_window) {
+  const bool cond = s.stat == Stat::kInOrder ? false : a.cond.holds(row);
+  switch (s.stat) {
+    case Stat::kLatency:
+      if (!in_window) break;
+      if (a.trigger < 0) {
+        const bool fire = s.since_is_condition ? s.since.holds(row) : tick >= s.since_tick;
+        if (fire) a.trigger = tick;
+      }
+      if (a.trigger >= 0 && a.reached < 0 && cond) a.reached = tick;
+      break;
+    case Stat::kStays:
+      if (!in_window) break;
+      if (a.reached < 0 && cond) a.reached = tick;
+      if (a.reached >= 0 && a.broken < 0 && !cond) a.broken = tick;
+      break;
+    case Stat::kEntersOnlyWhen:
+      if (in_window && cond && !a.prev) {
+        ++a.entries;
+        if (a.reached < 0) a.reached = tick;
+        if (!s.when.holds(row)) {
+          ++a.bad;
+          if (a.first_bad < 0) a.first_bad = tick;
+        }
+      }
+      a.prev = cond;  // across the whole run: an entry is a change from the tick before
+      break;
+    case Stat::kInOrder: {
+      const char* value = s.ref.textValue(row);
+      const bool changed = std::strncmp(value, a.last_text.data(), a.last_text.size()) != 0 ||
+                           !a.prev;  // a new run of a value, or the first tick seen
+      if (in_window && changed && a.next < s.sequence.size() &&
+          std::strcmp(value, s.sequence[a.next].c_str()) == 0) {
+        ++a.next;
+        a.reached = tick;
+      }
+      std::size_t n = 0;
+      for (; value[n] != '\0' && n + 1 < a.last_text.size(); ++n) a.last_text[n] = value[n];
+      a.last_text[n] = '\0';
+      a.prev = true;
+      break;
+    }
+    default:
+      break;
   }
 }
 
@@ -97,9 +201,13 @@ void ExpectationChecker::update(std::int64_t tick, const LogRow& row) {
     Acc& a = acc_[e];
     const bool at_now = tick == s.at_tick;
     const bool in_window = tick >= s.from_tick && tick <= s.to_tick;
+    if (isConditionStat(s.stat)) {
+      updateCondition(s, a, tick, row, in_window);
+      continue;
+    }
     if (!in_window && !at_now) continue;
     if (s.text) {
-      const char* value = s.signal == "state" ? row.state : row.fault;
+      const char* value = s.ref.textValue(row);
       const bool hit = std::strcmp(value, s.text_value.c_str()) == 0;
       if (at_now) {
         a.at_seen = true;
@@ -115,8 +223,7 @@ void ExpectationChecker::update(std::int64_t tick, const LogRow& row) {
       continue;
     }
     for (Channel& c : a.channels) {
-      const double v =
-          c.following ? row.v[c.column + (col::kQd - col::kQ)] - row.v[c.column] : row.v[c.column];
+      const double v = c.ref.value(row);
       if (at_now) c.at = v;
       if (!in_window) continue;
       c.max = std::max(c.max, v);
@@ -139,7 +246,58 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
     ExpectationResult r;
     r.name = s.name;
     r.unit = siSuffix(s.dim);
+    if (isConditionStat(s.stat)) {
+      auto secs = [](std::int64_t t) { return t >= 0 ? static_cast<double>(t) * kTick : kNaN; };
+      r.unit = "s";
+      r.text = s.text && s.stat != Stat::kLatency;
+      r.text_limit = s.text ? s.text_value : "";
+      switch (s.stat) {
+        case Stat::kLatency:
+          r.limit = s.within_s;
+          r.value = a.trigger >= 0 && a.reached >= 0 ? secs(a.reached - a.trigger) : kNaN;
+          r.passed = !std::isnan(r.value) && r.value <= s.within_s + 1e-9;
+          r.text_limit.clear();  // the limit is the time
+          r.detail = a.trigger < 0 ? "never triggered"
+                     : a.reached < 0
+                         ? "triggered at " + formatNumber(secs(a.trigger)) + " s, never reached"
+                         : "triggered at " + formatNumber(secs(a.trigger)) + " s, reached at " +
+                               formatNumber(secs(a.reached)) + " s";
+          break;
+        case Stat::kStays:
+          r.value = secs(a.reached);
+          r.passed = a.reached >= 0 && a.broken < 0;
+          if (a.reached < 0) r.detail = "never reached";
+          if (a.broken >= 0) r.detail = "left at " + formatNumber(secs(a.broken)) + " s";
+          break;
+        case Stat::kEntersOnlyWhen:
+          r.value = secs(a.reached);
+          r.passed = a.entries > 0 && a.bad == 0;
+          r.detail =
+              std::to_string(a.entries) + " entries, " + std::to_string(a.bad) + " without " +
+              s.when.signal +
+              (a.first_bad >= 0 ? " (first at " + formatNumber(secs(a.first_bad)) + " s)" : "");
+          break;
+        case Stat::kInOrder: {
+          r.passed = a.next == s.sequence.size();
+          r.value = r.passed ? secs(a.reached) : kNaN;
+          std::string names;
+          for (const auto& n : s.sequence) names += (names.empty() ? "" : ", ") + n;
+          r.text_limit = names;
+          r.text = true;
+          r.detail = "reached " + std::to_string(a.next) + " of " +
+                     std::to_string(s.sequence.size()) +
+                     (r.passed ? "" : "; next missing: '" + s.sequence[a.next] + "'");
+          break;
+        }
+        default:
+          break;
+      }
+      if (s.stat != Stat::kLatency && !s.text) r.limit = s.limit;
+      out.push_back(r);
+      continue;
+    }
     if (s.text) {
+      r.text = true;
       r.text_limit = s.text_value;
       r.value = a.first_hit >= 0 ? static_cast<double>(a.first_hit) * kTick : kNaN;
       r.unit = "s";
@@ -206,7 +364,7 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
         default:
           break;
       }
-      const bool ok = holds(s.compare, v, s.limit, s.tolerance);
+      const bool ok = compareHolds(s.compare, v, s.limit, s.tolerance);
       all = all && ok;
       // The worst channel: the largest for "below", the smallest for "above", the farthest
       // for "equals"; nan is worst of all.
@@ -217,7 +375,7 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
       if (score > worst_score) {
         worst_score = score;
         worst = v;
-        worst_joint = c.column -
+        worst_joint = c.ref.a -
                       (s.signal == "qd"    ? col::kQd
                        : s.signal == "tau" ? col::kTau
                                            : col::kQ) +

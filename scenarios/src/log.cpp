@@ -63,6 +63,12 @@ char* appendText(char* p, const char* s) {
 
 }  // namespace
 
+void LogRow::setFault(const char* text) {
+  std::size_t n = 0;
+  for (; text[n] != '\0' && n + 1 < fault.size(); ++n) fault[n] = text[n];
+  fault[n] = '\0';
+}
+
 const std::array<ColumnInfo, col::kCount>& numericColumns() {
   static const std::array<ColumnInfo, col::kCount> columns = makeColumns();
   return columns;
@@ -112,7 +118,7 @@ void CsvLogWriter::write(const LogRow& row) {
     p = appendNumber(p, end, row.v[i]);
   }
   *p++ = ',';
-  p = appendText(p, row.fault);
+  p = appendText(p, row.fault.data());
   *p++ = '\n';
   used_ = static_cast<std::size_t>(p - buffer_.data());
   ++rows_;

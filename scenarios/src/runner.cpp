@@ -17,23 +17,120 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The simulated board's plant-side signals and the patient's ground truth.
+// The simulated board behind the seam, with one fault of the link itself: while silenced
+// (fault type board_silent) read() returns kNoNewData and hides the board's state from the
+// PC side, but write() still reaches the board, so the plant keeps stepping and the board
+// keeps obeying what the PC sends (as a board whose outgoing link died would).
+class SilenceableBoard : public hal::JointsController {
+ public:
+  explicit SilenceableBoard(sim::SimJointsController& board) : board_(board) {}
+  void setSilent(bool silent) { silent_ = silent; }
+  /// The board's state at the last read(), hidden or not.
+  const hal::JointsState& hidden() const { return hidden_; }
+
+  hal::HalStatus configure() override { return board_.configure(); }
+  hal::HalStatus activate() override { return board_.activate(); }
+  hal::HalStatus deactivate() override { return board_.deactivate(); }
+  hal::HalStatus read(hal::JointsState& state) override {
+    const hal::HalStatus status = board_.read(hidden_);
+    if (silent_) return hal::HalStatus::kNoNewData;  // `state` unchanged, as the seam says
+    state = hidden_;
+    return status;
+  }
+  hal::HalStatus write(const hal::JointsCommand& command) override { return board_.write(command); }
+
+ private:
+  sim::SimJointsController& board_;
+  hal::JointsState hidden_;
+  bool silent_ = false;
+};
+
+// The simulated world's plant-side signals and the patient's ground truth.
 class SimPlantSide : public PlantSide {
  public:
-  SimPlantSide(sim::SimJointsController& board, const sim::TissueContact& tissue)
-      : board_(board), tissue_(tissue) {}
+  SimPlantSide(sim::SimJointsController& board, SilenceableBoard& link, sim::TissueContact& tissue)
+      : board_(board), link_(link), tissue_(tissue) {
+    sim::Plant& plant = board_.plant();
+    probe_body_ = plant.id(mjOBJ_BODY, "probe");
+    const mjModel* m = plant.model();
+    mass0_ = m->body_mass[probe_body_];
+    for (int i = 0; i < 3; ++i) inertia0_[i] = m->body_inertia[3 * probe_body_ + i];
+  }
   void setDigitalInput(std::uint32_t bit, bool on) override { board_.setDigitalInput(bit, on); }
+  void setPush(const Vector3d& f_S0) override { tissue_.setPush(f_S0); }
+  void setTool(double mass, const Vector3d& com_ft) override {
+    // sim::Plant has no setter for this; its model() is a const pointer to a struct whose
+    // arrays are writable, which is all a tool change needs: MuJoCo derives the composite
+    // inertias from body_mass/body_ipos/body_inertia at every step. The probe body's frame is
+    // the F/T frame (models/remedi_scene.xml). The inertia keeps its shape, scaled by mass.
+    const mjModel* m = board_.plant().model();
+    m->body_mass[probe_body_] = mass;
+    for (int i = 0; i < 3; ++i) {
+      m->body_ipos[3 * probe_body_ + i] = com_ft[i];
+      m->body_inertia[3 * probe_body_ + i] = inertia0_[i] * mass / mass0_;
+    }
+  }
+  void injectFault(const FaultEvent& f) override {
+    switch (f.type) {
+      case FaultType::kDrive:
+        board_.injectDriveFault(f.joint, sim::DriveFault::kDriveError);
+        break;
+      case FaultType::kOverCurrent:
+        board_.injectDriveFault(f.joint, sim::DriveFault::kOverCurrent);
+        break;
+      case FaultType::kEncoderFrozen:
+        board_.injectEncoderFault(f.joint, sim::EncoderFault::kFrozen);
+        break;
+      case FaultType::kEncoderJump:
+        board_.injectEncoderFault(f.joint, sim::EncoderFault::kJump, f.jump_rad);
+        break;
+      case FaultType::kFtSaturated:
+        board_.injectFtFault(sim::FtFault::kSaturated);
+        break;
+      case FaultType::kFtNan:
+        board_.injectFtFault(sim::FtFault::kNaN);
+        break;
+      case FaultType::kFtFrozen:
+        board_.injectFtFault(sim::FtFault::kFrozen);
+        break;
+      case FaultType::kFtError:
+        board_.injectFtFault(sim::FtFault::kError);
+        break;
+      case FaultType::kBoardSilent:
+        link_.setSilent(true);
+        break;
+    }
+  }
   void groundTruth(GroundTruth& out) const override {
     const sim::ContactTruth& c = tissue_.truth();
     out.fc_S0 = c.f_S0;
     out.indent = c.in_contact ? c.indentation : 0.0;
+    out.drives = link_.hidden().allEnabled() ? 1.0 : 0.0;
+    out.brakes = link_.hidden().anyBrakeEngaged() ? 1.0 : 0.0;
   }
   int warningCount() const override { return board_.plant().warningCount(); }
 
  private:
   sim::SimJointsController& board_;
-  const sim::TissueContact& tissue_;
+  SilenceableBoard& link_;
+  sim::TissueContact& tissue_;
+  int probe_body_ = -1;
+  double mass0_ = 1.0;
+  std::array<double, 3> inertia0_{};
 };
+
+// Quaternion of R, w first and w >= 0 (one of the two signs, always the same).
+void putPose(std::array<double, col::kCount>& v, int at, const Vector3d& p, const Matrix3d& R) {
+  Eigen::Quaterniond quat(R);
+  if (quat.w() < 0.0) quat.coeffs() = -quat.coeffs();
+  v[at + 0] = p.x();
+  v[at + 1] = p.y();
+  v[at + 2] = p.z();
+  v[at + 3] = quat.w();
+  v[at + 4] = quat.x();
+  v[at + 5] = quat.y();
+  v[at + 6] = quat.z();
+}
 
 double threadCpuSeconds() {
   timespec ts{};
@@ -54,37 +151,56 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
                          const RunOptions& options)
     : sc_(sc), board_(board), plant_(plant), options_(options), checker_(sc.expectations) {
   if (!plant_) {
-    for (const TimedEvent& e : sc_.timeline) {
-      if (std::holds_alternative<InputEvent>(e.action)) {
-        throw InputError(sc_.source + ": input events need the simulated plant (t = " +
-                         formatNumber(e.t) + " s)");
-      }
+    for (std::size_t i = 0; i < sc_.timeline.size(); ++i) {
+      const TimedEvent& e = sc_.timeline[i];
+      if (!needsPlant(e.action)) continue;
+      const char* type = std::holds_alternative<InputEvent>(e.action)  ? "input"
+                         : std::holds_alternative<PushEvent>(e.action) ? "push"
+                         : std::holds_alternative<ToolEvent>(e.action) ? "tool"
+                                                                       : "fault";
+      throw InputError(sc_.source + (e.line > 0 ? ":" + std::to_string(e.line) : "") +
+                       ": timeline[" + std::to_string(i) +
+                       "].event: expected events a board without the simulated plant can run "
+                       "(input, push, tool and fault act on the simulated arm, which a real or "
+                       "emulated board behind --hal does not expose), got '" +
+                       type + "' at t = " + formatNumber(e.t) + " s");
     }
   }
-  std::filesystem::create_directories(options_.out_dir);
-  const std::filesystem::path dir(options_.out_dir);
-  // The resolved scenario first: whatever happens later, the run can be replayed.
-  writeTextFile(dir / "scenario.yaml", resolvedScenarioYaml(sc_));
-  csv_ = std::make_unique<CsvLogWriter>((dir / "log.csv").string());
   driver_.start(sc_);
+  if (sc_.pc_side == PcSide::kArmManager) arm_ = std::make_unique<ArmDriver>(sc_);
 }
 
 void ScenarioRun::start() {
   if (board_.configure() != hal::HalStatus::kOk || board_.activate() != hal::HalStatus::kOk) {
     throw std::runtime_error("the JointsController could not be configured and activated");
   }
+  // The outputs once the board is up (nothing is written for a board that cannot be
+  // reached), the resolved scenario first: whatever happens later, the run can be replayed.
+  std::filesystem::create_directories(options_.out_dir);
+  const std::filesystem::path dir(options_.out_dir);
+  writeTextFile(dir / "scenario.yaml", resolvedScenarioYaml(sc_));
+  csv_ = std::make_unique<CsvLogWriter>((dir / "log.csv").string());
   wall_start_ = std::chrono::steady_clock::now();
   cpu_start_ = threadCpuSeconds();
 }
 
 void ScenarioRun::applyDueEvents() {
+  // The parser only lets through events the scenario's PC side runs (joint events with
+  // joint_level, rccs/reference/admittance with arm_manager), and plant-side events only
+  // when there is a plant (constructor).
   struct Visitor {
     ScenarioRun& run;
     void operator()(const JointHoldEvent& e) { run.driver_.apply(e, run.k_); }
     void operator()(const JointMoveEvent& e) { run.driver_.apply(e, run.k_); }
     void operator()(const JointSineEvent& e) { run.driver_.apply(e, run.k_); }
     void operator()(const JointCommandEvent& e) { run.driver_.apply(e, run.k_, run.state_); }
-    void operator()(const FeaturesEvent& e) { run.driver_.apply(e); }
+    void operator()(const FeaturesEvent& e) {
+      if (run.arm_) {
+        run.arm_->apply(e);
+      } else {
+        run.driver_.apply(e);
+      }
+    }
     void operator()(const InputEvent& e) {
       if (e.arm_secured >= 0) {
         run.plant_->setDigitalInput(digital_inputs::kArmSecured, e.arm_secured > 0);
@@ -93,7 +209,23 @@ void ScenarioRun::applyDueEvents() {
         run.plant_->setDigitalInput(digital_inputs::kEmergencyButton, e.emergency_button > 0);
       }
     }
+    void operator()(const RccsEvent& e) { run.arm_->apply(e); }
+    void operator()(const ReferenceEvent& e) { run.arm_->apply(e, run.k_, run.state_); }
+    void operator()(const AdmittanceEvent& e) { run.arm_->apply(e); }
+    void operator()(const PushEvent& e) {
+      run.plant_->setPush(e.force);
+      run.push_end_ = e.duration_s > 0.0 ? run.k_ + std::llround(e.duration_s / kTickSeconds) : -1;
+    }
+    void operator()(const ToolEvent& e) {
+      run.plant_->setTool(e.mass, e.com);
+      if (run.arm_) run.arm_->apply(e);
+    }
+    void operator()(const FaultEvent& e) { run.plant_->injectFault(e); }
   };
+  if (push_end_ >= 0 && push_end_ <= k_) {  // the assistant lets go
+    plant_->setPush(Vector3d::Zero());
+    push_end_ = -1;
+  }
   const auto& timeline = sc_.timeline;
   while (next_event_ < timeline.size() && timeline[next_event_].tick <= k_) {
     std::visit(Visitor{*this}, timeline[next_event_].action);
@@ -109,9 +241,14 @@ bool ScenarioRun::tick() {
   }
   if (options_.realtime) std::this_thread::sleep_until(wall_start_ + std::chrono::milliseconds(k_));
 
-  if (board_.read(state_) != hal::HalStatus::kOk) ++metrics_.hal_errors;
+  read_status_ = board_.read(state_);
+  if (read_status_ != hal::HalStatus::kOk) ++metrics_.hal_errors;
   applyDueEvents();
-  driver_.command(k_, state_, cmd_);
+  if (arm_) {
+    arm_->command(k_, state_, read_status_, cmd_);
+  } else {
+    driver_.command(k_, state_, cmd_);
+  }
   if (board_.write(cmd_) != hal::HalStatus::kOk) ++metrics_.hal_errors;
   ++cmd_.sequence;
 
@@ -138,19 +275,18 @@ void ScenarioRun::fillRow() {
     v[col::kTau + j] = state_.tau_d[j];
   }
   forwardKinematics(*sc_.model, state_.q_s, kin_);
-  const Vector3d p = kin_.X_S0_P.translation();
-  Eigen::Quaterniond quat(kin_.X_S0_P.linear());
-  if (quat.w() < 0.0) quat.coeffs() = -quat.coeffs();  // one of the two signs, always the same
-  v[col::kTip + 0] = p.x();
-  v[col::kTip + 1] = p.y();
-  v[col::kTip + 2] = p.z();
-  v[col::kTip + 3] = quat.w();
-  v[col::kTip + 4] = quat.x();
-  v[col::kTip + 5] = quat.y();
-  v[col::kTip + 6] = quat.z();
-  // Task space (reference, admittance, F/T) arrives with the task-space issue.
+  putPose(v, col::kTip, kin_.X_S0_P.translation(), kin_.X_S0_P.linear());
   for (int i = 0; i < 7; ++i) v[col::kRef + i] = v[col::kSd + i] = kNaN;
   for (int i = 0; i < 6; ++i) v[col::kF + i] = kNaN;
+  if (arm_) {
+    const ArmOutputs& out = arm_->outputs();
+    if (out.reference_valid) {
+      // x_d is nan in Hand Lead (no reference there): the row shows nan for it.
+      if (out.x_d.allFinite()) putPose(v, col::kRef, out.x_d, out.R_d);
+      putPose(v, col::kSd, out.x_sd, out.R_sd);
+    }
+    for (int i = 0; i < 6; ++i) v[col::kF + i] = out.h_s[i];
+  }
   if (plant_) {
     plant_->groundTruth(truth_);
   } else {
@@ -162,10 +298,12 @@ void ScenarioRun::fillRow() {
   v[col::kCoupled] = kNaN;  // master-slave coupling (teleoperation issue)
   v[col::kEstop] = state_.input(digital_inputs::kEmergencyButton) ? 1.0 : 0.0;
   v[col::kArmSecured] = state_.input(digital_inputs::kArmSecured) ? 1.0 : 0.0;
-  v[col::kDrives] = state_.allEnabled() ? 1.0 : 0.0;
-  v[col::kBrakes] = state_.anyBrakeEngaged() ? 1.0 : 0.0;
-  row_.state = driver_.stateName();
-  row_.fault = "";  // the arm monitoring system names faults (arm manager issue)
+  v[col::kDrives] = !std::isnan(truth_.drives) ? truth_.drives : state_.allEnabled() ? 1.0 : 0.0;
+  v[col::kBrakes] = !std::isnan(truth_.brakes) ? truth_.brakes
+                    : state_.anyBrakeEngaged() ? 1.0
+                                               : 0.0;
+  row_.state = arm_ ? arm_->stateName() : driver_.stateName();
+  row_.setFault(arm_ ? arm_->faultText() : "");
 }
 
 void ScenarioRun::accumulateMetrics() {
@@ -197,6 +335,10 @@ RunResult ScenarioRun::finish() {
       (fe_sum_sq_ / static_cast<double>(std::max<std::int64_t>(k_, 1))).cwiseSqrt();
   if (plant_) metrics_.physics_warnings = plant_->warningCount();
   r.metrics = metrics_;
+  if (options_.link_stats) {
+    r.has_link = true;
+    r.link = *options_.link_stats;
+  }
   writeTextFile(std::filesystem::path(options_.out_dir) / "summary.json", summaryJson(sc_, r));
   if (!csv_->ok()) {
     throw std::runtime_error(options_.out_dir +
@@ -206,18 +348,24 @@ RunResult ScenarioRun::finish() {
   return r;
 }
 
+RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
+                      const RunOptions& options) {
+  ScenarioRun run(sc, board, plant, options);
+  run.start();
+  while (run.tick()) {
+  }
+  return run.finish();
+}
+
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   sim::installMujocoWarningHandler();  // no MUJOCO_LOG.TXT in the working directory
   sim::Plant plant(sc.scene_path);
   sim::TissueContact tissue(plant, sc.patient);  // the probe on the patient's skin
   sim::SimJointsController board(plant, *sc.model, sc.firmware, sc.plant, sc.seed);
   board.reset(sc.q0, sc.initial != InitialCondition::kPowerOff);
-  SimPlantSide side(board, tissue);
-  ScenarioRun run(sc, board, &side, options);
-  run.start();
-  while (run.tick()) {
-  }
-  return run.finish();
+  SilenceableBoard link(board);
+  SimPlantSide side(board, link, tissue);
+  return runScenario(sc, link, &side, options);
 }
 
 }  // namespace remedi::scenarios

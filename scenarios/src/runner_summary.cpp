@@ -17,13 +17,40 @@ nlohmann::json perJoint(const Vector7d& v) {
   return a;
 }
 
+nlohmann::json linkJson(const hal::UdpLinkStats& s) {
+  nlohmann::json rejected = nlohmann::json::object();
+  for (int i = 0; i < hal::wire::kNumRejectReasons; ++i) {
+    const auto reason = static_cast<hal::wire::RejectReason>(i);
+    rejected[hal::wire::toString(reason)] = s.rejected[reason];
+  }
+  return {
+      {"sent", s.sent},
+      {"send_failures", s.send_failures},
+      {"received", s.received},
+      {"accepted", s.accepted},
+      {"rejected", rejected},
+      {"lost", s.lost},
+      {"state_gaps", s.state_gaps},
+      {"late", s.late},
+      {"no_new_data", s.no_new_data},
+      {"timeouts", s.timeouts},
+      {"rtt_s",
+       {{"count", s.rtt.count()},
+        {"min", s.rtt.minSeconds()},
+        {"mean", s.rtt.meanSeconds()},
+        {"p50", s.rtt.percentileSeconds(0.5)},
+        {"p99", s.rtt.percentileSeconds(0.99)},
+        {"max", s.rtt.maxSeconds()}}},
+  };
+}
+
 }  // namespace
 
 std::string summaryJson(const Scenario& sc, const RunResult& r) {
   nlohmann::json expectations = nlohmann::json::array();
   for (const ExpectationResult& e : r.expectations) {
     nlohmann::json j = {{"name", e.name}, {"passed", e.passed}, {"value", numberOrNull(e.value)}};
-    if (e.text_limit.empty()) {
+    if (!e.text) {
       j["limit"] = numberOrNull(e.limit);
     } else {
       j["limit"] = e.text_limit;
@@ -59,6 +86,8 @@ std::string summaryJson(const Scenario& sc, const RunResult& r) {
       {"expectations", expectations},
       {"metrics", metrics},
   };
+  out["pc_side"] = toString(sc.pc_side);
+  if (r.has_link) out["link"] = linkJson(r.link);
   return out.dump(2) + "\n";
 }
 

@@ -23,6 +23,39 @@ const char* toString(InitialCondition c) {
   return "?";
 }
 
+const char* toString(PcSide p) {
+  return p == PcSide::kJointLevel ? "joint_level" : "arm_manager";
+}
+
+const char* toString(FaultType f) {
+  switch (f) {
+    case FaultType::kDrive:
+      return "drive";
+    case FaultType::kOverCurrent:
+      return "over_current";
+    case FaultType::kEncoderFrozen:
+      return "encoder_frozen";
+    case FaultType::kEncoderJump:
+      return "encoder_jump";
+    case FaultType::kFtSaturated:
+      return "ft_saturated";
+    case FaultType::kFtNan:
+      return "ft_nan";
+    case FaultType::kFtFrozen:
+      return "ft_frozen";
+    case FaultType::kFtError:
+      return "ft_error";
+    case FaultType::kBoardSilent:
+      return "board_silent";
+  }
+  return "?";
+}
+
+bool needsPlant(const EventAction& a) {
+  return std::holds_alternative<InputEvent>(a) || std::holds_alternative<PushEvent>(a) ||
+         std::holds_alternative<ToolEvent>(a) || std::holds_alternative<FaultEvent>(a);
+}
+
 namespace detail {
 
 int countJoints(JointMask m) {
@@ -130,9 +163,16 @@ bool validName(const std::string& s) {
   return true;
 }
 
+// The default angles of a condition: q_park for an arm manager that powers on (the arm
+// rests in its parking support), q_init otherwise.
+Vector7d defaultPose(const Scenario& sc) {
+  return sc.pc_side == PcSide::kArmManager && sc.initial == InitialCondition::kPowerOff ? sc.q_park
+                                                                                        : sc.q_init;
+}
+
 void parseInitial(const Source& src, const YAML::Node& node, Scenario& sc) {
   sc.initial = InitialCondition::kQInitHomedEnabled;
-  sc.q0 = sc.q_init;
+  sc.q0 = defaultPose(sc);
   if (!node.IsDefined() || node.IsNull()) return;
   // yaml-cpp nodes are references: reset() rebinds, operator= would overwrite `node`.
   YAML::Node map;
@@ -148,6 +188,7 @@ void parseInitial(const Source& src, const YAML::Node& node, Scenario& sc) {
           : "q_init_homed_enabled";
   if (c == "q_init_homed_off") sc.initial = InitialCondition::kQInitHomedOff;
   if (c == "power_off") sc.initial = InitialCondition::kPowerOff;
+  sc.q0 = defaultPose(sc);
   if (r.has("q")) {
     const auto q = r.quantities("q", kNumJoints, -2 * std::numbers::pi, 2 * std::numbers::pi);
     if (!r.node()[r.quantityKey("q")].IsSequence()) {
@@ -157,6 +198,37 @@ void parseInitial(const Source& src, const YAML::Node& node, Scenario& sc) {
     for (int i = 0; i < kNumJoints; ++i) sc.q0[i] = q[i];
     detail::checkJointLimits(r, "q", sc.q0, kAllJoints, *sc.model);
   }
+}
+
+// The decision maker's state at t = 0: from the condition, or `initial_state:`.
+void parseInitialState(const MapReader& top, Scenario& sc) {
+  const bool homed = sc.initial != InitialCondition::kPowerOff;
+  sc.initial_state =
+      sc.initial == InitialCondition::kQInitHomedEnabled ? ArmState::kHoldPose : ArmState::kStartup;
+  if (!top.has("initial_state")) return;
+  const YAML::Node n = top.get("initial_state");
+  if (sc.pc_side != PcSide::kArmManager) {
+    top.fail("initial_state",
+             "no initial_state with pc_side: joint_level (it names a state of "
+             "the decision maker)",
+             describe(n));
+  }
+  std::string names;
+  for (int i = 0; i < kNumArmStates; ++i) {
+    const auto s = static_cast<ArmState>(i);
+    const bool unhomed_ok =
+        s == ArmState::kStartup || s == ArmState::kWaitForArmUnsecure || s == ArmState::kHoming;
+    if (!homed && !unhomed_ok) continue;
+    names += (names.empty() ? "" : ", ") + std::string(stateName(s));
+    if (n.IsScalar() && n.Scalar() == stateName(s)) {
+      sc.initial_state = s;
+      return;
+    }
+  }
+  top.fail("initial_state",
+           std::string("a decision maker state") +
+               (homed ? "" : " an unhomed arm can be in (initial: power_off)") + ": " + names,
+           describe(n));
 }
 
 }  // namespace
@@ -177,9 +249,10 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options) {
                        "--decimate " + std::to_string(*options.decimate));
     }
   }
-  const MapReader top(src, doc, "",
-                      {"name", "description", "seed", "duration", "log", "initial", "plant",
-                       "firmware", "patient", "timeline", "expect"});
+  const MapReader top(
+      src, doc, "",
+      {"name", "description", "seed", "duration", "log", "pc_side", "initial", "initial_state",
+       "plant", "firmware", "patient", "controller", "timeline", "expect"});
   Scenario sc;
   sc.source = path;
   sc.root = options.root;
@@ -201,8 +274,16 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options) {
   sc.urdf_path = options.root + "/models/remedi_arm.urdf";
   sc.scene_path = options.root + "/models/remedi_scene.xml";
   sc.model = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(sc.urdf_path));
-  sc.q_init = loadArmParams(options.root + "/models/arm_params.yaml").q_init;
+  const ArmParams arm = loadArmParams(options.root + "/models/arm_params.yaml");
+  sc.q_init = arm.q_init;
+  sc.q_park = arm.q_park;
+  if (top.has("pc_side")) {
+    sc.pc_side = top.choice("pc_side", {"arm_manager", "joint_level"}) == std::string("joint_level")
+                     ? PcSide::kJointLevel
+                     : PcSide::kArmManager;
+  }
   parseInitial(src, top.get("initial"), sc);
+  parseInitialState(top, sc);
   detail::resolveParameters(src, top, sc);
   sc.timeline = detail::parseTimeline(src, top.get("timeline"), sc);
   sc.expectations = detail::parseExpectations(src, top.get("expect"), sc);

@@ -1,6 +1,7 @@
 // resolvedScenarioYaml(): the scenario as it ran, in the same format it was read in, with
 // every default written out and SI units, so that `remedi run DIR/scenario.yaml` replays it.
 // Numbers are written in their shortest form that reads back to the same double.
+#include <cmath>
 #include <type_traits>
 
 #include "remedi/scenarios/scenario.hpp"
@@ -39,6 +40,15 @@ void emitFlag(YAML::Emitter& out, const char* key, std::int8_t flag) {
   if (flag >= 0) out << YAML::Key << key << YAML::Value << (flag ? "true" : "false");
 }
 
+void emitVector(YAML::Emitter& out, const std::string& key, const Vector3d& v) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << num(v.x()) << num(v.y())
+      << num(v.z()) << YAML::EndSeq;
+}
+
+void emitNumber(YAML::Emitter& out, const char* key, double v) {
+  if (!std::isnan(v)) out << YAML::Key << key << YAML::Value << num(v);
+}
+
 void emitAction(YAML::Emitter& out, const EventAction& action) {
   std::visit(
       [&out](const auto& e) {
@@ -75,11 +85,76 @@ void emitAction(YAML::Emitter& out, const EventAction& action) {
           out << YAML::Key << "event" << YAML::Value << "input";
           emitFlag(out, "arm_secured", e.arm_secured);
           emitFlag(out, "emergency_button", e.emergency_button);
+        } else if constexpr (std::is_same_v<T, RccsEvent>) {
+          out << YAML::Key << "event" << YAML::Value << "rccs";
+          out << YAML::Key << "command" << YAML::Value << toString(e.command);
+        } else if constexpr (std::is_same_v<T, ReferenceEvent>) {
+          out << YAML::Key << "event" << YAML::Value << "reference";
+          using P = ReferenceEvent::Position;
+          using R = ReferenceEvent::Rotation;
+          if (e.position_mode == P::kAbsolute) emitVector(out, "position_m", e.position);
+          if (e.position_mode == P::kOffset) emitVector(out, "offset_m", e.position);
+          if (e.rotation_mode == R::kRelative) emitVector(out, "rotation_rad", e.rotation);
+          if (e.rotation_mode == R::kAbsolute) {
+            const Eigen::Quaterniond& q = e.orientation;
+            out << YAML::Key << "orientation" << YAML::Value << YAML::Flow << YAML::BeginSeq
+                << num(q.w()) << num(q.x()) << num(q.y()) << num(q.z()) << YAML::EndSeq;
+          }
+          out << YAML::Key << "duration" << YAML::Value << num(e.duration_s);
+          out << YAML::Key << "profile" << YAML::Value << "quintic";
+        } else if constexpr (std::is_same_v<T, AdmittanceEvent>) {
+          out << YAML::Key << "event" << YAML::Value << "admittance";
+          emitFlag(out, "enabled", e.enabled);
+          emitNumber(out, "mass_kg", e.mass);
+          emitNumber(out, "damping_Ns_m", e.damping);
+          emitNumber(out, "stiffness_N_m", e.stiffness);
+          emitNumber(out, "inertia_kgm2", e.inertia_o);
+          emitNumber(out, "damping_Nms_rad", e.damping_o);
+          emitNumber(out, "stiffness_Nm_rad", e.stiffness_o);
+        } else if constexpr (std::is_same_v<T, PushEvent>) {
+          out << YAML::Key << "event" << YAML::Value << "push";
+          emitVector(out, "force_N", e.force);
+          if (e.duration_s > 0.0)
+            out << YAML::Key << "duration" << YAML::Value << num(e.duration_s);
+        } else if constexpr (std::is_same_v<T, ToolEvent>) {
+          out << YAML::Key << "event" << YAML::Value << "tool";
+          out << YAML::Key << "mass_kg" << YAML::Value << num(e.mass);
+          emitVector(out, "com_m", e.com);
+          out << YAML::Key << "declare" << YAML::Value << (e.declare ? "true" : "false");
+        } else if constexpr (std::is_same_v<T, FaultEvent>) {
+          out << YAML::Key << "event" << YAML::Value << "fault";
+          out << YAML::Key << "type" << YAML::Value << toString(e.type);
+          if (e.joint >= 0) out << YAML::Key << "joint" << YAML::Value << e.joint + 1;
+          if (e.type == FaultType::kEncoderJump) {
+            out << YAML::Key << "jump_rad" << YAML::Value << num(e.jump_rad);
+          }
         } else {
           static_assert(!sizeof(T), "every event type must be written back");
         }
       },
       action);
+}
+
+// equals: name, or below/above/equals with the SI unit (and the tolerance with equals).
+void emitCompare(YAML::Emitter& out, bool text, Dimension dim, Compare compare, double limit,
+                 double tolerance, const std::string& text_value) {
+  if (text) {
+    out << YAML::Key << "equals" << YAML::Value << YAML::DoubleQuoted << text_value;
+    return;
+  }
+  // Dimensionless and time values take a bare key; the others their SI suffix.
+  const std::string unit =
+      (dim == Dimension::kNone || dim == Dimension::kTime) ? "" : "_" + std::string(siSuffix(dim));
+  out << YAML::Key << std::string(toString(compare)) + unit << YAML::Value << num(limit);
+  if (compare == Compare::kEquals) {
+    out << YAML::Key << "tolerance" + unit << YAML::Value << num(tolerance);
+  }
+}
+
+void emitCondition(YAML::Emitter& out, const Condition& c) {
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << "signal" << YAML::Value << c.signal;
+  emitCompare(out, c.ref.text(), c.dim, c.compare, c.limit, c.tolerance, c.text_value);
+  out << YAML::EndMap;
 }
 
 void emitExpectation(YAML::Emitter& out, const ExpectationSpec& e) {
@@ -94,17 +169,25 @@ void emitExpectation(YAML::Emitter& out, const ExpectationSpec& e) {
     out << YAML::Key << "from" << YAML::Value << num(e.from_s);
     out << YAML::Key << "to" << YAML::Value << num(e.to_s);
   }
-  if (e.text) {
-    out << YAML::Key << "equals" << YAML::Value << e.text_value;
+  if (e.stat == Stat::kInOrder) {
+    out << YAML::Key << "equals" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& n : e.sequence) out << n;
+    out << YAML::EndSeq;
   } else {
-    // Dimensionless and time values take a bare key; the others their SI suffix.
-    const std::string unit = (e.dim == Dimension::kNone || e.dim == Dimension::kTime)
-                                 ? ""
-                                 : "_" + std::string(siSuffix(e.dim));
-    out << YAML::Key << std::string(toString(e.compare)) + unit << YAML::Value << num(e.limit);
-    if (e.compare == Compare::kEquals) {
-      out << YAML::Key << "tolerance" + unit << YAML::Value << num(e.tolerance);
+    emitCompare(out, e.text, e.dim, e.compare, e.limit, e.tolerance, e.text_value);
+  }
+  if (e.stat == Stat::kLatency) {
+    out << YAML::Key << "since" << YAML::Value;
+    if (e.since_is_condition) {
+      emitCondition(out, e.since);
+    } else {
+      out << num(e.since_s);
     }
+    out << YAML::Key << "within" << YAML::Value << num(e.within_s);
+  }
+  if (e.stat == Stat::kEntersOnlyWhen) {
+    out << YAML::Key << "when" << YAML::Value;
+    emitCondition(out, e.when);
   }
   out << YAML::EndMap;
 }
@@ -125,10 +208,14 @@ std::string resolvedScenarioYaml(const Scenario& sc) {
   out << YAML::Key << "log" << YAML::Value << YAML::BeginMap << YAML::Key << "decimate"
       << YAML::Value << sc.decimate << YAML::EndMap;
 
+  out << YAML::Key << "pc_side" << YAML::Value << toString(sc.pc_side);
   out << YAML::Key << "initial" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "condition" << YAML::Value << toString(sc.initial);
   emitPerJoint(out, "q_rad", sc.q0, kAllJoints);
   out << YAML::EndMap;
+  if (sc.pc_side == PcSide::kArmManager) {
+    out << YAML::Key << "initial_state" << YAML::Value << stateName(sc.initial_state);
+  }
 
   for (const ParameterSection& s : sc.parameters) {
     out << YAML::Key << s.name << YAML::Value;

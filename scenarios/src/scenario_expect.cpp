@@ -1,6 +1,7 @@
 // expect: the checks judged at the end of a run (expectation.hpp evaluates them).
 #include <limits>
 
+#include "remedi/controller/monitoring.hpp"
 #include "remedi/scenarios/runner_state.hpp"
 #include "remedi/scenarios/scenario_parse.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
@@ -11,10 +12,73 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string signalList() {
-  return "following_error, q, qd, tau (per joint, with joints), state, fault, or a numeric "
+  return "following_error, q, qd, tau (per joint, with joints), state, fault, a numeric "
          "column of log.csv (t, q1..q7, qd1..qd7, tau1..tau7, tip_x..tip_qz, ref_x..ref_qz, "
          "sd_x..sd_qz, f_x..m_z, fc_x..fc_z, indent, pedal, coupled, estop, arm_secured, "
-         "drives, brakes)";
+         "drives, brakes), norm(G) or distance(G, H) with G, H one of tip, ref, sd (positions), "
+         "f, fc (forces), m (moments)";
+}
+
+// Vector groups of three columns for norm() and distance().
+struct Group {
+  const char* name;
+  int column;
+  Dimension dim;
+};
+constexpr Group kGroups[] = {
+    {"tip", col::kTip, Dimension::kLength}, {"ref", col::kRef, Dimension::kLength},
+    {"sd", col::kSd, Dimension::kLength},   {"f", col::kF, Dimension::kForce},
+    {"m", col::kF + 3, Dimension::kTorque}, {"fc", col::kFc, Dimension::kForce},
+};
+
+const Group* findGroup(std::string name) {
+  while (!name.empty() && name.front() == ' ') name.erase(0, 1);
+  while (!name.empty() && name.back() == ' ') name.pop_back();
+  for (const Group& g : kGroups) {
+    if (name == g.name) return &g;
+  }
+  return nullptr;
+}
+
+// A scalar or text signal by name; false when there is none. Per-joint signals are not
+// scalar and are handled by the caller.
+bool resolveSignal(const std::string& name, SignalRef& ref, Dimension& dim) {
+  if (name == "state" || name == "fault") {
+    ref.kind = name == "state" ? SignalRef::Kind::kState : SignalRef::Kind::kFault;
+    dim = Dimension::kNone;
+    return true;
+  }
+  const int c = findNumericColumn(name);
+  if (c >= 0) {
+    ref.kind = SignalRef::Kind::kColumn;
+    ref.a = c;
+    dim = numericColumns()[c].dim;
+    return true;
+  }
+  const auto open = name.find('('), close = name.rfind(')');
+  if (open == std::string::npos || close != name.size() - 1) return false;
+  const std::string fn = name.substr(0, open), args = name.substr(open + 1, close - open - 1);
+  if (fn == "norm") {
+    const Group* g = findGroup(args);
+    if (!g) return false;
+    ref.kind = SignalRef::Kind::kNorm;
+    ref.a = g->column;
+    dim = g->dim;
+    return true;
+  }
+  if (fn == "distance") {
+    const auto comma = args.find(',');
+    if (comma == std::string::npos) return false;
+    const Group* g = findGroup(args.substr(0, comma));
+    const Group* h = findGroup(args.substr(comma + 1));
+    if (!g || !h || g->dim != h->dim) return false;
+    ref.kind = SignalRef::Kind::kDistance;
+    ref.a = g->column;
+    ref.b = h->column;
+    dim = g->dim;
+    return true;
+  }
+  return false;
 }
 
 std::string jointsText(JointMask m) {
@@ -26,6 +90,13 @@ std::string jointsText(JointMask m) {
   return "[" + out + "]";
 }
 
+std::string conditionText(const Condition& c) {
+  if (c.ref.text()) return c.signal + " '" + c.text_value + "'";
+  std::string s = c.signal + " " + toString(c.compare) + " " + formatNumber(c.limit);
+  if (siSuffix(c.dim)[0]) s += std::string(" ") + siSuffix(c.dim);
+  return s;
+}
+
 std::string defaultName(const ExpectationSpec& e) {
   std::string s = e.signal + (e.joints ? jointsText(e.joints) : "");
   if (e.stat == Stat::kAt || e.stat == Stat::kTextAt) {
@@ -34,20 +105,128 @@ std::string defaultName(const ExpectationSpec& e) {
     s += std::string(" ") + toString(e.stat) + " over [" + formatNumber(e.from_s) + ", " +
          formatNumber(e.to_s) + "] s";
   }
-  if (e.text) return s + " '" + e.text_value + "'";
-  s += std::string(" ") + toString(e.compare) + " " + formatNumber(e.limit);
-  if (siSuffix(e.dim)[0]) s += std::string(" ") + siSuffix(e.dim);
-  if (e.compare == Compare::kEquals && e.tolerance > 0) {
-    s += " +- " + formatNumber(e.tolerance);
+  if (e.stat == Stat::kInOrder) {
+    std::string names;
+    for (const auto& n : e.sequence) names += (names.empty() ? "" : ", ") + n;
+    return s + " [" + names + "]";
   }
+  if (e.text) {
+    s += " '" + e.text_value + "'";
+  } else {
+    s += std::string(" ") + toString(e.compare) + " " + formatNumber(e.limit);
+    if (siSuffix(e.dim)[0]) s += std::string(" ") + siSuffix(e.dim);
+    if (e.compare == Compare::kEquals && e.tolerance > 0) {
+      s += " +- " + formatNumber(e.tolerance);
+    }
+  }
+  if (e.stat == Stat::kLatency) {
+    s += " within " + formatNumber(e.within_s) + " s of " +
+         (e.since_is_condition ? conditionText(e.since) : "t = " + formatNumber(e.since_s) + " s");
+  }
+  if (e.stat == Stat::kEntersOnlyWhen) s += " only when " + conditionText(e.when);
   return s;
+}
+
+// The names a text value may take: the PC side's states, or a fault code with its joint.
+void checkTextValue(const Source& src, const YAML::Node& v, const std::string& key,
+                    const std::string& signal, const Scenario& sc) {
+  const std::string& name = v.Scalar();
+  if (signal == "state") {
+    if (isStateName(name, sc.pc_side)) return;
+    std::string names;
+    for (const char* n : stateNames(sc.pc_side))
+      names += (names.empty() ? "" : ", ") + std::string(n);
+    src.fail(v, key, "a state name of pc_side " + std::string(toString(sc.pc_side)) + ": " + names,
+             describe(v));
+  }
+  if (name.empty()) return;  // no fault
+  const auto colon = name.find(':');
+  const std::string code = name.substr(0, colon);
+  bool known = false;
+  for (int i = 1; i < kNumFaultCodes; ++i)
+    known = known || code == toString(static_cast<FaultCode>(i));
+  const bool joint_ok =
+      colon == std::string::npos || (name.size() == colon + 3 && name[colon + 1] == 'j' &&
+                                     name[colon + 2] >= '1' && name[colon + 2] <= '7');
+  if (!known || !joint_ok) {
+    std::string codes;
+    for (int i = 1; i < kNumFaultCodes; ++i) {
+      codes += (codes.empty() ? "" : ", ") + std::string(toString(static_cast<FaultCode>(i)));
+    }
+    src.fail(v, key, "'' (no fault) or a fault code, ':jN' (N = 1..7) for a joint's: " + codes,
+             describe(v));
+  }
+}
+
+// below/above/equals (+ tolerance) of a numeric signal, or equals of a text one, into `c`.
+void readCondition(const MapReader& r, Condition& c, const Scenario& sc) {
+  const bool text = c.ref.text();
+  if (text) {
+    for (const char* k : {"below", "above", "tolerance"}) {
+      if (r.has(k)) {
+        r.fail(r.quantityKey(k), "equals: <name> for signal " + c.signal,
+               "'" + r.quantityKey(k) + "'");
+      }
+    }
+    if (!r.has("equals")) r.failMissing("equals", "the " + c.signal + " name to look for");
+    if (r.quantityKey("equals") != "equals") {
+      r.fail(r.quantityKey("equals"), "'equals' (a name has no unit)", "a unit suffix");
+    }
+    const YAML::Node v = r.node()["equals"];
+    if (!v.IsScalar()) r.source().fail(v, r.keyPath("equals"), "a name", describe(v));
+    checkTextValue(r.source(), v, r.keyPath("equals"), c.signal, sc);
+    c.text_value = v.Scalar();
+    return;
+  }
+  int n = 0;
+  for (const char* k : {"below", "above", "equals"}) n += r.has(k);
+  if (n != 1) {
+    if (n == 0) r.failMissing("below", "exactly one of below, above or equals (with a unit)");
+    r.fail(r.has("below") ? r.quantityKey("below") : r.quantityKey("above"),
+           "exactly one of below, above or equals", "more than one");
+  }
+  const char* which = r.has("below") ? "below" : r.has("above") ? "above" : "equals";
+  c.compare = r.has("below")   ? Compare::kBelow
+              : r.has("above") ? Compare::kAbove
+                               : Compare::kEquals;
+  c.limit = r.quantityAs(which, c.dim, -kInf, kInf);
+  if (r.has("tolerance")) {
+    if (c.compare != Compare::kEquals) {
+      r.fail(r.quantityKey("tolerance"), "a tolerance only with equals",
+             "one with " + std::string(which));
+    }
+    c.tolerance = r.quantityAs("tolerance", c.dim, 0.0, kInf);
+  }
+}
+
+// `since: {signal: ..., above: ...}` or `when: {...}`: a condition on a scalar or text signal.
+Condition parseSubCondition(const Source& src, const YAML::Node& node, const std::string& path,
+                            const Scenario& sc) {
+  const MapReader r(src, node, path,
+                    {"signal", "below@any", "above@any", "equals@any", "tolerance@any"});
+  Condition c;
+  if (!r.has("signal")) r.failMissing("signal", "a scalar or text signal");
+  c.signal = r.string("signal");
+  if (isPerJointSignal(c.signal) || !resolveSignal(c.signal, c.ref, c.dim)) {
+    r.fail("signal",
+           "a scalar or text signal (" + std::string("state, fault, a numeric column, norm(G), "
+                                                     "distance(G, H); not a per-joint signal)"),
+           describe(r.get("signal")));
+  }
+  readCondition(r, c, sc);
+  return c;
+}
+
+bool isConditionStat(Stat s) {
+  return s == Stat::kLatency || s == Stat::kStays || s == Stat::kEntersOnlyWhen ||
+         s == Stat::kInOrder;
 }
 
 ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::string& path,
                          const Scenario& sc) {
   const MapReader r(src, node, path,
                     {"name", "signal", "joints", "stat", "at", "from", "to", "below@any",
-                     "above@any", "equals@any", "tolerance@any"});
+                     "above@any", "equals@any", "tolerance@any", "since", "within", "when"});
   ExpectationSpec e;
   if (!r.has("signal")) r.failMissing("signal", signalList());
   e.signal = r.string("signal");
@@ -56,10 +235,8 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
   if (per_joint) {
     e.joints = parseJoints(r, "joints");
     e.dim = e.signal == "tau" ? Dimension::kTorque : Dimension::kAngle;
-  } else if (!e.text) {
-    const int c = findNumericColumn(e.signal);
-    if (c < 0) r.fail("signal", signalList(), describe(r.get("signal")));
-    e.dim = numericColumns()[c].dim;
+  } else if (!resolveSignal(e.signal, e.ref, e.dim)) {
+    r.fail("signal", signalList(), describe(r.get("signal")));
   }
   if (!per_joint && r.has("joints")) {
     r.fail("joints", "no joints for signal '" + e.signal + "' (only following_error, q, qd, tau)",
@@ -67,25 +244,43 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
   }
 
   if (!r.has("stat")) {
-    r.failMissing("stat", e.text ? "visits, reaches, never, always or at"
-                                 : "max, min, max_abs, mean, rms, final or at");
+    r.failMissing("stat", e.text ? "visits, reaches, never, always, at, latency, stays, "
+                                   "enters_only_when or in_order"
+                                 : "max, min, max_abs, mean, rms, final, at, latency, stays or "
+                                   "enters_only_when");
   }
   if (e.text) {
-    const std::string s = r.choice("stat", {"visits", "reaches", "never", "always", "at"});
-    e.stat = s == "visits"    ? Stat::kVisits
-             : s == "reaches" ? Stat::kReaches
-             : s == "never"   ? Stat::kNever
-             : s == "always"  ? Stat::kAlways
-                              : Stat::kTextAt;
+    const std::string s = r.choice("stat", {"visits", "reaches", "never", "always", "at", "latency",
+                                            "stays", "enters_only_when", "in_order"});
+    e.stat = s == "visits"             ? Stat::kVisits
+             : s == "reaches"          ? Stat::kReaches
+             : s == "never"            ? Stat::kNever
+             : s == "always"           ? Stat::kAlways
+             : s == "latency"          ? Stat::kLatency
+             : s == "stays"            ? Stat::kStays
+             : s == "enters_only_when" ? Stat::kEntersOnlyWhen
+             : s == "in_order"         ? Stat::kInOrder
+                                       : Stat::kTextAt;
   } else {
-    const std::string s = r.choice("stat", {"max", "min", "max_abs", "mean", "rms", "final", "at"});
-    e.stat = s == "max"       ? Stat::kMax
-             : s == "min"     ? Stat::kMin
-             : s == "max_abs" ? Stat::kMaxAbs
-             : s == "mean"    ? Stat::kMean
-             : s == "rms"     ? Stat::kRms
-             : s == "final"   ? Stat::kFinal
-                              : Stat::kAt;
+    const std::string s = r.choice("stat", {"max", "min", "max_abs", "mean", "rms", "final", "at",
+                                            "latency", "stays", "enters_only_when"});
+    e.stat = s == "max"                ? Stat::kMax
+             : s == "min"              ? Stat::kMin
+             : s == "max_abs"          ? Stat::kMaxAbs
+             : s == "mean"             ? Stat::kMean
+             : s == "rms"              ? Stat::kRms
+             : s == "final"            ? Stat::kFinal
+             : s == "latency"          ? Stat::kLatency
+             : s == "stays"            ? Stat::kStays
+             : s == "enters_only_when" ? Stat::kEntersOnlyWhen
+                                       : Stat::kAt;
+  }
+  if (per_joint && isConditionStat(e.stat)) {
+    r.fail("stat",
+           "max, min, max_abs, mean, rms, final or at for a per-joint signal (name one "
+           "joint's column, e.g. q3, for " +
+               std::string(toString(e.stat)) + ")",
+           describe(r.get("stat")));
   }
   const bool at = e.stat == Stat::kAt || e.stat == Stat::kTextAt;
   e.at_tick = -1;
@@ -107,45 +302,64 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
     }
   }
 
-  if (e.text) {
+  // since/within belong to latency, when to enters_only_when.
+  for (const char* k : {"since", "within"}) {
+    if (r.has(k) && e.stat != Stat::kLatency) {
+      r.fail(k, std::string("no '") + k + "' unless stat: latency", describe(r.get(k)));
+    }
+  }
+  if (r.has("when") && e.stat != Stat::kEntersOnlyWhen) {
+    r.fail("when", "no 'when' unless stat: enters_only_when", describe(r.get("when")));
+  }
+  if (e.stat == Stat::kLatency) {
+    if (!r.has("since")) {
+      r.failMissing("since", "the trigger: a time in s, or a condition {signal: ..., above: ...}");
+    }
+    if (r.get("since").IsMap()) {
+      e.since_is_condition = true;
+      e.since = parseSubCondition(src, r.get("since"), r.keyPath("since"), sc);
+    } else {
+      e.since_s = readTime(r, "since", 0.0, sc.duration_s, e.since_tick);
+    }
+    if (!r.has("within")) r.failMissing("within", "the largest latency allowed, in s");
+    std::int64_t ticks = 0;
+    e.within_s = readTime(r, "within", 0.0, sc.duration_s, ticks);
+  }
+  if (e.stat == Stat::kEntersOnlyWhen) {
+    if (!r.has("when")) r.failMissing("when", "the guard: a condition {signal: ..., equals: ...}");
+    e.when = parseSubCondition(src, r.get("when"), r.keyPath("when"), sc);
+  }
+
+  if (e.stat == Stat::kInOrder) {
     for (const char* k : {"below", "above", "tolerance"}) {
       if (r.has(k)) {
-        r.fail(r.quantityKey(k), "equals: <name> for signal " + e.signal,
-               "'" + r.quantityKey(k) + "'");
+        r.fail(r.quantityKey(k), "equals: [names] for stat in_order", "'" + r.quantityKey(k) + "'");
       }
     }
-    if (!r.has("equals")) r.failMissing("equals", "the " + e.signal + " name to look for");
+    if (!r.has("equals")) r.failMissing("equals", "the list of " + e.signal + " names, in order");
     if (r.quantityKey("equals") != "equals") {
       r.fail(r.quantityKey("equals"), "'equals' (a name has no unit)", "a unit suffix");
     }
     const YAML::Node v = r.node()["equals"];
-    if (!v.IsScalar()) src.fail(v, r.keyPath("equals"), "a name", describe(v));
-    e.text_value = v.Scalar();
-    if (e.signal == "state" && !isStateName(e.text_value)) {
-      std::string names;
-      for (const char* n : kStateNames) names += (names.empty() ? "" : ", ") + std::string(n);
-      src.fail(v, r.keyPath("equals"), "a state name: " + names, describe(v));
+    if (!v.IsSequence() || v.size() == 0) {
+      src.fail(v, r.keyPath("equals"), "a list of " + e.signal + " names", describe(v));
+    }
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::string key = r.keyPath("equals") + "[" + std::to_string(i) + "]";
+      if (!v[i].IsScalar()) src.fail(v[i], key, "a name", describe(v[i]));
+      checkTextValue(src, v[i], key, e.signal, sc);
+      e.sequence.push_back(v[i].Scalar());
     }
   } else {
-    int n = 0;
-    for (const char* k : {"below", "above", "equals"}) n += r.has(k);
-    if (n != 1) {
-      if (n == 0) r.failMissing("below", "exactly one of below, above or equals (with a unit)");
-      r.fail(r.has("below") ? r.quantityKey("below") : r.quantityKey("above"),
-             "exactly one of below, above or equals", "more than one");
-    }
-    const char* which = r.has("below") ? "below" : r.has("above") ? "above" : "equals";
-    e.compare = r.has("below")   ? Compare::kBelow
-                : r.has("above") ? Compare::kAbove
-                                 : Compare::kEquals;
-    e.limit = r.quantityAs(which, e.dim, -kInf, kInf);
-    if (r.has("tolerance")) {
-      if (e.compare != Compare::kEquals) {
-        r.fail(r.quantityKey("tolerance"), "a tolerance only with equals",
-               "one with " + std::string(which));
-      }
-      e.tolerance = r.quantityAs("tolerance", e.dim, 0.0, kInf);
-    }
+    Condition c;
+    c.signal = e.signal;
+    c.ref = e.ref;
+    c.dim = e.dim;
+    readCondition(r, c, sc);
+    e.compare = c.compare;
+    e.limit = c.limit;
+    e.tolerance = c.tolerance;
+    e.text_value = c.text_value;
   }
   e.name = r.has("name") ? r.string("name") : defaultName(e);
   return e;

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <filesystem>
 
+#include "remedi/scenarios/controller_params_yaml.hpp"
 #include "remedi/scenarios/params_yaml.hpp"
 #include "remedi/scenarios/scenario_parse.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
@@ -10,8 +11,8 @@
 namespace remedi::scenarios::detail {
 namespace {
 
-// One row per parameter section. A later issue adds one (e.g. controller for the admittance)
-// with its file in models/ and its loader in resolveParameters().
+// One row per parameter section, with its file in models/ and its loader in
+// resolveParameters().
 struct SectionDef {
   const char* name;
   const char* file;  // in models/; nullptr while the section has no parameters yet
@@ -20,6 +21,7 @@ constexpr SectionDef kSections[] = {
     {"plant", "plant.yaml"},
     {"firmware", "firmware.yaml"},
     {"patient", "patient.yaml"},
+    {"controller", "controller.yaml"},
 };
 
 // A node with the same content and no marks (so messages name the --set, not a line).
@@ -225,9 +227,15 @@ void resolveParameters(const Source& src, const MapReader& top, Scenario& sc) {
   const std::string& plant_file = sc.parameters[0].default_file;
   const std::string& firmware_file = sc.parameters[1].default_file;
   const std::string& patient_file = sc.parameters[2].default_file;
+  const std::string& controller_file = sc.parameters[3].default_file;
   const sim::PlantParams plant_defaults = loadPlantParams(loadYamlFile(plant_file), plant_file);
-  loadFirmwareParams(loadYamlFile(firmware_file), firmware_file, *sc.model, plant_defaults);
+  const FirmwareParams firmware_defaults =
+      loadFirmwareParams(loadYamlFile(firmware_file), firmware_file, *sc.model, plant_defaults);
   loadPatientParams(loadYamlFile(patient_file), patient_file);
+  ArmParams arm;
+  arm.q_init = sc.q_init;
+  arm.q_park = sc.q_park;
+  loadControllerParams(loadYamlFile(controller_file), controller_file, arm, firmware_defaults);
   try {
     sc.plant = loadPlantParams(sc.parameters[0].tree, kMerged);
   } catch (const InputError& e) {
@@ -242,6 +250,17 @@ void resolveParameters(const Source& src, const MapReader& top, Scenario& sc) {
     sc.patient = loadPatientParams(sc.parameters[2].tree, kMerged);
   } catch (const InputError& e) {
     throw locate(e, src, "patient", patient_file, overrides[2]);
+  }
+  try {
+    sc.controller = loadControllerParams(sc.parameters[3].tree, kMerged, arm, sc.firmware);
+  } catch (const InputError& e) {
+    throw locate(e, src, "controller", controller_file, overrides[3]);
+  }
+  // The ranges above are the controller's own; constructing it once proves it (set-up only).
+  try {
+    const ArmController probe(*sc.model, sc.controller);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(controller_file + " (merged with the scenario's controller:): " + e.what());
   }
 }
 

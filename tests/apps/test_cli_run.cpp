@@ -97,6 +97,7 @@ ErrorStats followingError(const Csv& csv, double from) {
 
 const char* kShortHold = R"(name: short_hold
 duration: 0.3
+pc_side: joint_level
 expect:
   - name: small error
     signal: following_error
@@ -151,8 +152,9 @@ TEST_CASE("Invalid scenarios exit 2 naming file and line and key") {
        ":3: plant.gear_ratio", "joint 7"},
       {"syntax", "duration: [2\n", ":2:", "syntax error"},
       {"motion_without_track",
-       "duration: 2\ninitial: q_init_homed_off\ntimeline:\n  - t: 0\n    event: joint_hold\n",
-       ":5: timeline[0].event", "mode track"},
+       "duration: 2\npc_side: joint_level\ninitial: q_init_homed_off\ntimeline:\n  - t: 0\n"
+       "    event: joint_hold\n",
+       ":6: timeline[0].event", "mode track"},
       {"off_grid", "duration: 2.0005\n", ":1: duration", "1 ms grid"},
       {"unknown_signal", "duration: 2\nexpect:\n  - signal: speed\n    stat: max\n    below: 1\n",
        ":3: expect[0].signal", "got 'speed'"},

@@ -37,6 +37,7 @@ Scenario load(const std::string& name, const std::string& text, LoadOptions opt 
 
 TEST_CASE("Defaults are filled in and units converted to SI once") {
   const Scenario sc = load("defaults.yaml", R"(duration: 2.5
+pc_side: joint_level
 timeline:
   - t: 0.5
     event: joint_sine
@@ -95,7 +96,7 @@ expect:
   CHECK(sc.expectations[1].joints == 0b1000001);
   CHECK_FALSE(sc.expectations[1].name.empty());
   // The parameter trees are the defaults from models/, loaded into the typed structs.
-  REQUIRE(sc.parameters.size() == 3);
+  REQUIRE(sc.parameters.size() == 4);  // plant, firmware, patient, controller
   CHECK(sc.parameters[0].name == "plant");
   CHECK(sc.plant.encoder_lines == 500);
   CHECK(sc.firmware.joints[0].kp_position == 25.0);
@@ -134,6 +135,7 @@ firmware:
 TEST_CASE("The resolved scenario reads back to the same scenario") {
   const Scenario a = load("resolve_me.yaml", R"(name: resolve_me
 duration: 3
+pc_side: joint_level
 initial:
   condition: q_init_homed_enabled
   q_deg: [-10, 20, 10, -50, 5, -60, -90]

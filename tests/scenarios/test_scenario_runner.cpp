@@ -147,6 +147,7 @@ TEST_CASE("Joint references follow the quintic and sinusoid formulas") {
 
 TEST_CASE("Expectation statistics match direct computations over their window") {
   Scenario sc = load("stats.yaml", R"(duration: 0.01
+pc_side: joint_level
 expect:
   - {signal: q2, stat: max, from: 0.002, to: 0.005, below_rad: 10}
   - {signal: q2, stat: min, from: 0.002, to: 0.005, above_rad: 3}
@@ -189,6 +190,7 @@ expect:
 
 TEST_CASE_METHOD(test::MujocoTest, "A run's tick allocates nothing and its events reach the log") {
   const Scenario sc = load("tick.yaml", R"(duration: 1
+pc_side: joint_level
 timeline:
   - {t: 0.1, event: joint_sine, amplitude_deg: 1, frequency_hz: 1}
   - {t: 0.2, event: features, friction_compensation: false}
@@ -260,10 +262,11 @@ TEST_CASE_METHOD(test::MujocoTest, "Pressing the probe into the abdomen shows in
   const Vector7d dq = tipJacobian(kin).completeOrthogonalDecomposition().solve(dx);
   std::string list;
   for (int j = 0; j < kNumJoints; ++j) list += (j ? ", " : "") + std::to_string(dq[j]);
-  const Scenario sc = load("press.yaml",
-                           "duration: 2\ntimeline:\n  - {t: 0.2, event: joint_move, "
-                           "relative: true, duration: 1, q_rad: [" +
-                               list + "]}\n");
+  const Scenario sc =
+      load("press.yaml",
+           "duration: 2\npc_side: joint_level\ntimeline:\n  - {t: 0.2, event: joint_move, "
+           "relative: true, duration: 1, q_rad: [" +
+               list + "]}\n");
   RunOptions opt;
   opt.out_dir = (tmpDir() / "press").string();
   const RunResult r = runScenario(sc, opt);

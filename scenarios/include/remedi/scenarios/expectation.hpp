@@ -30,11 +30,44 @@ enum class Stat : std::uint8_t {
   kNever,
   kAlways,
   kTextAt,
+  // either kind of signal, on its condition (below/above/equals for numbers, equals for text)
+  kLatency,         ///< time from the `since` trigger to the first tick the condition holds
+  kStays,           ///< the condition holds at some tick and at every tick after it
+  kEntersOnlyWhen,  ///< every tick the condition becomes true, the `when` condition holds too
+  // text signals
+  kInOrder,  ///< the names of `equals: [a, b, ...]` are reached in this order
 };
 const char* toString(Stat s);
 
 enum class Compare : std::uint8_t { kBelow, kAbove, kEquals };
 const char* toString(Compare c);
+
+/// Where a scalar signal comes from in a log row.
+struct SignalRef {
+  enum class Kind : std::uint8_t {
+    kColumn,     ///< v[a]
+    kFollowing,  ///< v[a + 7] - v[a]: qd - q of one joint (a = its q column)
+    kNorm,       ///< |(v[a], v[a+1], v[a+2])|: norm(fc), norm(f) ...
+    kDistance,   ///< |v[a..a+2] - v[b..b+2]|: distance(tip, sd) ...
+    kState,      ///< the state column (text)
+    kFault,      ///< the fault column (text)
+  } kind = Kind::kColumn;
+  int a = -1, b = -1;
+  bool text() const { return kind == Kind::kState || kind == Kind::kFault; }
+  double value(const LogRow& row) const;
+  const char* textValue(const LogRow& row) const;
+};
+
+/// "signal below/above/equals limit" on a scalar signal, or "signal equals name" on a text one.
+struct Condition {
+  std::string signal;  ///< as written
+  SignalRef ref;
+  Dimension dim = Dimension::kNone;
+  Compare compare = Compare::kBelow;
+  double limit = 0.0, tolerance = 0.0;  ///< [SI]
+  std::string text_value;
+  bool holds(const LogRow& row) const;
+};
 
 /// One expectation, resolved: SI units, ticks computed.
 struct ExpectationSpec {
@@ -50,7 +83,20 @@ struct ExpectationSpec {
   std::string text_value;                                ///< text signals: the state or fault name
   double from_s = 0.0, to_s = 0.0, at_s = 0.0;           ///< window and instant [s]
   std::int64_t from_tick = 0, to_tick = 0, at_tick = 0;  ///< the same in ticks, inclusive
+  SignalRef ref;  ///< scalar and text signals (not per-joint ones)
+
+  // kLatency: the trigger, a time or the first tick in the window a condition holds.
+  bool since_is_condition = false;
+  double since_s = 0.0;
+  std::int64_t since_tick = 0;
+  Condition since;
+  double within_s = 0.0;              ///< the latency's limit [s]
+  Condition when;                     ///< kEntersOnlyWhen's guard
+  std::vector<std::string> sequence;  ///< kInOrder's names
 };
+
+/// The numeric condition of a spec, or the text one (equals) as a Condition.
+Condition mainCondition(const ExpectationSpec& spec);
 
 /// Per-joint signals: following_error (qd - q, in the same row), q, qd, tau.
 bool isPerJointSignal(const std::string& signal);
@@ -61,6 +107,7 @@ struct ExpectationResult {
   double value = 0.0;      ///< the statistic [SI]; nan when it could not be computed
   double limit = 0.0;      ///< [SI]
   std::string unit;        ///< SI unit of value and limit ("" dimensionless)
+  bool text = false;       ///< the limit is a name (text_limit), not a number
   std::string text_limit;  ///< text signals: the name looked for
   std::string detail;      ///< e.g. "worst joint 3"
 };
@@ -74,9 +121,8 @@ class ExpectationChecker {
   std::vector<ExpectationResult> results() const;
 
  private:
-  struct Channel {           // one scalar signal (one joint of a per-joint signal)
-    int column = -1;         // numeric column, or q column for following error
-    bool following = false;  // value = v[qd] - v[q]
+  struct Channel {  // one scalar signal (one joint of a per-joint signal)
+    SignalRef ref;
     double max = -std::numeric_limits<double>::infinity();
     double min = std::numeric_limits<double>::infinity();
     double max_abs = 0.0, sum = 0.0, sum_sq = 0.0;
@@ -88,7 +134,15 @@ class ExpectationChecker {
     std::vector<Channel> channels;  // sized at construction, never in update()
     std::int64_t text_rows = 0, text_hits = 0, first_hit = -1;
     bool last_hit = false, at_hit = false, at_seen = false;
+    // the condition stats
+    Condition cond;
+    std::int64_t trigger = -1, reached = -1, broken = -1, entries = 0, bad = 0, first_bad = -1;
+    bool prev = false;
+    std::size_t next = 0;              // kInOrder: index of the next name
+    std::array<char, 64> last_text{};  // kInOrder: the value at the previous tick
   };
+  void updateCondition(const ExpectationSpec& s, Acc& a, std::int64_t tick, const LogRow& row,
+                       bool in_window);
   const std::vector<ExpectationSpec>& specs_;
   std::vector<Acc> acc_;
 };

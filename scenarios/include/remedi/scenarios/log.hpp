@@ -47,11 +47,17 @@ int findNumericColumn(std::string_view name);
 /// The header line of log.csv, without the newline.
 std::string csvHeader();
 
-/// One tick's values. Text columns point at string literals (no copies).
+inline constexpr std::size_t kFaultTextSize = 32;  ///< "following_error:j7" and the like
+
+/// One tick's values. The state points at a string literal (the decision maker's names); the
+/// fault is copied into a fixed buffer (it is formatted by the PC side), so a row stays
+/// valid when copied.
 struct LogRow {
   std::array<double, col::kCount> v{};
   const char* state = "";
-  const char* fault = "";
+  std::array<char, kFaultTextSize> fault{};  ///< NUL-terminated, "" when there is none
+  /// Copies `text` (truncated to fit). Allocation-free.
+  void setFault(const char* text);
 };
 
 /// Buffered writer of log.csv. Numbers are printed like printf's %.9g (std::to_chars,

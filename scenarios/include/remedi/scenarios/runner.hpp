@@ -1,7 +1,9 @@
 // The scenario runner: 1 kHz ticks through the JointsController seam, one log row per tick,
 // expectations judged at the end. The loop sees the board only as hal::JointsController
 // (so the UDP board can take the simulated one's place) and the plant-side stimuli of the
-// scenario (digital inputs; later patient and faults) only through PlantSide.
+// scenario (digital inputs, the assistant's push and tool, injected faults) only through
+// PlantSide. The PC side is the ArmController (pc_side: arm_manager, runner_arm.hpp) or the
+// joint-level bench driver (pc_side: joint_level, runner_joint_level.hpp).
 //
 // Outputs in RunOptions::out_dir: scenario.yaml (written first), log.csv (buffered, flushed
 // on every exit path), summary.json (at the end).
@@ -16,8 +18,10 @@
 
 #include "remedi/controller/kinematics.hpp"
 #include "remedi/hal/joints_controller.hpp"
+#include "remedi/hal/udp_link_stats.hpp"
 #include "remedi/scenarios/expectation.hpp"
 #include "remedi/scenarios/log.hpp"
+#include "remedi/scenarios/runner_arm.hpp"
 #include "remedi/scenarios/runner_joint_level.hpp"
 #include "remedi/scenarios/scenario.hpp"
 
@@ -27,13 +31,25 @@ namespace remedi::scenarios {
 struct GroundTruth {
   Vector3d fc_S0 = Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< [N]
   double indent = std::numeric_limits<double>::quiet_NaN();                       ///< [m]
+  /// The board's own drives/brakes flags (0 or 1) at this tick's read, also while
+  /// board_silent hides its state from the PC side; nan when unknown (then the log takes
+  /// them from the state the PC read).
+  double drives = std::numeric_limits<double>::quiet_NaN();
+  double brakes = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// What a scenario may do to the world besides commanding the board.
+/// What a scenario may do to the world besides commanding the board. The defaults of the
+/// optional stimuli do nothing (a test double need not implement them).
 class PlantSide {
  public:
   virtual ~PlantSide() = default;
   virtual void setDigitalInput(std::uint32_t bit, bool on) = 0;
+  /// The assistant's hand on the probe: a force at the tip [N], S0; zero to let go.
+  virtual void setPush(const Vector3d& /*f_S0*/) {}
+  /// The assistant mounts another probe: mass [kg], centre of mass in the F/T frame [m].
+  virtual void setTool(double /*mass*/, const Vector3d& /*com_ft*/) {}
+  /// A hardware fault from now on (drives, encoders, F/T, the board's link).
+  virtual void injectFault(const FaultEvent& /*fault*/) {}
   virtual void groundTruth(GroundTruth& out) const = 0;
   /// Physics warnings so far (MuJoCo's instabilities), for the summary.
   virtual int warningCount() const { return 0; }
@@ -45,6 +61,9 @@ struct RunOptions {
   /// Called every 100 ticks with (sim time [s], duration [s], wall time [s]).
   std::function<void(double, double, double)> progress;
   const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT) to end the run early
+  /// A UDP board's link statistics, copied into the result and summary.json ("link") at
+  /// the end; null for the simulated board.
+  const hal::UdpLinkStats* link_stats = nullptr;
 };
 
 struct RunMetrics {
@@ -65,16 +84,21 @@ struct RunResult {
   std::uint64_t log_rows = 0;
   std::vector<ExpectationResult> expectations;
   RunMetrics metrics;
+  bool has_link = false;
+  hal::UdpLinkStats link;  ///< with has_link: RunOptions::link_stats at the end
 };
 
-/// One run over a board. Construction opens the outputs and preallocates everything;
-/// tick() does no allocation and builds no strings.
+/// One run over a board. Construction checks the scenario against the board and
+/// preallocates everything; start() brings the board up and opens the outputs; tick() does
+/// no allocation and builds no strings.
 class ScenarioRun {
  public:
-  /// `plant` may be null (a real board): then input events are an error here.
+  /// `plant` may be null (a real board): then plant-side events (input, push, tool, fault)
+  /// are an InputError here, before anything is written.
   ScenarioRun(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
               const RunOptions& options);
-  /// configure() and activate() the board, start the clock.
+  /// configure() and activate() the board (std::runtime_error when it fails, nothing
+  /// written), write scenario.yaml, open log.csv, start the clock.
   void start();
   /// One 1 ms tick; false once the scenario's last tick (t = duration) is done.
   bool tick();
@@ -82,6 +106,8 @@ class ScenarioRun {
   RunResult finish();
 
   const LogRow& lastRow() const { return row_; }
+  /// The arm manager (pc_side: arm_manager), else null.
+  const ArmDriver* armDriver() const { return arm_.get(); }
 
  private:
   void applyDueEvents();
@@ -93,15 +119,18 @@ class ScenarioRun {
   PlantSide* plant_;
   RunOptions options_;
   JointLevelDriver driver_;
+  std::unique_ptr<ArmDriver> arm_;  // pc_side: arm_manager
   ExpectationChecker checker_;
   std::unique_ptr<CsvLogWriter> csv_;
   hal::JointsState state_;
+  hal::HalStatus read_status_ = hal::HalStatus::kOk;
   hal::JointsCommand cmd_;
   KinematicsData kin_;
   GroundTruth truth_;
   LogRow row_;
   std::int64_t k_ = 0;
   std::size_t next_event_ = 0;
+  std::int64_t push_end_ = -1;  // tick at which the assistant lets go, -1 none
   bool interrupted_ = false;
   Vector7d fe_sum_sq_ = Vector7d::Zero();
   RunMetrics metrics_;
@@ -112,6 +141,10 @@ class ScenarioRun {
 /// Builds the simulated arm (model, MuJoCo plant, SimJointsController) in the scenario's
 /// initial condition and runs it to the end.
 RunResult runScenario(const Scenario& sc, const RunOptions& options);
+/// Runs the scenario over a board of the caller's (e.g. hal::UdpJointsController against
+/// a real board or `remedi emulate`); `plant` null when there is no simulated plant.
+RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
+                      const RunOptions& options);
 
 /// summary.json's text.
 std::string summaryJson(const Scenario& sc, const RunResult& r);

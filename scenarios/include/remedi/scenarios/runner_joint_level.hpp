@@ -1,7 +1,7 @@
-// The PC side of a run until the decision maker exists: it turns the timeline's joint events
-// into the JointsCommand of every tick (joint references with their velocity feed-forward,
-// the joint-space command, the feature flags). The arm manager issue puts the decision
-// maker in its place; the runner talks to whichever through the same three calls.
+// The PC side of a run with pc_side: joint_level, an engineering bench mode that bypasses
+// the arm manager: it turns the timeline's joint events into the JointsCommand of every
+// tick (joint references with their velocity feed-forward, the joint-space command, the
+// feature flags). The default PC side is the arm manager (runner_arm.hpp).
 #pragma once
 
 #include <array>

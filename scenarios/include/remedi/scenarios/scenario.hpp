@@ -10,12 +10,15 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
+#include "remedi/controller/arm_controller.hpp"
+#include "remedi/controller/decision_maker.hpp"
 #include "remedi/controller/joint_command.hpp"
 #include "remedi/controller/joint_firmware.hpp"
 #include "remedi/controller/robot_model.hpp"
@@ -34,6 +37,13 @@ enum class InitialCondition : std::uint8_t {
   kPowerOff,           ///< at q, not homed, drives off, brakes on
 };
 const char* toString(InitialCondition c);
+
+/// What runs on the PC side of the seam (docs/scenarios.md, "PC side").
+enum class PcSide : std::uint8_t {
+  kArmManager,  ///< the ArmController: decision maker, monitoring, task space (the default)
+  kJointLevel,  ///< an engineering bench mode: joint events straight to the board
+};
+const char* toString(PcSide p);
 
 /// Joints an event applies to: bit i is joint i+1.
 using JointMask = std::uint8_t;
@@ -77,18 +87,91 @@ struct InputEvent {
   std::int8_t emergency_button = -1;
 };
 
+// ---- Events of the arm manager (pc_side: arm_manager) -------------------------------------
+
+/// An RCCS command for the decision maker (RCCS_CMD).
+struct RccsEvent {
+  RccsCommand command = RccsCommand::kHold;
+};
+/// A Cartesian reference x_d, R_d for the probe tip (S0), reached over `duration_s` by a
+/// quintic (rest to rest) or at once (duration 0). Position and orientation are each
+/// unchanged, absolute, or relative to the current reference.
+struct ReferenceEvent {
+  enum class Position : std::uint8_t { kKeep, kAbsolute, kOffset } position_mode = Position::kKeep;
+  Vector3d position = Vector3d::Zero();  ///< the target, or the offset, in S0 [m]
+  enum class Rotation : std::uint8_t {
+    kKeep,
+    kRelative,
+    kAbsolute
+  } rotation_mode = Rotation::kKeep;
+  /// kRelative: rotation vector about the probe's own axes (the current reference's frame)
+  /// [rad]; R_1 = R_0 Exp(rotation).
+  Vector3d rotation = Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< kAbsolute: R_d itself
+  double duration_s = 0.0;                                          ///< [s]; 0 = a step
+};
+/// Admittance on/off and parameter changes; NaN (or -1 for `enabled`) leaves a value as is.
+struct AdmittanceEvent {
+  std::int8_t enabled = -1;
+  double mass = std::numeric_limits<double>::quiet_NaN();         ///< M [kg]
+  double damping = std::numeric_limits<double>::quiet_NaN();      ///< D [N s/m]
+  double stiffness = std::numeric_limits<double>::quiet_NaN();    ///< K [N/m]
+  double inertia_o = std::numeric_limits<double>::quiet_NaN();    ///< M_o [kg m^2]
+  double damping_o = std::numeric_limits<double>::quiet_NaN();    ///< D_o [N m s/rad]
+  double stiffness_o = std::numeric_limits<double>::quiet_NaN();  ///< K_o [N m/rad]
+};
+
+// ---- Plant-side events (the assistant, faults) --------------------------------------------
+
+/// The assistant pushes the probe tip with a force (S0) for `duration_s` (0: until the next
+/// push event).
+struct PushEvent {
+  Vector3d force = Vector3d::Zero();  ///< [N]
+  double duration_s = 0.0;            ///< [s]
+};
+/// The assistant mounts another probe: its mass and centre of mass in the F/T frame.
+/// `declare`: the controller is told (ArmController::setNextTool; TOOL_CHANGE_DONE applies
+/// it); false only to show what a wrong tool model does.
+struct ToolEvent {
+  double mass = 0.35;               ///< [kg]
+  Vector3d com = Vector3d::Zero();  ///< [m], F/T frame
+  bool declare = true;
+};
+enum class FaultType : std::uint8_t {
+  kDrive,
+  kOverCurrent,
+  kEncoderFrozen,
+  kEncoderJump,
+  kFtSaturated,
+  kFtNan,
+  kFtFrozen,
+  kFtError,
+  kBoardSilent,
+};
+const char* toString(FaultType f);
+/// A fault injected into the simulated hardware, from this tick on.
+struct FaultEvent {
+  FaultType type = FaultType::kDrive;
+  int joint = -1;         ///< 0-based, for the joint faults; -1 otherwise
+  double jump_rad = 0.0;  ///< kEncoderJump [rad]
+};
+
 using EventAction = std::variant<JointHoldEvent, JointMoveEvent, JointSineEvent, JointCommandEvent,
-                                 FeaturesEvent, InputEvent>;
+                                 FeaturesEvent, InputEvent, RccsEvent, ReferenceEvent,
+                                 AdmittanceEvent, PushEvent, ToolEvent, FaultEvent>;
+/// Events that need the simulated plant (a real board has no PlantSide).
+bool needsPlant(const EventAction& a);
 
 struct TimedEvent {
   double t = 0.0;         ///< [s]
   std::int64_t tick = 0;  ///< t / 1 ms
   EventAction action;
+  int line = 0;  ///< 1-based line of the event in the file (0: not from a file's line)
 };
 
 /// A parameter tree: models/<name>.yaml with the scenario's overrides merged in.
 struct ParameterSection {
-  std::string name;          ///< plant, firmware, patient
+  std::string name;          ///< plant, firmware, patient, controller
   std::string default_file;  ///< models/<name>.yaml
   YAML::Node tree;           ///< merged
 };
@@ -103,14 +186,19 @@ struct Scenario {
   std::int64_t ticks = 0;   ///< duration / 1 ms
   int decimate = 1;         ///< log every n-th tick
 
+  PcSide pc_side = PcSide::kArmManager;
   InitialCondition initial = InitialCondition::kQInitHomedEnabled;
+  /// arm_manager: the decision maker's state at t = 0 (startIn unless Startup).
+  ArmState initial_state = ArmState::kHoldPose;
   Vector7d q0 = Vector7d::Zero();      ///< initial joint angles [rad]
   Vector7d q_init = Vector7d::Zero();  ///< models/arm_params.yaml's q_init [rad]
+  Vector7d q_park = Vector7d::Zero();  ///< models/arm_params.yaml's q_park [rad]
 
   std::vector<ParameterSection> parameters;
   sim::PlantParams plant;
   FirmwareParams firmware;
   sim::PatientParams patient;
+  ArmControllerParams controller;  ///< models/controller.yaml + overrides, arm poses filled in
   std::shared_ptr<const RobotModel> model;
   std::string urdf_path, scene_path;
 
