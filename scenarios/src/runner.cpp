@@ -294,8 +294,9 @@ void ScenarioRun::fillRow() {
   }
   for (int i = 0; i < 3; ++i) v[col::kFc + i] = truth_.fc_S0[i];
   v[col::kIndent] = truth_.indent;
-  v[col::kPedal] = kNaN;    // the master device's pedal (teleoperation issue)
-  v[col::kCoupled] = kNaN;  // master-slave coupling (teleoperation issue)
+  const TeleopDriver* teleop = arm_ ? arm_->teleop() : nullptr;
+  v[col::kPedal] = teleop ? (teleop->tick().pedal ? 1.0 : 0.0) : kNaN;
+  v[col::kCoupled] = teleop ? (teleop->tick().coupled ? 1.0 : 0.0) : kNaN;
   v[col::kEstop] = state_.input(digital_inputs::kEmergencyButton) ? 1.0 : 0.0;
   v[col::kArmSecured] = state_.input(digital_inputs::kArmSecured) ? 1.0 : 0.0;
   v[col::kDrives] = !std::isnan(truth_.drives) ? truth_.drives : state_.allEnabled() ? 1.0 : 0.0;

@@ -252,7 +252,7 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options) {
   const MapReader top(
       src, doc, "",
       {"name", "description", "seed", "duration", "log", "pc_side", "initial", "initial_state",
-       "plant", "firmware", "patient", "controller", "timeline", "expect"});
+       "plant", "firmware", "patient", "controller", "master", "timeline", "expect"});
   Scenario sc;
   sc.source = path;
   sc.root = options.root;
@@ -285,6 +285,14 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options) {
   parseInitial(src, top.get("initial"), sc);
   parseInitialState(top, sc);
   detail::resolveParameters(src, top, sc);
+  sc.master = parseMasterSpec(top.get("master"), src.file());
+  if (sc.master.enabled && sc.pc_side != PcSide::kArmManager) {
+    top.fail("master", "no master with pc_side: joint_level (teleoperation runs through the "
+             "arm manager)", "a master section");
+  }
+  // Each direction of the channel draws from its own stream of the scenario's seed.
+  sc.master.channel.forward.seed = 2 * sc.seed + 1;
+  sc.master.channel.backward.seed = 2 * sc.seed + 2;
   sc.timeline = detail::parseTimeline(src, top.get("timeline"), sc);
   sc.expectations = detail::parseExpectations(src, top.get("expect"), sc);
   return sc;

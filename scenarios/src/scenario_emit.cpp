@@ -226,6 +226,8 @@ std::string resolvedScenarioYaml(const Scenario& sc) {
     }
   }
 
+  emitMasterSpec(out, sc.master);
+
   out << YAML::Key << "timeline" << YAML::Value << YAML::BeginSeq;
   for (const TimedEvent& te : sc.timeline) {
     out << YAML::BeginMap << YAML::Key << "t" << YAML::Value << num(te.t);

@@ -14,6 +14,9 @@
 #include "remedi/hal/joints_controller.hpp"
 #include "remedi/scenarios/log.hpp"
 #include "remedi/scenarios/scenario.hpp"
+#include "remedi/scenarios/teleop.hpp"
+
+#include <memory>
 
 namespace remedi::scenarios {
 
@@ -44,12 +47,15 @@ class ArmDriver {
   const char* faultText() const { return fault_text_.data(); }
   const ArmOutputs& outputs() const { return arm_.outputs(); }
   const ArmController& controller() const { return arm_; }
+  /// The doctor's side, when the scenario has a `master:` section.
+  const TeleopDriver* teleop() const { return teleop_.get(); }
   /// The reference the scenario commands at tick k; false before any reference event.
   bool reference(std::int64_t k, Vector3d& x_d, Matrix3d& R_d) const;
 
  private:
   const Scenario& sc_;
   ArmController arm_;
+  std::unique_ptr<TeleopDriver> teleop_;
   AdmittanceParams admittance_;
   std::uint8_t features_ = features::kDefault;
   ArmFeedback fb_;

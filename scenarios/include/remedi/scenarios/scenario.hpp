@@ -23,6 +23,7 @@
 #include "remedi/controller/joint_firmware.hpp"
 #include "remedi/controller/robot_model.hpp"
 #include "remedi/scenarios/expectation.hpp"
+#include "remedi/scenarios/teleop.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
 #include "remedi/sim/tissue.hpp"
 
@@ -202,6 +203,7 @@ struct Scenario {
   std::shared_ptr<const RobotModel> model;
   std::string urdf_path, scene_path;
 
+  MasterSpec master;  ///< the doctor's side (`master:`); disabled when absent
   std::vector<TimedEvent> timeline;  ///< in time order
   std::vector<ExpectationSpec> expectations;
 };

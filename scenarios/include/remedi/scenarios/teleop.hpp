@@ -1,0 +1,74 @@
+// The doctor's side of a scenario: a scripted hand on the haptic master, the channel to the
+// slave, the clutch-pedal setpoint (paper section 4) and the force shown back on the dummy
+// probe. Read from the scenario's `master:` section (docs/scenarios.md); every tick the
+// runner calls step() before the arm controller's step, in the order of
+// docs/teleoperation.md.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "remedi/controller/arm_controller.hpp"
+#include "remedi/controller/channel.hpp"
+#include "remedi/controller/force_feedback.hpp"
+#include "remedi/controller/master.hpp"
+#include "remedi/controller/setpoint.hpp"
+
+namespace remedi::scenarios {
+
+/// The `master:` section, resolved to SI.
+struct MasterSpec {
+  bool enabled = false;
+  SetpointParams setpoint;
+  ChannelParams channel;
+  ForceFeedbackParams feedback;
+  std::vector<HandKeyframe> keyframes;  ///< the doctor's hand, in M0
+  bool regulate_force = false;          ///< a hand that regulates its push from the felt force
+  ForceRegulatingHandParams regulation;
+};
+
+/// Parses `master:` (node may be undefined: disabled). Throws InputError with file:line: key.
+MasterSpec parseMasterSpec(const YAML::Node& node, const std::string& source);
+/// Writes the resolved section back (scenario.yaml).
+void emitMasterSpec(YAML::Emitter& out, const MasterSpec& spec);
+const char* methodName(OrientationMethod m);
+
+/// Per-tick teleoperation state for the log and the video overlay.
+struct TeleopTick {
+  bool pedal = false;
+  bool coupled = false;
+  Vector3d f_feedback_M0 = Vector3d::Zero();  ///< f_s* on the dummy [N]
+  Vector3d x_m = Vector3d::Zero();            ///< the hand's dummy position [m], M0
+  bool master_fresh = true;
+};
+
+class TeleopDriver {
+ public:
+  /// `R_s_zero`: the tip's orientation at q = 0 (FK), which eqs (16)-(17) need.
+  TeleopDriver(const MasterSpec& spec, const Matrix3d& R_s_zero);
+  /// Before ArmController::step at time t: moves the hand, runs the channel both ways,
+  /// updates the setpoint against the measured tip pose and hands x_d, R_d and the master
+  /// link's status to the arm. `f_s_S0` is the processed F/T force of the last tick.
+  /// Allocation-free.
+  const TeleopTick& step(double t, const Isometry3d& X_S0_P, const Vector3d& f_s_S0,
+                         bool remote_examination, ArmController& arm);
+  const TeleopTick& tick() const { return tick_; }
+  const Setpoint& setpoint() const { return setpoint_; }
+  const Channel& channel() const { return channel_; }
+  const MasterSpec& spec() const { return spec_; }
+
+ private:
+  MasterSpec spec_;
+  std::unique_ptr<ScriptedHand> hand_;
+  std::unique_ptr<ForceRegulatingHand> regulated_;
+  Channel channel_;
+  Setpoint setpoint_;
+  ForceFeedback feedback_;
+  TeleopTick tick_;
+  bool was_remote_ = false;
+};
+
+}  // namespace remedi::scenarios
