@@ -32,6 +32,10 @@ struct RunCliOptions {
   std::string hal;
   CLI::Option* seed_option = nullptr;
   CLI::Option* decimate_option = nullptr;
+  std::string video;
+  std::string camera = "overview";
+  std::string size = "1280x720";
+  int fps = 30;
 };
 
 std::atomic<bool> g_stop{false};
@@ -99,6 +103,22 @@ std::string valueText(double v, const std::string& unit) {
   return std::string(buf) + (unit.empty() ? "" : " " + unit);
 }
 
+}  // namespace
+
+void parseSize(const std::string& text, int& width, int& height) {
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 ||
+      h < 16 || w % 2 || h % 2) {
+    throw scenarios::InputError("--size: expected WxH with even sizes of at least 16 px, got '" +
+                                text + "'");
+  }
+  width = w;
+  height = h;
+}
+
+namespace {
+
 void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const std::string& dir,
             bool quiet) {
   int passed = 0;
@@ -161,6 +181,14 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
   cmd->add_option("--hal", opt->hal,
                   "run against a JointsController board over UDP instead of the simulated arm: "
                   "udp://HOST:PORT (a real board, or `remedi emulate`)");
+  cmd->add_option("--video", opt->video, "also record an H.264 MP4 of the run to this file");
+  cmd->add_option("--camera", opt->camera,
+                  "video camera: overview, side, probe_closeup or probe_track")
+      ->capture_default_str();
+  cmd->add_option("--size", opt->size, "video size WxH [px]")->capture_default_str();
+  cmd->add_option("--fps", opt->fps, "video frame rate [1/s]")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 120));
   cmd->callback([&global, &selected, opt] {
     selected = [&global, opt]() -> int {
       hal::UdpJointsControllerConfig udp;
@@ -179,6 +207,20 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
 
       scenarios::RunOptions run;
       run.out_dir = dir;
+      if (!opt->video.empty()) {
+        if (!opt->hal.empty()) {
+          throw scenarios::InputError("--video: expected the simulated arm, got --hal " + opt->hal +
+                                      " (a real board has no scene to render)");
+        }
+        scenarios::VideoRecordOptions v;
+        v.path = opt->video;
+        v.camera = opt->camera;
+        parseSize(opt->size, v.width, v.height);
+        v.fps = opt->fps;
+        v.orientation_method =
+            sc.master.enabled ? scenarios::methodName(sc.master.setpoint.method) : "";
+        run.video = v;
+      }
       run.realtime = opt->realtime;
       run.stop = &g_stop;
       auto bar = std::make_shared<ProgressBar>();

@@ -25,6 +25,10 @@ using Runner = std::function<int()>;
 /// `remedi fk` and `remedi gravity`.
 void addKinematicsCommands(CLI::App& app, const GlobalOptions& global, Runner& selected);
 void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi snapshot`: one frame of a scenario at a time, as PNG.
+void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// "WxH" for --size; throws scenarios::InputError.
+void parseSize(const std::string& text, int& width, int& height);
 /// `remedi emulate`: the simulated board over the UDP protocol.
 void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   addKinematicsCommands(app, global, selected);
   addRunCommand(app, global, selected);
   addEmulateCommand(app, global, selected);
+  addSnapshotCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);

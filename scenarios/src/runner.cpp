@@ -366,7 +366,52 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   board.reset(sc.q0, sc.initial != InitialCondition::kPowerOff);
   SilenceableBoard link(board);
   SimPlantSide side(board, link, tissue);
-  return runScenario(sc, link, &side, options);
+  if (!options.video && !options.snapshot_at) return runScenario(sc, link, &side, options);
+
+  // With pictures: they only read the plant, after each tick (the log does not change).
+  std::unique_ptr<VideoRecorder> video;
+  std::unique_ptr<sim::Renderer> still;
+  if (options.video) video = std::make_unique<VideoRecorder>(plant, *options.video);
+  std::atomic<bool> stop{false};
+  RunOptions run_options = options;
+  if (options.snapshot_at) {
+    const RunOptions::SnapshotView& v = options.snapshot_view;
+    still = std::make_unique<sim::Renderer>(plant.model(), v.width, v.height);
+    still->setCamera(v.camera);
+    run_options.stop = &stop;
+  }
+  ScenarioRun run(sc, link, &side, run_options);
+  run.start();
+  sim::OverlayInfo overlay;
+  if (sc.master.enabled) overlay.orientation_method = methodName(sc.master.setpoint.method);
+  bool more = true;
+  while (more && !(options.stop && options.stop->load())) {
+    more = run.tick();
+    const LogRow& row = run.lastRow();
+    VideoTick vt;
+    vt.t = row.v[col::kT];
+    vt.state = row.state;
+    vt.fc_S0 = Vector3d(row.v[col::kFc], row.v[col::kFc + 1], row.v[col::kFc + 2]);
+    vt.pedal = row.v[col::kPedal] == 1.0;
+    vt.coupled = row.v[col::kCoupled] == 1.0;
+    vt.fault = row.fault.data();
+    if (video) video->onTick(vt);
+    if (still && vt.t + 1e-9 >= *options.snapshot_at) {
+      overlay.t = vt.t;
+      overlay.state = vt.state;
+      overlay.f_S0_contact = vt.fc_S0.allFinite() ? vt.fc_S0 : Vector3d::Zero();
+      overlay.contact_force = overlay.f_S0_contact.norm();
+      overlay.pedal = vt.pedal;
+      overlay.coupled = vt.coupled;
+      if (vt.fault[0]) overlay.fault = std::string(vt.fault);
+      still->render(plant.model(), plant.data(), &overlay);
+      sim::writePng(options.snapshot_path, still->rgb(), still->width(), still->height());
+      still.reset();
+      stop = true;
+    }
+  }
+  if (video) video->close();
+  return run.finish();
 }
 
 }  // namespace remedi::scenarios

@@ -24,6 +24,9 @@
 #include "remedi/scenarios/runner_arm.hpp"
 #include "remedi/scenarios/runner_joint_level.hpp"
 #include "remedi/scenarios/scenario.hpp"
+#include "remedi/scenarios/video_recorder.hpp"
+
+#include <optional>
 
 namespace remedi::scenarios {
 
@@ -64,6 +67,16 @@ struct RunOptions {
   /// A UDP board's link statistics, copied into the result and summary.json ("link") at
   /// the end; null for the simulated board.
   const hal::UdpLinkStats* link_stats = nullptr;
+  /// Record an MP4 of the run (simulated plant only): the path, camera, size, fps.
+  std::optional<VideoRecordOptions> video;
+  /// Stop after this simulated time and write a PNG of that instant (`remedi snapshot`).
+  std::optional<double> snapshot_at;
+  std::string snapshot_path;
+  struct SnapshotView {
+    std::string camera = "overview";
+    int width = 1280, height = 720;  ///< [px]
+  };
+  SnapshotView snapshot_view;
 };
 
 struct RunMetrics {

@@ -1,0 +1,58 @@
+// Records a run as an H.264 MP4 while it runs: a frame whenever simulated time passes the
+// next 1/fps instant, rendered offscreen from the chosen camera with the overlay (time,
+// state, contact force, pedal, coupling, orientation method, fault). Rendering only reads
+// mjData, so the log is the same with or without video.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "remedi/sim/overlay.hpp"
+#include "remedi/sim/plant.hpp"
+#include "remedi/sim/renderer.hpp"
+#include "remedi/sim/video_writer.hpp"
+
+namespace remedi::scenarios {
+
+struct VideoRecordOptions {
+  std::string path;                  ///< the MP4 to write
+  std::string camera = "overview";   ///< a scene camera or sim::Renderer::kProbeTrackCamera
+  int width = 1280, height = 720;    ///< [px]
+  int fps = 30;                      ///< [1/s]
+  /// Quality: the model's 4x MSAA and shadows cost ~4x the frame time on a CPU renderer
+  /// (sim/README numbers in docs/videos.md); off by default to keep video runs near 2x.
+  int multisamples = 0;
+  bool shadows = false;
+  std::string orientation_method;    ///< shown in the overlay ("" hides it)
+};
+
+/// What the overlay shows at one tick.
+struct VideoTick {
+  double t = 0.0;                          ///< [s]
+  const char* state = "";
+  Vector3d fc_S0 = Vector3d::Zero();       ///< patient's force on the probe [N]
+  bool pedal = false, coupled = false;
+  const char* fault = "";
+};
+
+class VideoRecorder {
+ public:
+  /// Checks camera, size and output path and starts ffmpeg. Throws sim::RenderError or
+  /// sim::VideoError with a clear message (invalid input).
+  VideoRecorder(sim::Plant& plant, const VideoRecordOptions& options);
+  /// Renders and writes a frame if `tick.t` has reached the next frame time.
+  void onTick(const VideoTick& tick);
+  /// Finishes the file; throws sim::VideoError when ffmpeg failed.
+  void close();
+  int frames() const { return frames_; }
+
+ private:
+  sim::Plant& plant_;
+  VideoRecordOptions options_;
+  std::unique_ptr<sim::Renderer> renderer_;
+  std::unique_ptr<sim::VideoWriter> writer_;
+  sim::OverlayInfo overlay_;
+  int frames_ = 0;
+};
+
+}  // namespace remedi::scenarios

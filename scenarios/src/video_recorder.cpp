@@ -1,0 +1,47 @@
+#include "remedi/scenarios/video_recorder.hpp"
+
+#include <cmath>
+
+namespace remedi::scenarios {
+
+VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& options)
+    : plant_(plant), options_(options) {
+  sim::RenderOptions render;
+  render.multisamples = options.multisamples;
+  render.shadows = options.shadows;
+  renderer_ = std::make_unique<sim::Renderer>(plant.model(), options.width, options.height,
+                                              render);
+  renderer_->setCamera(options.camera);
+  sim::VideoOptions video;
+  video.width = options.width;
+  video.height = options.height;
+  video.fps = options.fps;
+  writer_ = std::make_unique<sim::VideoWriter>(options.path, video);
+  overlay_.orientation_method = options.orientation_method;
+}
+
+void VideoRecorder::onTick(const VideoTick& tick) {
+  // Frame n shows time n / fps: the first at t = 0, then whenever t reaches the next one.
+  const double next = static_cast<double>(frames_) / options_.fps;
+  if (tick.t + 1e-9 < next) return;
+  overlay_.t = tick.t;
+  overlay_.state = tick.state;
+  overlay_.f_S0_contact = tick.fc_S0.allFinite() ? tick.fc_S0 : Vector3d::Zero();
+  overlay_.contact_force = overlay_.f_S0_contact.norm();
+  overlay_.pedal = tick.pedal;
+  overlay_.coupled = tick.coupled;
+  if (tick.fault && tick.fault[0]) {
+    overlay_.fault = std::string(tick.fault);
+  } else {
+    overlay_.fault.reset();
+  }
+  renderer_->render(plant_.model(), plant_.data(), &overlay_);
+  writer_->write(renderer_->rgb());
+  ++frames_;
+}
+
+void VideoRecorder::close() {
+  if (writer_) writer_->close();
+}
+
+}  // namespace remedi::scenarios
