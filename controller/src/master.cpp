@@ -178,6 +178,8 @@ ForceRegulatingHand::ForceRegulatingHand(ScriptedHand script,
          p.stop_time);
   }
   check(std::isfinite(p.dt) && p.dt > 0.0, "ForceRegulatingHandParams: dt", "> 0 s", p.dt);
+  check(std::isfinite(p.motor_lag) && p.motor_lag >= 0.0, "ForceRegulatingHandParams: motor_lag",
+        ">= 0 s", p.motor_lag);
   sample_ = script_.sample(script_.keyframes().front().t);
 }
 
@@ -190,11 +192,14 @@ const MasterSample& ForceRegulatingHand::step(double t, const Vector3d& f_render
     const double e = p.target_force - push_force_;
     const double integral = integral_ + e * p.dt;
     const double raw = p.kp * e + p.ki * integral;
-    delta_ = std::clamp(raw, 0.0, p.max_offset);
+    demand_ = std::clamp(raw, 0.0, p.max_offset);
     // Anti-windup: stop integrating while the clamp holds and the error pushes further.
     const bool winding = (raw > p.max_offset && e > 0.0) || (raw < 0.0 && e < 0.0);
     if (!winding) integral_ = integral;
   }
+  // The motor lag, discretised exactly for a demand held over the tick.
+  delta_ = p.motor_lag > 0.0 ? delta_ + (1.0 - std::exp(-p.dt / p.motor_lag)) * (demand_ - delta_)
+                             : demand_;
   const MasterSample& s = script_.step(t, f_rendered_M0);
   sample_ = s;
   sample_.x_m += delta_ * n;

@@ -183,6 +183,35 @@ TEST_CASE("Force-regulating hand: the I-only closed loop on a spring, closed for
   CHECK(hand.offset() == Approx(p.target_force / k_env).epsilon(1e-3));
 }
 
+TEST_CASE("Force-regulating hand: the motor lag is a first-order step response") {
+  // P only, no force felt: the PI demands kp F_t at once; with the lag tau, delta after n
+  // ticks is kp F_t (1 - exp(-n dt / tau)), and the dummy's velocity is delta's difference.
+  ForceRegulatingHandParams p;
+  p.kp = 1e-3;
+  p.ki = 0.0;
+  p.target_force = 6.0;
+  p.motor_lag = 0.1;
+  ForceRegulatingHand hand(ScriptedHand({HandKeyframe{}}), p);
+  const double demand = p.kp * p.target_force;
+  double worst = 0.0, worst_v = 0.0, prev = 0.0;
+  for (int n = 1; n <= 1000; ++n) {
+    const MasterSample& m = hand.step((n - 1) * p.dt, Vector3d::Zero());
+    worst = std::max(worst, std::abs(hand.offset() - demand * (1.0 - std::exp(-n * p.dt / 0.1))));
+    worst_v = std::max(worst_v, std::abs(-m.dx_m.z() - (hand.offset() - prev) / p.dt));
+    prev = hand.offset();
+  }
+  CHECK(worst < 1e-12);
+  CHECK(worst_v < 1e-9);
+  // Without the lag the same demand is a step: the whole offset in the first tick.
+  p.motor_lag = 0.0;
+  ForceRegulatingHand step(ScriptedHand({HandKeyframe{}}), p);
+  step.step(0.0, Vector3d::Zero());
+  CHECK(step.offset() == Approx(demand).epsilon(1e-12));
+  p.motor_lag = -1.0;
+  CHECK_THROWS_WITH(ForceRegulatingHand(ScriptedHand({HandKeyframe{}}), p),
+                    Catch::Matchers::Contains("motor_lag"));
+}
+
 TEST_CASE("Force-regulating hand: PI settles, clamps, does not wind up, holds outside") {
   ForceRegulatingHandParams p;  // defaults: kp 2e-4 m/N, ki 4e-3 m/(N s)
   p.start_time = 0.5;

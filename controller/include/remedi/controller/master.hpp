@@ -111,6 +111,11 @@ struct ForceRegulatingHandParams {
   double max_offset = 0.05;                   ///< delta is clamped to [0, max_offset] [m]
   double start_time = 0.0;                    ///< regulation active from [s]
   double stop_time = 1e9;                     ///< until [s]; outside, delta is held
+  /// The hand's motor lag: delta follows the PI's demand through a first-order lag with this
+  /// time constant [s]; 0 = none (delta is the PI's output). A hand cannot move a step in a
+  /// millisecond: without a lag, the P term meets a wave channel's damper b at 1 kHz with a
+  /// loop gain b k_p / dt (4 with the defaults) and rings at the Nyquist frequency.
+  double motor_lag = 0.0;
   double dt = 0.001;                          ///< tick period [s]
 };
 
@@ -133,6 +138,7 @@ class ForceRegulatingHand {
   ForceRegulatingHandParams params_;
   MasterSample sample_;
   double delta_ = 0.0;     // [m]
+  double demand_ = 0.0;    // the PI's delta before the motor lag [m]
   double integral_ = 0.0;  // integral of the force error [N s]
   double push_force_ = 0.0;
 };
