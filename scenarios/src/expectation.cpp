@@ -31,6 +31,8 @@ const char* toString(Stat s) {
       return "min";
     case Stat::kMaxAbs:
       return "max_abs";
+    case Stat::kP2p:
+      return "p2p";
     case Stat::kMean:
       return "mean";
     case Stat::kRms:
@@ -348,6 +350,9 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
           break;
         case Stat::kMaxAbs:
           v = c.max_abs;
+          break;
+        case Stat::kP2p:
+          v = c.n ? c.max - c.min : kNaN;
           break;
         case Stat::kMean:
           v = c.n ? c.sum / static_cast<double>(c.n) : kNaN;

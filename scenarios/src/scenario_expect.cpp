@@ -246,7 +246,7 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
   if (!r.has("stat")) {
     r.failMissing("stat", e.text ? "visits, reaches, never, always, at, latency, stays, "
                                    "enters_only_when or in_order"
-                                 : "max, min, max_abs, mean, rms, final, at, latency, stays or "
+                                 : "max, min, max_abs, p2p, mean, rms, final, at, latency, stays or "
                                    "enters_only_when");
   }
   if (e.text) {
@@ -262,11 +262,12 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
              : s == "in_order"         ? Stat::kInOrder
                                        : Stat::kTextAt;
   } else {
-    const std::string s = r.choice("stat", {"max", "min", "max_abs", "mean", "rms", "final", "at",
-                                            "latency", "stays", "enters_only_when"});
+    const std::string s = r.choice("stat", {"max", "min", "max_abs", "p2p", "mean", "rms", "final",
+                                            "at", "latency", "stays", "enters_only_when"});
     e.stat = s == "max"                ? Stat::kMax
              : s == "min"              ? Stat::kMin
              : s == "max_abs"          ? Stat::kMaxAbs
+             : s == "p2p"              ? Stat::kP2p
              : s == "mean"             ? Stat::kMean
              : s == "rms"              ? Stat::kRms
              : s == "final"            ? Stat::kFinal
@@ -277,7 +278,7 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
   }
   if (per_joint && isConditionStat(e.stat)) {
     r.fail("stat",
-           "max, min, max_abs, mean, rms, final or at for a per-joint signal (name one "
+           "max, min, max_abs, p2p, mean, rms, final or at for a per-joint signal (name one "
            "joint's column, e.g. q3, for " +
                std::string(toString(e.stat)) + ")",
            describe(r.get("stat")));

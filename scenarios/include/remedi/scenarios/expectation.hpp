@@ -20,6 +20,7 @@ enum class Stat : std::uint8_t {
   kMax,
   kMin,
   kMaxAbs,
+  kP2p,  ///< max - min over the window (an oscillation's peak-to-peak)
   kMean,
   kRms,
   kFinal,
