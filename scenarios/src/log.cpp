@@ -8,7 +8,7 @@
 namespace remedi::scenarios {
 namespace {
 
-constexpr std::size_t kMaxRowBytes = 4096;  // 59 numbers of <= 16 chars, two short names
+constexpr std::size_t kMaxRowBytes = 4096;  // 65 numbers of <= 16 chars, two short names
 
 std::array<ColumnInfo, col::kCount> makeColumns() {
   std::array<ColumnInfo, col::kCount> c{};
@@ -43,6 +43,12 @@ std::array<ColumnInfo, col::kCount> makeColumns() {
   c[col::kArmSecured] = {"arm_secured", Dimension::kNone};
   c[col::kDrives] = {"drives", Dimension::kNone};
   c[col::kBrakes] = {"brakes", Dimension::kNone};
+  static const char* const kXm[] = {"xm_x", "xm_y", "xm_z"};
+  static const char* const kFm[] = {"fm_x", "fm_y", "fm_z"};
+  for (int i = 0; i < 3; ++i) {
+    c[col::kXm + i] = {kXm[i], Dimension::kLength};
+    c[col::kFm + i] = {kFm[i], Dimension::kForce};
+  }
   return c;
 }
 

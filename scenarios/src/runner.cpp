@@ -168,6 +168,8 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
   }
   driver_.start(sc_);
   if (sc_.pc_side == PcSide::kArmManager) arm_ = std::make_unique<ArmDriver>(sc_);
+  teleop_metrics_.from = sc_.master.metrics_from;
+  teleop_metrics_.until = std::min(sc_.master.metrics_until, sc_.duration_s);
 }
 
 void ScenarioRun::start() {
@@ -297,6 +299,10 @@ void ScenarioRun::fillRow() {
   const TeleopDriver* teleop = arm_ ? arm_->teleop() : nullptr;
   v[col::kPedal] = teleop ? (teleop->tick().pedal ? 1.0 : 0.0) : kNaN;
   v[col::kCoupled] = teleop ? (teleop->tick().coupled ? 1.0 : 0.0) : kNaN;
+  for (int i = 0; i < 3; ++i) {
+    v[col::kXm + i] = teleop ? teleop->tick().x_m[i] : kNaN;
+    v[col::kFm + i] = teleop ? teleop->tick().f_feedback_M0[i] : kNaN;
+  }
   v[col::kEstop] = state_.input(digital_inputs::kEmergencyButton) ? 1.0 : 0.0;
   v[col::kArmSecured] = state_.input(digital_inputs::kArmSecured) ? 1.0 : 0.0;
   v[col::kDrives] = !std::isnan(truth_.drives) ? truth_.drives : state_.allEnabled() ? 1.0 : 0.0;
@@ -314,6 +320,12 @@ void ScenarioRun::accumulateMetrics() {
     metrics_.following_error_max_abs[j] =
         std::max(metrics_.following_error_max_abs[j], std::abs(e));
     metrics_.tau_max_abs[j] = std::max(metrics_.tau_max_abs[j], std::abs(row_.v[col::kTau + j]));
+  }
+  if (const TeleopDriver* teleop = arm_ ? arm_->teleop() : nullptr) {
+    const auto& v = row_.v;
+    teleop_metrics_.accumulate(v[col::kT], sc_.master, *teleop,
+                               Vector3d(v[col::kTip], v[col::kTip + 1], v[col::kTip + 2]),
+                               Vector3d(v[col::kFc], v[col::kFc + 1], v[col::kFc + 2]));
   }
 }
 
@@ -336,6 +348,11 @@ RunResult ScenarioRun::finish() {
       (fe_sum_sq_ / static_cast<double>(std::max<std::int64_t>(k_, 1))).cwiseSqrt();
   if (plant_) metrics_.physics_warnings = plant_->warningCount();
   r.metrics = metrics_;
+  if (const TeleopDriver* teleop = arm_ ? arm_->teleop() : nullptr) {
+    teleop_metrics_.finish(*teleop);
+    r.has_teleop = true;
+    r.teleop = teleop_metrics_;
+  }
   if (options_.link_stats) {
     r.has_link = true;
     r.link = *options_.link_stats;

@@ -71,7 +71,7 @@ MasterSpec parseMasterSpec(const YAML::Node& node, const std::string& source) {
   const std::string k = "master";
   onlyKeys(source, node, k,
            {"orientation_method", "eq18_as_printed", "motion_scale", "sync_tolerance_deg",
-            "channel", "feedback", "hand", "regulate_force"});
+            "channel", "feedback", "hand", "regulate_force", "metrics_window_s"});
   spec.enabled = true;
   if (node["orientation_method"]) {
     const YAML::Node m = node["orientation_method"];
@@ -163,7 +163,8 @@ MasterSpec parseMasterSpec(const YAML::Node& node, const std::string& source) {
     spec.keyframes.push_back(h);
   }
   if (const YAML::Node r = node["regulate_force"]) {
-    onlyKeys(source, r, k + ".regulate_force", {"target_N", "direction", "from_s", "until_s"});
+    onlyKeys(source, r, k + ".regulate_force", {"target_N", "direction", "from_s", "until_s", "kp_m_per_N", "ki_m_per_Ns",
+              "max_offset_mm", "motor_lag_s"});
     spec.regulate_force = true;
     spec.regulation.target_force =
         nonNegative(source, r["target_N"], k + ".regulate_force.target_N");
@@ -175,10 +176,37 @@ MasterSpec parseMasterSpec(const YAML::Node& node, const std::string& source) {
       }
       spec.regulation.push_dir_M0.normalize();
     }
+    if (r["kp_m_per_N"])
+      spec.regulation.kp = nonNegative(source, r["kp_m_per_N"], k + ".regulate_force.kp_m_per_N");
+    if (r["ki_m_per_Ns"]) {
+      spec.regulation.ki =
+          nonNegative(source, r["ki_m_per_Ns"], k + ".regulate_force.ki_m_per_Ns");
+    }
+    if (r["max_offset_mm"]) {
+      spec.regulation.max_offset =
+          nonNegative(source, r["max_offset_mm"], k + ".regulate_force.max_offset_mm") / 1e3;
+    }
+    if (r["motor_lag_s"]) {
+      spec.regulation.motor_lag =
+          nonNegative(source, r["motor_lag_s"], k + ".regulate_force.motor_lag_s");
+    }
     if (r["from_s"])
       spec.regulation.start_time = readNumber(source, r["from_s"], k + ".regulate_force.from_s");
     if (r["until_s"])
       spec.regulation.stop_time = readNumber(source, r["until_s"], k + ".regulate_force.until_s");
+  }
+  if (spec.regulate_force) {
+    spec.metrics_from = spec.regulation.start_time;
+    spec.metrics_until = spec.regulation.stop_time;
+  }
+  if (const YAML::Node w = node["metrics_window_s"]) {
+    const auto v = readNumbers(source, w, k + ".metrics_window_s", 2);
+    if (!(v[0] >= 0.0 && v[1] > v[0])) {
+      fail(source, w, k + ".metrics_window_s", "[from, until] with 0 <= from < until",
+           describe(w));
+    }
+    spec.metrics_from = v[0];
+    spec.metrics_until = v[1];
   }
   return spec;
 }
@@ -224,11 +252,49 @@ void emitMasterSpec(YAML::Emitter& out, const MasterSpec& spec) {
     out << YAML::Key << "direction" << YAML::Value << YAML::Flow << YAML::BeginSeq
         << spec.regulation.push_dir_M0.x() << spec.regulation.push_dir_M0.y()
         << spec.regulation.push_dir_M0.z() << YAML::EndSeq;
+    out << YAML::Key << "kp_m_per_N" << YAML::Value << spec.regulation.kp;
+    out << YAML::Key << "ki_m_per_Ns" << YAML::Value << spec.regulation.ki;
+    out << YAML::Key << "max_offset_mm" << YAML::Value << spec.regulation.max_offset * 1e3;
+    out << YAML::Key << "motor_lag_s" << YAML::Value << spec.regulation.motor_lag;
     out << YAML::Key << "from_s" << YAML::Value << spec.regulation.start_time;
     out << YAML::Key << "until_s" << YAML::Value << spec.regulation.stop_time;
     out << YAML::EndMap;
   }
+  out << YAML::Key << "metrics_window_s" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << spec.metrics_from << spec.metrics_until << YAML::EndSeq;
   out << YAML::EndMap;
+}
+
+void TeleopMetrics::accumulate(double t, const MasterSpec& spec, const TeleopDriver& teleop,
+                               const Vector3d& tip_S0, const Vector3d& fc_S0) {
+  const TeleopTick& tk = teleop.tick();
+  if (tk.coupled) coupled_s += 0.001;
+  const double f = fc_S0.allFinite() ? fc_S0.norm() : 0.0;
+  contact_force_max_N = std::max(contact_force_max_N, f);
+  if (t < from || t > until) return;
+  const Vector3d n = spec.regulate_force ? spec.regulation.push_dir_M0 : Vector3d(0, 0, -1);
+  const int h = t < 0.5 * (from + until) ? 0 : 1;
+  window_force_max_N = std::max(window_force_max_N, f);
+  force_min_N[h] = std::min(force_min_N[h], f);
+  force_max_N[h] = std::max(force_max_N[h], f);
+  const double s = tip_S0.dot(n), m = tk.x_m.dot(n);
+  slave_min_m[h] = std::min(slave_min_m[h], s);
+  slave_max_m[h] = std::max(slave_max_m[h], s);
+  master_min_m[h] = std::min(master_min_m[h], m);
+  master_max_m[h] = std::max(master_max_m[h], m);
+}
+
+void TeleopMetrics::finish(const TeleopDriver& teleop) {
+  const SetpointStatus& st = teleop.setpoint().status();
+  couplings = st.couplings;
+  refusals = st.refusals;
+  last_sync_error_deg = st.sync_error * 180.0 / std::numbers::pi;
+  const MasterSpec& spec = teleop.spec();
+  force_overshoot_N =
+      spec.regulate_force ? window_force_max_N - spec.regulation.target_force : 0.0;
+  feedback_saturated_ticks = teleop.feedback().saturatedTicks();
+  forward = teleop.channel().forwardStats();
+  backward = teleop.channel().backwardStats();
 }
 
 TeleopDriver::TeleopDriver(const MasterSpec& spec, const Matrix3d& R_s_zero)

@@ -99,6 +99,8 @@ struct RunResult {
   RunMetrics metrics;
   bool has_link = false;
   hal::UdpLinkStats link;  ///< with has_link: RunOptions::link_stats at the end
+  bool has_teleop = false;
+  TeleopMetrics teleop;  ///< with has_teleop (a master: section): summary.json "teleop"
 };
 
 /// One run over a board. Construction checks the scenario against the board and
@@ -147,6 +149,7 @@ class ScenarioRun {
   bool interrupted_ = false;
   Vector7d fe_sum_sq_ = Vector7d::Zero();
   RunMetrics metrics_;
+  TeleopMetrics teleop_metrics_;
   std::chrono::steady_clock::time_point wall_start_;
   double cpu_start_ = 0.0;  // [s]
 };

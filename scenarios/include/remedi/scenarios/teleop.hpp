@@ -28,6 +28,9 @@ struct MasterSpec {
   std::vector<HandKeyframe> keyframes;  ///< the doctor's hand, in M0
   bool regulate_force = false;          ///< a hand that regulates its push from the felt force
   ForceRegulatingHandParams regulation;
+  /// The window of the stability metrics [s]: `metrics_window_s`, else regulate_force's
+  /// [from_s, until_s], else the whole run (until clipped to the duration by the runner).
+  double metrics_from = 0.0, metrics_until = 1e9;
 };
 
 /// Parses `master:` (node may be undefined: disabled). Throws InputError with file:line: key.
@@ -45,6 +48,34 @@ struct TeleopTick {
   bool master_fresh = true;
 };
 
+class TeleopDriver;
+
+/// Stability of a teleoperated run (summary.json "teleop"), accumulated tick by tick,
+/// allocation-free. The window [from, until] is split in two halves: an oscillation that
+/// grows has a larger peak-to-peak in the second half. Positions are taken along the push
+/// direction n (regulate_force's, else -z): the slave's tip in S0, the dummy in M0.
+struct TeleopMetrics {
+  double from = 0.0, until = 0.0;  ///< [s]
+  double coupled_s = 0.0;          ///< time coupled over the run [s]
+  std::uint32_t couplings = 0, refusals = 0;
+  double last_sync_error_deg = 0.0;       ///< at the last press
+  double contact_force_max_N = 0.0;       ///< |fc| over the whole run
+  double window_force_max_N = 0.0;        ///< |fc| in the window
+  double force_overshoot_N = 0.0;         ///< window max minus the hand's target (regulating)
+  double force_min_N[2] = {1e300, 1e300}, force_max_N[2] = {0.0, 0.0};  ///< per half
+  double slave_min_m[2] = {1e300, 1e300}, slave_max_m[2] = {-1e300, -1e300};
+  double master_min_m[2] = {1e300, 1e300}, master_max_m[2] = {-1e300, -1e300};
+  std::uint32_t feedback_saturated_ticks = 0;
+  LinkStats forward, backward;
+
+  void accumulate(double t, const MasterSpec& spec, const TeleopDriver& teleop,
+                  const Vector3d& tip_S0, const Vector3d& fc_S0);
+  void finish(const TeleopDriver& teleop);
+  double p2p(const double* lo, const double* hi, int half) const {
+    return hi[half] >= lo[half] ? hi[half] - lo[half] : 0.0;
+  }
+};
+
 class TeleopDriver {
  public:
   /// `R_s_zero`: the tip's orientation at q = 0 (FK), which eqs (16)-(17) need.
@@ -59,6 +90,7 @@ class TeleopDriver {
   const Setpoint& setpoint() const { return setpoint_; }
   const Channel& channel() const { return channel_; }
   const MasterSpec& spec() const { return spec_; }
+  const ForceFeedback& feedback() const { return feedback_; }
 
  private:
   MasterSpec spec_;
