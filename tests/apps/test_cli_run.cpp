@@ -209,7 +209,7 @@ TEST_CASE("A short run writes the three files and exits 0 or 1 by its expectatio
   CHECK(r.err.find('\r') == std::string::npos);  // no progress bar when stderr is no TTY
   CHECK_THAT(r.out, Contains("short_hold: passed"));
   const Csv csv = readCsv(out / "log.csv");
-  // The issue's columns, in this order.
+  // The issue's columns, in this order, then the master's (teleoperation).
   std::string expected_header = "t,state";
   for (const char* group : {"q", "qd", "tau"}) {
     for (int j = 1; j <= 7; ++j) expected_header += "," + std::string(group) + std::to_string(j);
@@ -221,7 +221,7 @@ TEST_CASE("A short run writes the three files and exits 0 or 1 by its expectatio
   }
   expected_header +=
       ",f_x,f_y,f_z,m_x,m_y,m_z,fc_x,fc_y,fc_z,indent,pedal,coupled,estop,arm_secured,drives,"
-      "brakes,fault";
+      "brakes,xm_x,xm_y,xm_z,fm_x,fm_y,fm_z,fault";
   std::string header = csv.header[0];
   for (std::size_t i = 1; i < csv.header.size(); ++i) header += "," + csv.header[i];
   CHECK(header == expected_header);

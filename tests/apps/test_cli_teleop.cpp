@@ -1,0 +1,228 @@
+// remedi run with a doctor on the master (issue 7), as a user runs it: the Fig. 11
+// scenarios, eq (10), the delayed channel in both modes, and the master: section's errors.
+// Every acceptance is recomputed here from log.csv (the tip's pose from the controller's
+// FK, the dummy's position, the true contact force), not taken from the runner's checks.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "support/log_csv.hpp"
+#include "support/run_command.hpp"
+
+using Catch::Matchers::Contains;
+using remedi::test::Log;
+using remedi::test::readLog;
+using remedi::test::runRemedi;
+using remedi::test::slurp;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+fs::path tmpDir() {
+  static const fs::path dir =
+      fs::temp_directory_path() / ("remedi_cli_teleop_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string scenarioPath(const std::string& name) {
+  return std::string(REMEDI_TEST_ROOT) + "/scenarios/" + name;
+}
+
+Log run(const std::string& file, const std::string& out_name, const std::string& extra = "") {
+  const fs::path out = tmpDir() / out_name;
+  const auto r = runRemedi("run " + file + " --out " + out.string() + " --quiet " + extra);
+  INFO(out_name << ": " << r.err);
+  REQUIRE(r.status == 0);
+  return readLog(out / "log.csv");
+}
+
+nlohmann::json summary(const std::string& out_name) {
+  return nlohmann::json::parse(slurp(tmpDir() / out_name / "summary.json"));
+}
+
+Eigen::Matrix3d tipRotation(const Log& log, std::size_t r) {
+  return Eigen::Quaterniond(log(r, "tip_qw"), log(r, "tip_qx"), log(r, "tip_qy"), log(r, "tip_qz"))
+      .normalized()
+      .toRotationMatrix();
+}
+
+Eigen::Vector3d column3(const Log& log, std::size_t r, const std::string& g) {
+  return {log(r, g + "_x"), log(r, g + "_y"), log(r, g + "_z")};
+}
+
+// The probe's rotation from row a to row b, in S0: its angle [rad] and the angle [rad]
+// between its axis and the probe's own X axis at a (0: about its own axis of symmetry).
+struct Turn {
+  double angle = 0.0, axis_to_probe_x = 0.0;
+};
+Turn turnBetween(const Log& log, std::size_t a, std::size_t b) {
+  const Eigen::Matrix3d R0 = tipRotation(log, a);
+  const Eigen::AngleAxisd aa(tipRotation(log, b) * R0.transpose());
+  Turn t;
+  t.angle = aa.angle();
+  t.axis_to_probe_x = std::acos(std::min(1.0, std::abs(aa.axis().dot(R0.col(0)))));
+  return t;
+}
+
+double peakToPeak(const Log& log, double from, double to, const std::function<double(std::size_t)>& f) {
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t r = log.at(from); r <= log.at(to) && r < log.rows(); ++r) {
+    lo = std::min(lo, f(r));
+    hi = std::max(hi, f(r));
+  }
+  return hi - lo;
+}
+
+}  // namespace
+
+TEST_CASE("fig11_incremental: the probe turns 180 deg about an axis far from its own X",
+          "[cli][teleop][fig11]") {
+  const Log log = run(scenarioPath("fig11_incremental.yaml"), "fig11_incremental");
+  // After the lift (3.0 s) and before the turn (3.5 s) to the end (the turn ends at 7.5 s).
+  const Turn t = turnBetween(log, log.at(3.4), log.rows() - 1);
+  INFO("turn " << t.angle / kDeg << " deg, axis " << t.axis_to_probe_x / kDeg << " deg from X");
+  CHECK(std::abs(t.angle / kDeg - 180.0) <= 10.0);
+  CHECK(t.axis_to_probe_x / kDeg >= 60.0);
+  // At the press the dummy's X (x of M0 = S0) and the probe's X (down) are 90 deg apart.
+  const Eigen::Vector3d probe_x = tipRotation(log, log.at(1.0)).col(0);
+  CHECK(std::acos(probe_x.dot(Eigen::Vector3d::UnitX())) / kDeg == Approx(90.0).margin(2.0));
+}
+
+TEST_CASE("fig11_mixed and fig11_direct_aligned: 180 deg about the probe's own X",
+          "[cli][teleop][fig11]") {
+  for (const char* name : {"fig11_mixed", "fig11_direct_aligned"}) {
+    const Log log = run(scenarioPath(std::string(name) + ".yaml"), name);
+    const Turn t = turnBetween(log, log.at(1.0), log.rows() - 1);
+    INFO(name << ": turn " << t.angle / kDeg << " deg, axis " << t.axis_to_probe_x / kDeg
+              << " deg from X");
+    CHECK(std::abs(t.angle / kDeg - 180.0) <= 10.0);
+    CHECK(t.axis_to_probe_x / kDeg <= 10.0);
+    // Coupling without a jump: within 1 deg of the pre-press pose 0.3 s after the press.
+    CHECK(turnBetween(log, log.at(0.9), log.at(1.3)).angle / kDeg < 1.0);
+  }
+}
+
+TEST_CASE("fig11_direct_misaligned: never coupled, the probe stays while the dummy moves",
+          "[cli][teleop][fig11]") {
+  const Log log = run(scenarioPath("fig11_direct_misaligned.yaml"), "fig11_direct_misaligned");
+  const std::size_t press = log.first(0, [&](std::size_t r) { return log(r, "pedal") == 1.0; });
+  REQUIRE(press < log.rows());
+  const Eigen::Vector3d tip0 = column3(log, press, "tip"), xm0 = column3(log, press, "xm");
+  double moved = 0.0, turned = 0.0;
+  for (std::size_t r = press; r < log.rows(); ++r) {
+    CHECK(log(r, "coupled") == 0.0);
+    moved = std::max(moved, (column3(log, r, "tip") - tip0).norm());
+    turned = std::max(turned, turnBetween(log, press, r).angle);
+  }
+  INFO("tip moved " << moved * 1e3 << " mm, turned " << turned / kDeg << " deg");
+  CHECK(moved < 1e-3);
+  CHECK(turned < 1.0 * kDeg);
+  CHECK((column3(log, log.rows() - 1, "xm") - xm0).norm() > 0.05);  // the dummy did move
+  const auto s = summary("fig11_direct_misaligned")["teleop"];
+  CHECK(s["couplings"] == 0);
+  CHECK(s["refusals"] == 1);
+  CHECK(s["last_sync_error_deg"].get<double>() > 40.0);
+}
+
+TEST_CASE("eq (10): after coupling the tip moves as the dummy times the scale", "[cli][teleop]") {
+  // fig11_incremental's lift: 300 mm up in free space between 1.5 s and 3.0 s, compared
+  // once settled (3.4-3.5 s, before the turn): while moving, the tip lags by design (the
+  // admittance is the low-pass filter of eqs 4-5, f_c = 1.8 Hz).
+  for (const double scale : {1.0, 0.5}) {
+    const std::string name = "eq10_scale_" + std::to_string(scale);
+    const Log log = run(scenarioPath("fig11_incremental.yaml"), name,
+                        "--set master.motion_scale=" + std::to_string(scale) + " --set duration=3.5");
+    const std::size_t a = log.at(1.2);
+    double worst = 0.0;
+    for (std::size_t r = a; r < log.rows(); r += 10) {
+      const Eigen::Vector3d d_tip = column3(log, r, "tip") - column3(log, a, "tip");
+      const Eigen::Vector3d d_m = column3(log, r, "xm") - column3(log, a, "xm");
+      // Settled at the end: the admittance lags a moving reference (eqs 4-5) by ~D/K v.
+      if (log(r, "t") >= 3.4) worst = std::max(worst, (d_tip - scale * d_m).norm());
+    }
+    const double lifted = log(log.rows() - 1, "tip_z") - log(a, "tip_z");
+    INFO("scale " << scale << ": lifted " << lifted * 1e3 << " mm, worst error " << worst * 1e3
+                  << " mm");
+    CHECK(lifted == Approx(0.3 * scale).margin(1e-3));
+    CHECK(worst < 1e-3);
+  }
+}
+
+TEST_CASE("100 ms delay: the wave channel stays stable where the direct one limit-cycles",
+          "[cli][teleop][delay]") {
+  const auto force = [](const Log& log) {
+    return [&log](std::size_t r) { return log.norm3(r, "fc"); };
+  };
+  const Log wave = run(scenarioPath("teleop_delay_wave.yaml"), "teleop_delay_wave");
+  const Log direct = run(scenarioPath("teleop_delay_direct.yaml"), "teleop_delay_direct");
+  const double wave_p2p = peakToPeak(wave, 8.5, 12.0, force(wave));
+  const double direct_p2p = peakToPeak(direct, 8.5, 12.0, force(direct));
+  INFO("|fc| peak to peak in the last 3.5 s: wave " << wave_p2p << " N, direct " << direct_p2p
+                                                    << " N");
+  CHECK(wave_p2p < 3.0);
+  CHECK(direct_p2p > 6.0);
+  CHECK(direct_p2p > 3.0 * wave_p2p);
+  for (const Log* log : {&wave, &direct}) {
+    double f_max = 0.0;
+    for (std::size_t r = 0; r < log->rows(); ++r) f_max = std::max(f_max, log->norm3(r, "fc"));
+    CHECK(f_max < 40.0);
+  }
+  // Growth: the wave run's slave oscillation does not grow from the first half of the window
+  // [5, 12] s to the second.
+  const auto tip_z = [&wave](std::size_t r) { return wave(r, "tip_z"); };
+  CHECK(peakToPeak(wave, 8.5, 12.0, tip_z) <= 1.2 * peakToPeak(wave, 5.0, 8.5, tip_z));
+
+  // summary.json's numbers are the log's.
+  for (const char* name : {"teleop_delay_wave", "teleop_delay_direct"}) {
+    const Log& log = std::string(name) == "teleop_delay_wave" ? wave : direct;
+    const auto t = summary(name)["teleop"];
+    INFO(name << ": " << t.dump());
+    CHECK(t["window_s"][0].get<double>() == 5.0);
+    CHECK(t["force_p2p_halves_N"][1].get<double>() ==
+          Approx(peakToPeak(log, 8.5, 12.0, force(log))).margin(1e-6));
+    CHECK(t["slave_oscillation_p2p_halves_mm"][1].get<double>() ==
+          Approx(1e3 * peakToPeak(log, 8.5, 12.0, [&](std::size_t r) { return log(r, "tip_z"); }))
+              .margin(1e-5));
+    CHECK(t["master_oscillation_p2p_halves_mm"][1].get<double>() ==
+          Approx(1e3 * peakToPeak(log, 8.5, 12.0, [&](std::size_t r) { return log(r, "xm_z"); }))
+              .margin(1e-5));
+    CHECK(t["channel_mode"] == (std::string(name) == "teleop_delay_wave" ? "wave" : "direct"));
+  }
+}
+
+TEST_CASE("master: errors name the file, line and key and exit 2", "[cli][teleop][errors]") {
+  const auto bad = [](const std::string& name, const std::string& master) {
+    const fs::path p = tmpDir() / (name + ".yaml");
+    std::ofstream(p) << "name: " << name
+                     << "\nduration: 1\ninitial: q_init_homed_enabled\nmaster:\n"
+                     << master;
+    return runRemedi("run " + p.string() + " --out " + (tmpDir() / name).string() + " --quiet");
+  };
+  auto r = bad("bad_method", "  orientation_method: sideways\n  hand:\n    - {t: 0}\n");
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Contains("bad_method.yaml:5: master.orientation_method") &&
+                        Contains("incremental, direct or mixed") && Contains("sideways"));
+  r = bad("bad_key", "  hand:\n    - {t: 0, pedals: true}\n");
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Contains("master.hand[0].pedals") && Contains("unknown key"));
+  r = bad("bad_order", "  hand:\n    - {t: 1}\n    - {t: 0.5}\n");
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Contains("master.hand[1].t") && Contains("increasing"));
+  r = bad("no_hand", "  orientation_method: mixed\n");
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Contains("master.hand"));
+  r = bad("bad_latency", "  channel: {latency_ms: -5}\n  hand:\n    - {t: 0}\n");
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Contains("master.channel.latency_ms") && Contains(">= 0"));
+}
