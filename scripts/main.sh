@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The twin's main job: build, then print the init pose (flange, F/T frame and probe tip in
-# the arm base frame S0) from the controller's model and from the MuJoCo plant.
+# The twin's main job: build, then run the whole abdominal examination (power on to
+# shutdown) headless, with its video. Outputs in renders/abdominal_exam/: the MP4, log.csv,
+# summary.json and the resolved scenario.yaml. Extra arguments go to `remedi run`.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/build.sh"
-echo "init pose, controller model (URDF):"
-"$root/build/remedi" fk --init
-echo "init pose, plant (MuJoCo on the MJCF):"
-"$root/build/remedi" fk --init --plant
+out="$root/renders/abdominal_exam"
+mkdir -p "$out"
+"$root/build/remedi" run "$root/scenarios/abdominal_exam.yaml" --out "$out" \
+  --video "$out/abdominal_exam.mp4" "$@"
+echo "video: $out/abdominal_exam.mp4"
