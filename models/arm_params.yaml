@@ -1,6 +1,6 @@
 # Parameters of the ReMeDi arm that are not geometry (models/remedi_arm.urdf has that).
 # Angles in degrees here, converted to rad once when the file is read.
-# models/README.md explains how each value was chosen.
+# docs/model-parameters.md explains how each value was chosen.
 
 # Init pose (GoTo Init Pose): probe tip about 5 cm above the abdomen, probe axis pointing
 # down at it, elbow up, every joint at least 62 deg from its limits.

@@ -1,6 +1,6 @@
 # Firmware twin: the JointsController's position-velocity-torque cascades (paper 3.1).
 # Per-joint values are lists of 7 (joint 1 first) or one value for all joints.
-# SI units; angles only in keys ending in _deg. models/README.md explains the choices.
+# SI units; angles only in keys ending in _deg. docs/model-parameters.md explains the choices.
 
 kp_position: [25, 25, 25, 25, 30, 30, 30]            # position loop gain [1/s]
 kp_velocity: [120, 120, 50, 50, 8, 8, 3]             # velocity loop P [N m s/rad]

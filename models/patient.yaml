@@ -1,6 +1,6 @@
 # The patient's soft tissue under the probe (sim/tissue.cpp) and breathing.
 # Law: F_n = k d^n + lambda d^n d' (Hunt-Crossley), F_n >= 0; gel friction mu.
-# SI units. models/README.md gives the sources of these values.
+# SI units. docs/model-parameters.md gives the sources of these values.
 abdomen:
   stiffness: 5443       # k [N/m^1.5]: 10 N at 15 mm
   exponent: 1.5         # n [-]

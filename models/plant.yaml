@@ -1,6 +1,6 @@
 # Simulated hardware of the arm: drives, encoders, brakes, home switches, F/T electronics.
 # (Link masses, joint friction and armature are in remedi_scene.xml.) SI units; angles only
-# in keys ending in _deg. models/README.md explains the choices.
+# in keys ending in _deg. docs/model-parameters.md explains the choices.
 
 gear_ratio: [160, 160, 120, 120, 100, 100, 100]   # harmonic drive ratios [-]
 encoder_lines: 500                                # motor-shaft encoder, x4 quadrature

@@ -7,7 +7,7 @@
   Tz(d_i) Tx(a_i) Rx(alpha_i) in it (xyz = "a_i 0 d_i", rpy = "alpha_i 0 0"), so the
   frame origins of joint i+1 coincide with DH frame i. Joint 4's origin carries the
   pi/2 offset too: rpy (pi/2, -pi/2, 0) is Rx(pi/2) Rz(pi/2).
-  Masses, centres of mass, inertias and limits are estimates: models/README.md gives
+  Masses, centres of mass, inertias and limits are estimates: docs/model-parameters.md gives
   each one with its reasoning. The MJCF (remedi_scene.xml) holds the same numbers.
 -->
 <robot name="remedi_arm">

@@ -4,7 +4,7 @@
   World frame = arm base frame S0 (DH frame 0, z up along joint 1). The floor is 0.85 m
   below the base. Kinematics and mass properties repeat the URDF digit for digit (tests
   check it); drive parameters (armature, damping, friction) stand for DC motors with
-  harmonic gears and are explained in models/README.md.
+  harmonic gears and are explained in docs/model-parameters.md.
 -->
 <mujoco model="remedi_scene">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>

@@ -14,7 +14,7 @@ namespace remedi {
 namespace {
 
 // Names of the fixed frames that the controller needs. They are part of the model's
-// contract (models/README.md), so they are not configurable.
+// contract (docs/model-parameters.md), so they are not configurable.
 constexpr const char* kFlangeLink = "flange";
 constexpr const char* kFtLink = "ft_frame";
 

@@ -42,7 +42,7 @@ TEST_CASE("URDF forward kinematics equals the Table 1 DH product to 1e-12") {
 }
 
 TEST_CASE("The tip frame P sits 195 mm along the flange z axis with x along it") {
-  // models/README.md: 35 mm F/T sensor + 160 mm probe; x_P = z_7 (out of the face).
+  // docs/model-parameters.md: 35 mm F/T sensor + 160 mm probe; x_P = z_7 (out of the face).
   test::RandomConfigurations random(armModel(), 7);
   KinematicsData data;
   for (int k = 0; k < 200; ++k) {
