@@ -164,6 +164,34 @@ TEST_CASE("Determinism: the same seed gives the same deliveries, loss independen
   CHECK(seqs(ra) == seqs(rd));
 }
 
+TEST_CASE("Outage: a link that is down loses everything; afterwards the same pattern") {
+  // The same seeded lossy, jittery link twice, one of them down for ticks [200, 500).
+  DelayLine<MasterMessage> plain(profile(0.02, 0.005, 0.2, 7), kDt, "test");
+  DelayLine<MasterMessage> cut(profile(0.02, 0.005, 0.2, 7), kDt, "test");
+  std::vector<std::uint32_t> a, b;
+  std::int64_t delivered_late = 0;
+  for (std::int64_t k = 0; k < 2000; ++k) {
+    plain.deliver(k, [&](const MasterMessage& m, bool, std::int64_t) { a.push_back(m.seq); });
+    cut.deliver(k, [&](const MasterMessage& m, bool, std::int64_t send) {
+      b.push_back(m.seq);
+      if (send >= 200 && send < 500) ++delivered_late;
+    });
+    cut.setDown(k >= 200 && k < 500);
+    plain.send(MasterMessage{}, k, static_cast<double>(k) * kDt);
+    cut.send(MasterMessage{}, k, static_cast<double>(k) * kDt);
+  }
+  CHECK(delivered_late == 0);  // nothing sent while down arrives
+  CHECK(cut.stats().sent == plain.stats().sent);
+  CHECK(cut.stats().lost > plain.stats().lost + 200);  // all 300 of the outage, less the
+                                                       // ~20 % the plain link lost anyway
+  // After the outage the deliveries are the plain link's, message for message.
+  std::vector<std::uint32_t> a_after, b_after;
+  for (auto s : a) if (s > 540) a_after.push_back(s);
+  for (auto s : b) if (s > 540) b_after.push_back(s);
+  CHECK(a_after == b_after);
+  CHECK(!a_after.empty());
+}
+
 TEST_CASE("Watchdog: ticks since the last fresh message, at both ends") {
   ChannelParams p;
   p.forward = profile(0.02);

@@ -59,6 +59,11 @@ class DelayLine {
   template <class F>
   void deliver(std::int64_t tick, F&& on);
 
+  /// A link that is down (an outage: a cable pulled, a route lost) loses every message
+  /// sent, counted in `lost`; the random draws go on, so the pattern after the outage is
+  /// the one without it.
+  void setDown(bool down) { down_ = down; }
+  bool down() const { return down_; }
   const LinkStats& stats() const { return stats_; }
   const LinkProfile& profile() const { return profile_; }
   std::size_t inFlight() const { return size_; }
@@ -78,6 +83,7 @@ class DelayLine {
   LinkProfile profile_;
   double dt_;
   std::mt19937_64 rng_;
+  bool down_ = false;
   std::vector<Packet> ring_;  // sorted by arrival from head_, fixed size
   std::size_t head_ = 0, size_ = 0;
   std::uint32_t next_seq_ = 1, newest_seq_ = 0;
@@ -178,6 +184,11 @@ class Channel {
   const DelayLine<MasterMessage>& forwardLine() const { return forward_; }
   const DelayLine<SlaveMessage>& backwardLine() const { return backward_; }
   const ChannelParams& params() const { return params_; }
+  /// Takes both directions down (every message lost) or back up.
+  void setLinkDown(bool down) {
+    forward_.setDown(down);
+    backward_.setDown(down);
+  }
 
  private:
   /// The newest wave received, output with at most the energy that arrived (per axis).
@@ -221,7 +232,7 @@ void DelayLine<Message>::send(Message msg, std::int64_t tick, double t_send) {
   // Both draws always, so the loss pattern does not depend on the jitter and vice versa.
   const double u_loss = uniform();
   const double u_jitter = uniform();
-  if (u_loss < profile_.loss) {
+  if (down_ || u_loss < profile_.loss) {
     ++stats_.lost;
     return;
   }
