@@ -223,6 +223,9 @@ void ScenarioRun::applyDueEvents() {
       if (run.arm_) run.arm_->apply(e);
     }
     void operator()(const FaultEvent& e) { run.plant_->injectFault(e); }
+    void operator()(const LinkEvent& e) {
+      run.arm_->linkOutage(static_cast<double>(run.k_) * kTickSeconds + e.outage_s);
+    }
   };
   if (push_end_ >= 0 && push_end_ <= k_) {  // the assistant lets go
     plant_->setPush(Vector3d::Zero());

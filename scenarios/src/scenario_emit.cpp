@@ -128,6 +128,9 @@ void emitAction(YAML::Emitter& out, const EventAction& action) {
           if (e.type == FaultType::kEncoderJump) {
             out << YAML::Key << "jump_rad" << YAML::Value << num(e.jump_rad);
           }
+        } else if constexpr (std::is_same_v<T, LinkEvent>) {
+          out << YAML::Key << "event" << YAML::Value << "link";
+          out << YAML::Key << "outage" << YAML::Value << num(e.outage_s);
         } else {
           static_assert(!sizeof(T), "every event type must be written back");
         }

@@ -286,6 +286,14 @@ EventAction parseTool(const MapReader& r) {
   return e;
 }
 
+EventAction parseLink(const MapReader& r) {
+  LinkEvent e;
+  std::int64_t ticks = 0;
+  if (!r.has("outage")) r.failMissing("outage", "the outage's length in s");
+  e.outage_s = readTime(r, "outage", kTickSeconds, 86400.0, ticks);
+  return e;
+}
+
 EventAction parseFault(const MapReader& r) {
   static constexpr FaultType kTypes[] = {
       FaultType::kDrive,       FaultType::kOverCurrent, FaultType::kEncoderFrozen,
@@ -327,7 +335,8 @@ EventAction parseFault(const MapReader& r) {
 
 constexpr const char* kEventTypes[] = {"joint_hold", "joint_move", "joint_sine", "joint_command",
                                        "features",   "input",      "rccs",       "reference",
-                                       "admittance", "push",       "tool",       "fault"};
+                                       "admittance", "push",       "tool",       "fault",
+                                       "link"};
 
 std::string eventTypeList() {
   std::string out;
@@ -339,7 +348,9 @@ std::string eventTypeList() {
 enum class Needs : std::uint8_t { kEither, kJointLevel, kArmManager };
 Needs needsOf(const std::string& type) {
   if (type.rfind("joint_", 0) == 0) return Needs::kJointLevel;
-  if (type == "rccs" || type == "reference" || type == "admittance") return Needs::kArmManager;
+  if (type == "rccs" || type == "reference" || type == "admittance" || type == "link") {
+    return Needs::kArmManager;
+  }
   return Needs::kEither;
 }
 
@@ -447,6 +458,14 @@ std::vector<TimedEvent> parseTimeline(const Source& src, const YAML::Node& node,
       const MapReader r = reader({"t", "event", "type", "joint", "jump@angle"});
       timeOf(r);
       action = parseFault(r);
+    } else if (type == "link") {
+      const MapReader r = reader({"t", "event", "outage"});
+      timeOf(r);
+      if (!sc.master.enabled) {
+        r.fail("event", "a scenario with a master: section (the link is the master's)",
+               "'link' without one");
+      }
+      action = parseLink(r);
     } else {
       src.fail(type_node, path + ".event", "an event type: one of " + eventTypeList(),
                describe(type_node));

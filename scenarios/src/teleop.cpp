@@ -311,6 +311,7 @@ TeleopDriver::TeleopDriver(const MasterSpec& spec, const Matrix3d& R_s_zero)
 const TeleopTick& TeleopDriver::step(double t, const Isometry3d& X_S0_P, const Vector3d& f_s_S0,
                                      bool remote_examination, ArmController& arm) {
   // docs/teleoperation.md, "One tick, in order".
+  channel_.setLinkDown(t < outage_until_);
   const MasterSample& m =
       regulated_ ? regulated_->step(t, feedback_.force()) : hand_->step(t, feedback_.force());
   const MasterEnd& me = channel_.masterStep(t, m);

@@ -201,6 +201,36 @@ TEST_CASE("100 ms delay: the wave channel stays stable where the direct one limi
   }
 }
 
+TEST_CASE("Link outages: a short one is held, a long one is master_silent and Failure",
+          "[cli][teleop][watchdog]") {
+  const Log log = run(scenarioPath("teleop_link_loss.yaml"), "teleop_link_loss");
+  // The short outage (6.0-6.2 s): no fault, the probe stays (within the breathing) and in
+  // contact.
+  const std::size_t first_fault = log.first(0, [&](std::size_t r) { return !log.fault[r].empty(); });
+  REQUIRE(first_fault < log.rows());
+  double z_lo = 1e9, z_hi = -1e9, f_min = 1e9;
+  for (std::size_t r = log.at(6.0); r <= log.at(6.3); ++r) {
+    z_lo = std::min(z_lo, log(r, "tip_z"));
+    z_hi = std::max(z_hi, log(r, "tip_z"));
+    f_min = std::min(f_min, log.norm3(r, "fc"));
+  }
+  CHECK(z_hi - z_lo < 3e-3);
+  CHECK(f_min > 3.0);
+  // The long outage from 9 s: the last message was sent just before 9 s and arrives 20 ms
+  // later; 300 silent ticks after that, master_silent.
+  const double t_fault = log(first_fault, "t");
+  INFO("first fault " << log.fault[first_fault] << " at " << t_fault << " s");
+  CHECK(log.fault[first_fault] == "master_silent");
+  CHECK(t_fault >= 9.3);
+  CHECK(t_fault <= 9.322);
+  // Failure, drives off and brakes on within one tick of the detection.
+  const std::size_t safe = log.first(first_fault, [&](std::size_t r) {
+    return log.state[r] == "Failure" && log(r, "drives") == 0.0 && log(r, "brakes") == 1.0;
+  });
+  CHECK(safe - first_fault <= 2);
+  CHECK(log.state.back() == "Failure");
+}
+
 TEST_CASE("master: errors name the file, line and key and exit 2", "[cli][teleop][errors]") {
   const auto bad = [](const std::string& name, const std::string& master) {
     const fs::path p = tmpDir() / (name + ".yaml");
@@ -222,6 +252,15 @@ TEST_CASE("master: errors name the file, line and key and exit 2", "[cli][teleop
   r = bad("no_hand", "  orientation_method: mixed\n");
   CHECK(r.status == 2);
   CHECK_THAT(r.err, Contains("master.hand"));
+  {
+    const fs::path p = tmpDir() / "link_no_master.yaml";
+    std::ofstream(p) << "name: link_no_master\nduration: 1\ntimeline:\n"
+                        "  - {t: 0.5, event: link, outage: 0.1}\n";
+    const auto lr = runRemedi("run " + p.string() + " --out " + (tmpDir() / "lnm").string());
+    CHECK(lr.status == 2);
+    CHECK_THAT(lr.err, Contains("link_no_master.yaml:4: timeline[0].event") &&
+                           Contains("master: section"));
+  }
   r = bad("bad_latency", "  channel: {latency_ms: -5}\n  hand:\n    - {t: 0}\n");
   CHECK(r.status == 2);
   CHECK_THAT(r.err, Contains("master.channel.latency_ms") && Contains(">= 0"));

@@ -36,6 +36,10 @@ class ArmDriver {
   void apply(const FeaturesEvent& e);
   /// The new tool's mass parameters for TOOL_CHANGE_DONE (only when e.declare).
   void apply(const ToolEvent& e);
+  /// The master link is down until time `until` [s] (LinkEvent).
+  void linkOutage(double until) {
+    if (teleop_) teleop_->linkOutage(until);
+  }
 
   /// This tick's command from the state just read and what read() returned.
   void command(std::int64_t k, const hal::JointsState& state, hal::HalStatus status,

@@ -138,6 +138,11 @@ struct ToolEvent {
   Vector3d com = Vector3d::Zero();  ///< [m], F/T frame
   bool declare = true;
 };
+/// The master link goes down (both directions lose every message) for `outage_s`: the
+/// doctor's side and the arm stop hearing each other. Needs a `master:` section.
+struct LinkEvent {
+  double outage_s = 0.0;  ///< [s]
+};
 enum class FaultType : std::uint8_t {
   kDrive,
   kOverCurrent,
@@ -159,7 +164,7 @@ struct FaultEvent {
 
 using EventAction = std::variant<JointHoldEvent, JointMoveEvent, JointSineEvent, JointCommandEvent,
                                  FeaturesEvent, InputEvent, RccsEvent, ReferenceEvent,
-                                 AdmittanceEvent, PushEvent, ToolEvent, FaultEvent>;
+                                 AdmittanceEvent, PushEvent, ToolEvent, FaultEvent, LinkEvent>;
 /// Events that need the simulated plant (a real board has no PlantSide).
 bool needsPlant(const EventAction& a);
 

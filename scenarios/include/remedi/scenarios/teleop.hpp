@@ -91,6 +91,8 @@ class TeleopDriver {
   const Channel& channel() const { return channel_; }
   const MasterSpec& spec() const { return spec_; }
   const ForceFeedback& feedback() const { return feedback_; }
+  /// Both directions of the channel lose every message until time `until` [s].
+  void linkOutage(double until) { outage_until_ = until; }
 
  private:
   MasterSpec spec_;
@@ -101,6 +103,7 @@ class TeleopDriver {
   ForceFeedback feedback_;
   TeleopTick tick_;
   bool was_remote_ = false;
+  double outage_until_ = -1.0;  // [s]
 };
 
 }  // namespace remedi::scenarios
