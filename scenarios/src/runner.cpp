@@ -417,13 +417,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     vt.fault = row.fault.data();
     if (video) video->onTick(vt);
     if (still && vt.t + 1e-9 >= *options.snapshot_at) {
-      overlay.t = vt.t;
-      overlay.state = vt.state;
-      overlay.f_S0_contact = vt.fc_S0.allFinite() ? vt.fc_S0 : Vector3d::Zero();
-      overlay.contact_force = overlay.f_S0_contact.norm();
-      overlay.pedal = vt.pedal;
-      overlay.coupled = vt.coupled;
-      if (vt.fault[0]) overlay.fault = std::string(vt.fault);
+      fillOverlay(vt, overlay);
       still->render(plant.model(), plant.data(), &overlay);
       sim::writePng(options.snapshot_path, still->rgb(), still->width(), still->height());
       still.reset();

@@ -4,6 +4,20 @@
 
 namespace remedi::scenarios {
 
+void fillOverlay(const VideoTick& tick, sim::OverlayInfo& overlay) {
+  overlay.t = tick.t;
+  overlay.state = tick.state;
+  overlay.f_S0_contact = tick.fc_S0.allFinite() ? tick.fc_S0 : Vector3d::Zero();
+  overlay.contact_force = overlay.f_S0_contact.norm();
+  overlay.pedal = tick.pedal;
+  overlay.coupled = tick.coupled;
+  if (tick.fault && tick.fault[0]) {
+    overlay.fault = std::string(tick.fault);
+  } else {
+    overlay.fault.reset();
+  }
+}
+
 VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& options)
     : plant_(plant), options_(options) {
   sim::RenderOptions render;
@@ -24,17 +38,7 @@ void VideoRecorder::onTick(const VideoTick& tick) {
   // Frame n shows time n / fps: the first at t = 0, then whenever t reaches the next one.
   const double next = static_cast<double>(frames_) / options_.fps;
   if (tick.t + 1e-9 < next) return;
-  overlay_.t = tick.t;
-  overlay_.state = tick.state;
-  overlay_.f_S0_contact = tick.fc_S0.allFinite() ? tick.fc_S0 : Vector3d::Zero();
-  overlay_.contact_force = overlay_.f_S0_contact.norm();
-  overlay_.pedal = tick.pedal;
-  overlay_.coupled = tick.coupled;
-  if (tick.fault && tick.fault[0]) {
-    overlay_.fault = std::string(tick.fault);
-  } else {
-    overlay_.fault.reset();
-  }
+  fillOverlay(tick, overlay_);
   renderer_->render(plant_.model(), plant_.data(), &overlay_);
   writer_->write(renderer_->rgb());
   ++frames_;

@@ -35,6 +35,9 @@ struct VideoTick {
   const char* fault = "";
 };
 
+/// The overlay's fields for one tick (the orientation method and limit are left alone).
+void fillOverlay(const VideoTick& tick, sim::OverlayInfo& overlay);
+
 class VideoRecorder {
  public:
   /// Checks camera, size and output path and starts ffmpeg. Throws sim::RenderError or
