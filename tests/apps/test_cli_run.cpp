@@ -12,9 +12,11 @@
 #include <numbers>
 #include <sstream>
 
+#include "support/log_csv.hpp"
 #include "support/run_command.hpp"
 
 using Catch::Matchers::Contains;
+using remedi::test::splitComma;
 using remedi::test::runRemedi;
 using remedi::test::slurp;
 namespace fs = std::filesystem;
@@ -53,15 +55,6 @@ struct Csv {
     return std::stod(rows[row][col(name)]);
   }
 };
-
-std::vector<std::string> splitComma(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::stringstream ss(line);
-  while (std::getline(ss, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 Csv readCsv(const fs::path& p) {
   std::ifstream in(p);

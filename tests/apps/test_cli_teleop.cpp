@@ -14,13 +14,14 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "support/log_csv.hpp"
-#include "support/run_command.hpp"
+#include "support/scenario_cli.hpp"
 
 using Catch::Matchers::Contains;
 using remedi::test::Log;
 using remedi::test::readLog;
 using remedi::test::runRemedi;
+using remedi::test::scenarioPath;
+using remedi::test::tipRotation;
 using remedi::test::slurp;
 namespace fs = std::filesystem;
 
@@ -28,33 +29,14 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-fs::path tmpDir() {
-  static const fs::path dir =
-      fs::temp_directory_path() / ("remedi_cli_teleop_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string scenarioPath(const std::string& name) {
-  return std::string(REMEDI_TEST_ROOT) + "/scenarios/" + name;
-}
+fs::path tmpDir() { return remedi::test::tmpDirOf("remedi_cli_teleop"); }
 
 Log run(const std::string& file, const std::string& out_name, const std::string& extra = "") {
-  const fs::path out = tmpDir() / out_name;
-  const auto r = runRemedi("run " + file + " --out " + out.string() + " --quiet " + extra);
-  INFO(out_name << ": " << r.err);
-  REQUIRE(r.status == 0);
-  return readLog(out / "log.csv");
+  return remedi::test::runScenarioOk(tmpDir(), file, out_name, extra);
 }
 
 nlohmann::json summary(const std::string& out_name) {
   return nlohmann::json::parse(slurp(tmpDir() / out_name / "summary.json"));
-}
-
-Eigen::Matrix3d tipRotation(const Log& log, std::size_t r) {
-  return Eigen::Quaterniond(log(r, "tip_qw"), log(r, "tip_qx"), log(r, "tip_qy"), log(r, "tip_qz"))
-      .normalized()
-      .toRotationMatrix();
 }
 
 Eigen::Vector3d column3(const Log& log, std::size_t r, const std::string& g) {

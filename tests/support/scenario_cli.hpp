@@ -1,0 +1,45 @@
+// What the CLI scenario tests share: a temporary folder per test binary, the path of a
+// scenario of scenarios/, running one through `remedi run`, the tip's rotation from log.csv.
+#pragma once
+
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <string>
+
+#include "support/log_csv.hpp"
+#include "support/run_command.hpp"
+
+namespace remedi::test {
+
+/// <tmp>/<prefix>_<pid>, created once.
+inline std::filesystem::path tmpDirOf(const std::string& prefix) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   (prefix + "_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline std::string scenarioPath(const std::string& name) {
+  return std::string(REMEDI_TEST_ROOT) + "/scenarios/" + name;
+}
+
+/// `remedi run FILE --out DIR/OUT_NAME --quiet EXTRA`, REQUIRE exit 0, the log.
+inline Log runScenarioOk(const std::filesystem::path& dir, const std::string& file,
+                         const std::string& out_name, const std::string& extra = "") {
+  const auto out = dir / out_name;
+  const auto r = runRemedi("run " + file + " --out " + out.string() + " --quiet " + extra);
+  INFO(out_name << ": " << r.err);
+  REQUIRE(r.status == 0);
+  return readLog(out / "log.csv");
+}
+
+/// R_S0_P at a row, from the log's tip quaternion.
+inline Eigen::Matrix3d tipRotation(const Log& log, std::size_t r) {
+  return Eigen::Quaterniond(log(r, "tip_qw"), log(r, "tip_qx"), log(r, "tip_qy"), log(r, "tip_qz"))
+      .normalized()
+      .toRotationMatrix();
+}
+
+}  // namespace remedi::test
