@@ -361,7 +361,9 @@ expect:
   hal::UdpJointsControllerConfig cfg;
   cfg.board_host = "127.0.0.1";
   cfg.board_port = static_cast<std::uint16_t>(port.load());
-  cfg.receive_wait_us = 5000;
+  // Lockstep is about equal logs, not timing: wait as long as a loaded CI machine needs
+  // for each echo (at 5 ms, one late reply under ctest -j2 and a parallel build cost a tick).
+  cfg.receive_wait_us = 200000;
   hal::UdpJointsController udp(cfg);
   RunOptions over_udp;
   over_udp.out_dir = (tmpDir() / "udp_link").string();
