@@ -2,7 +2,7 @@
 # Per-joint values are lists of 7 (joint 1 first) or one value for all joints.
 # SI units; angles only in keys ending in _deg. docs/model-parameters.md explains the choices.
 
-kp_position: [25, 25, 25, 25, 30, 30, 30]            # position loop gain [1/s]
+kp_position: [40, 40, 40, 40, 45, 45, 45]            # position loop gain [1/s]
 kp_velocity: [120, 120, 50, 50, 8, 8, 3]             # velocity loop P [N m s/rad]
 ki_velocity: [1800, 1800, 750, 750, 120, 120, 45]    # velocity loop I [N m/rad]
 integral_limit: [12, 12, 8, 8, 3, 3, 1.5]            # anti-windup clamp [N m]

@@ -307,7 +307,7 @@ TEST_CASE(
   const std::string resolved = slurp(out / "scenario.yaml");
   CHECK_THAT(resolved, Contains("name: renamed") && Contains("duration: 0.2") &&
                            Contains("decimate: 10") &&
-                           Contains("kp_position: [25, 25, 5, 25, 30, 30, 30]") &&
+                           Contains("kp_position: [40, 40, 5, 40, 45, 45, 45]") &&
                            Contains("event: joint_move"));
   // The relative move of joint 3 by 5 deg arrived in the reference, quintic, at rest at 0.2 s.
   const double q3_start = csv.num(10, "qd3");

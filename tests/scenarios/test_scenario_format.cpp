@@ -99,7 +99,7 @@ expect:
   REQUIRE(sc.parameters.size() == 4);  // plant, firmware, patient, controller
   CHECK(sc.parameters[0].name == "plant");
   CHECK(sc.plant.encoder_lines == 500);
-  CHECK(sc.firmware.joints[0].kp_position == 25.0);
+  CHECK(sc.firmware.joints[0].kp_position == 40.0);  // models/firmware.yaml
 }
 
 TEST_CASE("Parameter overrides and --set merge onto the defaults") {
@@ -122,7 +122,7 @@ firmware:
   CHECK(sc.plant.ft_noise_force == 0.5);
   CHECK(sc.plant.gear_ratio[0] == 160.0);  // untouched default
   CHECK(sc.firmware.joints[0].kp_position == 10.0);
-  CHECK(sc.firmware.joints[1].kp_position == 25.0);
+  CHECK(sc.firmware.joints[1].kp_position == 40.0);
   CHECK(sc.firmware.joints[6].kp_position == 12.0);
   CHECK(sc.firmware.joints[1].kp_velocity == 99.0);
   CHECK(sc.duration_s == 0.25);
