@@ -133,6 +133,14 @@ void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const 
                 << " (limit " << limit << ")\n";
     if (!quiet) std::cout << line << "\n";
   }
+  if (r.metrics.hal_errors > 0) {
+    // Not a verdict (a fault scenario silences the board on purpose), but never silent:
+    // a joint-level run has no monitoring to react to a board that stopped answering.
+    std::cerr << "remedi: warning: " << r.metrics.hal_errors
+              << " ticks with JointsController errors, the first at t = "
+              << r.metrics.first_hal_error_s << " s (summary.json metrics.hal_errors"
+              << (r.has_link ? ", link" : "") << ")\n";
+  }
   if (r.interrupted) {
     std::cerr << "remedi: interrupted at t = " << r.sim_time_s << " s; expectations not judged\n";
   }

@@ -247,14 +247,14 @@ bool ScenarioRun::tick() {
   if (options_.realtime) std::this_thread::sleep_until(wall_start_ + std::chrono::milliseconds(k_));
 
   read_status_ = board_.read(state_);
-  if (read_status_ != hal::HalStatus::kOk) ++metrics_.hal_errors;
+  if (read_status_ != hal::HalStatus::kOk) halError();
   applyDueEvents();
   if (arm_) {
     arm_->command(k_, state_, read_status_, cmd_);
   } else {
     driver_.command(k_, state_, cmd_);
   }
-  if (board_.write(cmd_) != hal::HalStatus::kOk) ++metrics_.hal_errors;
+  if (board_.write(cmd_) != hal::HalStatus::kOk) halError();
   ++cmd_.sequence;
 
   fillRow();
@@ -314,6 +314,10 @@ void ScenarioRun::fillRow() {
                                                : 0.0;
   row_.state = arm_ ? arm_->stateName() : driver_.stateName();
   row_.setFault(arm_ ? arm_->faultText() : "");
+}
+
+void ScenarioRun::halError() {
+  if (metrics_.hal_errors++ == 0) metrics_.first_hal_error_s = static_cast<double>(k_) * kTickSeconds;
 }
 
 void ScenarioRun::accumulateMetrics() {

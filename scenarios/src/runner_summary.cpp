@@ -111,6 +111,7 @@ std::string summaryJson(const Scenario& sc, const RunResult& r) {
       {"log_rows", r.log_rows},
       {"decimate", sc.decimate},
       {"hal_errors", m.hal_errors},
+      {"first_hal_error_s", numberOrNull(m.hal_errors ? m.first_hal_error_s : NAN)},
       {"physics_warnings", m.physics_warnings},
   };
   nlohmann::json out = {

@@ -588,6 +588,21 @@ TEST_CASE("Every monitored fault: Failure, drives off, brakes on within 2 ms, na
   }
 }
 
+TEST_CASE("A silent board: hal errors counted from the injection, and remedi run warns") {
+  const fs::path out = tmpDir() / "board_silent_warn";
+  const auto r =
+      runRemedi("run " + scenarioPath("faults_board_silent.yaml") + " --out " + out.string());
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.err, Contains("ticks with JointsController errors, the first at t = 0.5"));
+  const auto s = nlohmann::json::parse(slurp(out / "summary.json"));
+  // The board is silent from t = 0.5 s to the end (1 s): every read from then on fails.
+  CHECK(s["metrics"]["first_hal_error_s"].get<double>() == Approx(0.5).margin(0.0015));
+  CHECK(s["metrics"]["hal_errors"].get<std::int64_t>() >= 499);
+  const auto quiet = runRemedi("run " + scenarioPath("joint_hold.yaml") + " --out " +
+                               (tmpDir() / "hold_no_warn").string() + " --set duration=0.2");
+  CHECK(quiet.err.find("JointsController errors") == std::string::npos);
+}
+
 TEST_CASE("summary.json names the PC side; the resolved arm-manager scenario replays the log") {
   const fs::path a = tmpDir() / "replay_a", b = tmpDir() / "replay_b";
   REQUIRE(runRemedi("run " + scenarioPath("tool_change.yaml") + " --out " + a.string() + " --quiet")

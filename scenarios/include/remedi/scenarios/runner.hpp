@@ -84,6 +84,7 @@ struct RunMetrics {
   Vector7d following_error_max_abs = Vector7d::Zero();  ///< [rad]
   Vector7d tau_max_abs = Vector7d::Zero();              ///< [N m]
   std::int64_t hal_errors = 0;                          ///< read()/write() not ok
+  double first_hal_error_s = -1.0;                      ///< t of the first, -1 if none
   int physics_warnings = 0;                             ///< PlantSide::warningCount()
 };
 
@@ -128,6 +129,7 @@ class ScenarioRun {
   void applyDueEvents();
   void fillRow();
   void accumulateMetrics();
+  void halError();
 
   const Scenario& sc_;
   hal::JointsController& board_;
