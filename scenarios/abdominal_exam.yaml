@@ -2,20 +2,20 @@
 # describe it, on the abdomen (Hunt-Crossley tissue, models/patient.yaml) with breathing on.
 #   0-7 s    the arm powers on in its parking support; STARTUP; the assistant unlocks it;
 #            homing; GoToInitPose (the F/T is tared at its end); Hold Pose.
-#   7-10 s   Hand Lead: the assistant pulls the probe 2-3 cm down towards the abdomen and
+#   7-10 s   Hand Lead: the assistant pulls the probe 4 cm down, to 5 mm above the skin, and
 #            lets go; HOLD.
 #   10-50 s  Remote Examination, mixed orientation method: the doctor's dummy is held with its
 #            Y and Z angles on the probe's (pointing down: euler_deg [0, 90, 90]); the pedal
 #            couples at 11 s; the dummy descends until the probe touches, then the doctor
-#            pushes to feel 5 N on the dummy, 10 N on the patient (feedback scale 0.5); sweeps 4 cm along the abdomen and
-#            back; fans the probe +-20 deg about its own Y axis (S0's x here); turns it
+#            pushes to feel 5 N on the dummy, 10 N on the patient (feedback scale 0.5);
+#            sweeps 4 cm along the abdomen and back; fans the probe +-20 deg about its own Y axis (S0's x here); turns it
 #            60 deg about its own X axis and back; clutches (releases the pedal, brings the
 #            dummy back 3 cm, presses again) and sweeps on; lifts off.
 #   50-61 s  HOLD, PARKING (the joint trajectory to q_park), the assistant secures the arm,
 #            Rest Mode (drives off, brakes on), SHUTDOWN.
 # Acceptance (issue 8, also recomputed by tests/apps/test_cli_exam.cpp): passes through
 # Hand Lead, Remote Examination and Parking and ends in Rest Mode or Shutdown; at least
-# 10 s of contact above 3 N; never above 40 N.
+# 10 s of contact above 3 N (29 s here); never above 40 N (19 N at most).
 name: abdominal_exam
 description: The whole abdominal examination - power on, homing, init, hand lead, remote examination (mixed), parking, shutdown.
 seed: 1
