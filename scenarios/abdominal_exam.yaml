@@ -15,7 +15,7 @@
 #            Rest Mode (drives off, brakes on), SHUTDOWN.
 # Acceptance (issue 8, also recomputed by tests/apps/test_cli_exam.cpp): passes through
 # Hand Lead, Remote Examination and Parking and ends in Rest Mode or Shutdown; at least
-# 10 s of contact above 3 N (29 s here); never above 40 N (19 N at most).
+# 10 s of contact above 3 N (33 s here); never above 40 N (11.6 N at most).
 name: abdominal_exam
 description: The whole abdominal examination - power on, homing, init, hand lead, remote examination (mixed), parking, shutdown.
 seed: 1
