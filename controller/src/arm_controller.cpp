@@ -117,8 +117,10 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
   for (int i = 0; i < kNumJoints; ++i) {
     const bool homed_now = fb.joint_flags[i] & joint_flags::kHomed;
     if (homed_now && !(homed_mask_ & (1u << i))) q_sd_prev_[i] = fb.q_s[i];
-    if (homed_now) homed_mask_ |= static_cast<std::uint16_t>(1u << i);
-    else homed_mask_ &= static_cast<std::uint16_t>(~(1u << i));
+    if (homed_now)
+      homed_mask_ |= static_cast<std::uint16_t>(1u << i);
+    else
+      homed_mask_ &= static_cast<std::uint16_t>(~(1u << i));
   }
   forwardKinematics(model_, fb.q_s, kin_s_);
   out_.X_S0_P = kin_s_.X_S0_P;
@@ -142,8 +144,8 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
   mi.emergency_button = button;
   // The F/T matters while the drives can act on it; with drives off (Rest Mode, Failure,
   // Startup) a glitch, such as the jolt of brakes engaging, cannot push on the patient.
-  const bool drives_commanded = out_.c_js == JointSpaceCommand::kTrack ||
-                                out_.c_js == JointSpaceCommand::kHoming;
+  const bool drives_commanded =
+      out_.c_js == JointSpaceCommand::kTrack || out_.c_js == JointSpaceCommand::kHoming;
   mi.ft_faults = drives_commanded ? ft.faults : std::uint8_t{0};
   mi.contact_force = drives_commanded ? out_.h_s.head<3>().norm() : 0.0;
   mi.master_required = master_coupled_ && dm_.state() == ArmState::kRemoteExamination;

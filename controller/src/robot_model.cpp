@@ -68,9 +68,9 @@ BodyInertia fixedSubtreeInertia(const urdf::Link& link) {
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw ModelError(path + ": cannot open URDF file: expected a readable file, got " +
-                     (std::filesystem::exists(path) ? "a file that cannot be read"
-                                                    : "no such file"));
+    throw ModelError(
+        path + ": cannot open URDF file: expected a readable file, got " +
+        (std::filesystem::exists(path) ? "a file that cannot be read" : "no such file"));
   }
   std::ostringstream ss;
   ss << in.rdbuf();
@@ -175,7 +175,8 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_xml, const std::st
     X_pending.setIdentity();
     Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
     if (axis.norm() < 1e-12) {
-      throw ModelError(source + ": joint '" + joint->name + "': expected a non-zero axis, got 0 0 0");
+      throw ModelError(source + ": joint '" + joint->name +
+                       "': expected a non-zero axis, got 0 0 0");
     }
     model.axis_joint_[n] = axis.normalized();
     const auto& lim = *joint->limits;

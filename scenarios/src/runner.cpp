@@ -317,7 +317,8 @@ void ScenarioRun::fillRow() {
 }
 
 void ScenarioRun::halError() {
-  if (metrics_.hal_errors++ == 0) metrics_.first_hal_error_s = static_cast<double>(k_) * kTickSeconds;
+  if (metrics_.hal_errors++ == 0)
+    metrics_.first_hal_error_s = static_cast<double>(k_) * kTickSeconds;
 }
 
 void ScenarioRun::accumulateMetrics() {

@@ -130,8 +130,8 @@ void ArmDriver::command(std::int64_t k, const hal::JointsState& state, hal::HalS
   if (teleop_) {
     // The doctor's side from what the PC knew at the end of the last tick.
     const ArmOutputs& last = arm_.outputs();
-    teleop_->step(t, last.X_S0_P, last.h_s.head<3>(),
-                  last.state == ArmState::kRemoteExamination, arm_);
+    teleop_->step(t, last.X_S0_P, last.h_s.head<3>(), last.state == ArmState::kRemoteExamination,
+                  arm_);
   }
   const ArmOutputs& out = arm_.step(t, fb_);
   hal::toJointsCommand(out, cmd.sequence, cmd);

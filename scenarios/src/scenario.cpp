@@ -287,8 +287,10 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options) {
   detail::resolveParameters(src, top, sc);
   sc.master = parseMasterSpec(top.get("master"), src.file());
   if (sc.master.enabled && sc.pc_side != PcSide::kArmManager) {
-    top.fail("master", "no master with pc_side: joint_level (teleoperation runs through the "
-             "arm manager)", "a master section");
+    top.fail("master",
+             "no master with pc_side: joint_level (teleoperation runs through the "
+             "arm manager)",
+             "a master section");
   }
   // Each direction of the channel draws from its own stream of the scenario's seed.
   sc.master.channel.forward.seed = 2 * sc.seed + 1;

@@ -244,10 +244,11 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
   }
 
   if (!r.has("stat")) {
-    r.failMissing("stat", e.text ? "visits, reaches, never, always, at, latency, stays, "
-                                   "enters_only_when or in_order"
-                                 : "max, min, max_abs, p2p, mean, rms, final, at, latency, stays or "
-                                   "enters_only_when");
+    r.failMissing("stat", e.text
+                              ? "visits, reaches, never, always, at, latency, stays, "
+                                "enters_only_when or in_order"
+                              : "max, min, max_abs, p2p, mean, rms, final, at, latency, stays or "
+                                "enters_only_when");
   }
   if (e.text) {
     const std::string s = r.choice("stat", {"visits", "reaches", "never", "always", "at", "latency",

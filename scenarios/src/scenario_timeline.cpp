@@ -333,10 +333,9 @@ EventAction parseFault(const MapReader& r) {
   return e;
 }
 
-constexpr const char* kEventTypes[] = {"joint_hold", "joint_move", "joint_sine", "joint_command",
-                                       "features",   "input",      "rccs",       "reference",
-                                       "admittance", "push",       "tool",       "fault",
-                                       "link"};
+constexpr const char* kEventTypes[] = {
+    "joint_hold", "joint_move", "joint_sine", "joint_command", "features", "input", "rccs",
+    "reference",  "admittance", "push",       "tool",          "fault",    "link"};
 
 std::string eventTypeList() {
   std::string out;

@@ -163,7 +163,8 @@ MasterSpec parseMasterSpec(const YAML::Node& node, const std::string& source) {
     spec.keyframes.push_back(h);
   }
   if (const YAML::Node r = node["regulate_force"]) {
-    onlyKeys(source, r, k + ".regulate_force", {"target_N", "direction", "from_s", "until_s", "kp_m_per_N", "ki_m_per_Ns",
+    onlyKeys(source, r, k + ".regulate_force",
+             {"target_N", "direction", "from_s", "until_s", "kp_m_per_N", "ki_m_per_Ns",
               "max_offset_mm", "motor_lag_s"});
     spec.regulate_force = true;
     spec.regulation.target_force =
@@ -179,8 +180,7 @@ MasterSpec parseMasterSpec(const YAML::Node& node, const std::string& source) {
     if (r["kp_m_per_N"])
       spec.regulation.kp = nonNegative(source, r["kp_m_per_N"], k + ".regulate_force.kp_m_per_N");
     if (r["ki_m_per_Ns"]) {
-      spec.regulation.ki =
-          nonNegative(source, r["ki_m_per_Ns"], k + ".regulate_force.ki_m_per_Ns");
+      spec.regulation.ki = nonNegative(source, r["ki_m_per_Ns"], k + ".regulate_force.ki_m_per_Ns");
     }
     if (r["max_offset_mm"]) {
       spec.regulation.max_offset =
@@ -202,8 +202,7 @@ MasterSpec parseMasterSpec(const YAML::Node& node, const std::string& source) {
   if (const YAML::Node w = node["metrics_window_s"]) {
     const auto v = readNumbers(source, w, k + ".metrics_window_s", 2);
     if (!(v[0] >= 0.0 && v[1] > v[0])) {
-      fail(source, w, k + ".metrics_window_s", "[from, until] with 0 <= from < until",
-           describe(w));
+      fail(source, w, k + ".metrics_window_s", "[from, until] with 0 <= from < until", describe(w));
     }
     spec.metrics_from = v[0];
     spec.metrics_until = v[1];
@@ -290,8 +289,7 @@ void TeleopMetrics::finish(const TeleopDriver& teleop) {
   refusals = st.refusals;
   last_sync_error_deg = st.sync_error * 180.0 / std::numbers::pi;
   const MasterSpec& spec = teleop.spec();
-  force_overshoot_N =
-      spec.regulate_force ? window_force_max_N - spec.regulation.target_force : 0.0;
+  force_overshoot_N = spec.regulate_force ? window_force_max_N - spec.regulation.target_force : 0.0;
   feedback_saturated_ticks = teleop.feedback().saturatedTicks();
   forward = teleop.channel().forwardStats();
   backward = teleop.channel().backwardStats();

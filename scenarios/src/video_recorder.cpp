@@ -23,8 +23,7 @@ VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& option
   sim::RenderOptions render;
   render.multisamples = options.multisamples;
   render.shadows = options.shadows;
-  renderer_ = std::make_unique<sim::Renderer>(plant.model(), options.width, options.height,
-                                              render);
+  renderer_ = std::make_unique<sim::Renderer>(plant.model(), options.width, options.height, render);
   renderer_->setCamera(options.camera);
   sim::VideoOptions video;
   video.width = options.width;

@@ -19,15 +19,17 @@ using remedi::test::Log;
 using remedi::test::readLog;
 using remedi::test::runRemedi;
 using remedi::test::scenarioPath;
-using remedi::test::tipRotation;
 using remedi::test::slurp;
+using remedi::test::tipRotation;
 namespace fs = std::filesystem;
 
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-fs::path tmpDir() { return remedi::test::tmpDirOf("remedi_cli_exam"); }
+fs::path tmpDir() {
+  return remedi::test::tmpDirOf("remedi_cli_exam");
+}
 
 Log run(const std::string& file, const std::string& out_name, const std::string& extra = "") {
   return remedi::test::runScenarioOk(tmpDir(), file, out_name, extra);
@@ -140,7 +142,8 @@ TEST_CASE("cardiac_exam: on the stiffer chest, pivoting about the contact point"
   // On the chest (y < -0.05 m: the chest's ellipsoid, head side of the abdomen).
   CHECK(log(log.at(12.0), "tip_y") < -0.05);
   double f_min = 1e9;
-  for (std::size_t r = log.at(9.0); r <= log.at(22.0); ++r) f_min = std::min(f_min, log.norm3(r, "fc"));
+  for (std::size_t r = log.at(9.0); r <= log.at(22.0); ++r)
+    f_min = std::min(f_min, log.norm3(r, "fc"));
   CHECK(f_min > 3.0);
   CHECK(maxForce(log) < 40.0);
   // Stiffer than the abdomen: less indentation for the force (abdomen: 5443 d^1.5, chest
@@ -177,7 +180,8 @@ TEST_CASE("remedi run --video: H.264 1280x720 30 fps, as long as the run; the lo
   const fs::path video = tmpDir() / "fig11.mp4";
   run(file, "with_video", "--set duration=1.5 --video " + video.string());
   run(file, "without_video", "--set duration=1.5");
-  CHECK(slurp(tmpDir() / "with_video" / "log.csv") == slurp(tmpDir() / "without_video" / "log.csv"));
+  CHECK(slurp(tmpDir() / "with_video" / "log.csv") ==
+        slurp(tmpDir() / "without_video" / "log.csv"));
   const std::string probe = ffprobe(video);
   INFO(probe);
   CHECK_THAT(probe, Contains("codec_name=h264") && Contains("pix_fmt=yuv420p") &&
@@ -188,8 +192,9 @@ TEST_CASE("remedi run --video: H.264 1280x720 30 fps, as long as the run; the lo
 
   // Another camera and size.
   const fs::path small = tmpDir() / "small.mp4";
-  run(file, "small_video", "--set duration=1.2 --video " + small.string() +
-                               " --camera probe_track --size 640x360 --fps 10");
+  run(file, "small_video",
+      "--set duration=1.2 --video " + small.string() +
+          " --camera probe_track --size 640x360 --fps 10");
   const std::string p2 = ffprobe(small);
   CHECK_THAT(p2, Contains("width=640") && Contains("height=360") && Contains("r_frame_rate=10/1"));
 }
@@ -233,7 +238,8 @@ TEST_CASE("remedi snapshot writes one PNG frame of the chosen size", "[cli][exam
   const auto be32 = [&bytes](std::size_t at) {
     return (static_cast<unsigned char>(bytes[at]) << 24) |
            (static_cast<unsigned char>(bytes[at + 1]) << 16) |
-           (static_cast<unsigned char>(bytes[at + 2]) << 8) | static_cast<unsigned char>(bytes[at + 3]);
+           (static_cast<unsigned char>(bytes[at + 2]) << 8) |
+           static_cast<unsigned char>(bytes[at + 3]);
   };
   CHECK(be32(16) == 320u);  // IHDR width, height
   CHECK(be32(20) == 240u);

@@ -16,9 +16,9 @@
 #include "support/run_command.hpp"
 
 using Catch::Matchers::Contains;
-using remedi::test::splitComma;
 using remedi::test::runRemedi;
 using remedi::test::slurp;
+using remedi::test::splitComma;
 namespace fs = std::filesystem;
 
 namespace {

@@ -9,8 +9,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
@@ -21,15 +21,17 @@ using remedi::test::Log;
 using remedi::test::readLog;
 using remedi::test::runRemedi;
 using remedi::test::scenarioPath;
-using remedi::test::tipRotation;
 using remedi::test::slurp;
+using remedi::test::tipRotation;
 namespace fs = std::filesystem;
 
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-fs::path tmpDir() { return remedi::test::tmpDirOf("remedi_cli_teleop"); }
+fs::path tmpDir() {
+  return remedi::test::tmpDirOf("remedi_cli_teleop");
+}
 
 Log run(const std::string& file, const std::string& out_name, const std::string& extra = "") {
   return remedi::test::runScenarioOk(tmpDir(), file, out_name, extra);
@@ -57,7 +59,8 @@ Turn turnBetween(const Log& log, std::size_t a, std::size_t b) {
   return t;
 }
 
-double peakToPeak(const Log& log, double from, double to, const std::function<double(std::size_t)>& f) {
+double peakToPeak(const Log& log, double from, double to,
+                  const std::function<double(std::size_t)>& f) {
   double lo = 1e300, hi = -1e300;
   for (std::size_t r = log.at(from); r <= log.at(to) && r < log.rows(); ++r) {
     lo = std::min(lo, f(r));
@@ -123,8 +126,9 @@ TEST_CASE("eq (10): after coupling the tip moves as the dummy times the scale", 
   // admittance is the low-pass filter of eqs 4-5, f_c = 1.8 Hz).
   for (const double scale : {1.0, 0.5}) {
     const std::string name = "eq10_scale_" + std::to_string(scale);
-    const Log log = run(scenarioPath("fig11_incremental.yaml"), name,
-                        "--set master.motion_scale=" + std::to_string(scale) + " --set duration=3.5");
+    const Log log =
+        run(scenarioPath("fig11_incremental.yaml"), name,
+            "--set master.motion_scale=" + std::to_string(scale) + " --set duration=3.5");
     const std::size_t a = log.at(1.2);
     double worst = 0.0;
     for (std::size_t r = a; r < log.rows(); r += 10) {
@@ -188,7 +192,8 @@ TEST_CASE("Link outages: a short one is held, a long one is master_silent and Fa
   const Log log = run(scenarioPath("teleop_link_loss.yaml"), "teleop_link_loss");
   // The short outage (6.0-6.2 s): no fault, the probe stays (within the breathing) and in
   // contact.
-  const std::size_t first_fault = log.first(0, [&](std::size_t r) { return !log.fault[r].empty(); });
+  const std::size_t first_fault =
+      log.first(0, [&](std::size_t r) { return !log.fault[r].empty(); });
   REQUIRE(first_fault < log.rows());
   double z_lo = 1e9, z_hi = -1e9, f_min = 1e9;
   for (std::size_t r = log.at(6.0); r <= log.at(6.3); ++r) {
@@ -240,8 +245,8 @@ TEST_CASE("master: errors name the file, line and key and exit 2", "[cli][teleop
                         "  - {t: 0.5, event: link, outage: 0.1}\n";
     const auto lr = runRemedi("run " + p.string() + " --out " + (tmpDir() / "lnm").string());
     CHECK(lr.status == 2);
-    CHECK_THAT(lr.err, Contains("link_no_master.yaml:4: timeline[0].event") &&
-                           Contains("master: section"));
+    CHECK_THAT(lr.err,
+               Contains("link_no_master.yaml:4: timeline[0].event") && Contains("master: section"));
   }
   r = bad("bad_latency", "  channel: {latency_ms: -5}\n  hand:\n    - {t: 0}\n");
   CHECK(r.status == 2);

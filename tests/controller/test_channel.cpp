@@ -186,8 +186,10 @@ TEST_CASE("Outage: a link that is down loses everything; afterwards the same pat
                                                        // ~20 % the plain link lost anyway
   // After the outage the deliveries are the plain link's, message for message.
   std::vector<std::uint32_t> a_after, b_after;
-  for (auto s : a) if (s > 540) a_after.push_back(s);
-  for (auto s : b) if (s > 540) b_after.push_back(s);
+  for (auto s : a)
+    if (s > 540) a_after.push_back(s);
+  for (auto s : b)
+    if (s > 540) b_after.push_back(s);
   CHECK(a_after == b_after);
   CHECK(!a_after.empty());
 }

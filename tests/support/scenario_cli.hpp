@@ -15,8 +15,8 @@ namespace remedi::test {
 
 /// <tmp>/<prefix>_<pid>, created once.
 inline std::filesystem::path tmpDirOf(const std::string& prefix) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   (prefix + "_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / (prefix + "_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir;
 }

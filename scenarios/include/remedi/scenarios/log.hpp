@@ -33,8 +33,8 @@ inline constexpr int kEstop = 55;
 inline constexpr int kArmSecured = 56;
 inline constexpr int kDrives = 57;
 inline constexpr int kBrakes = 58;
-inline constexpr int kXm = 59;     ///< xm_x, _y, _z: the dummy probe's position x_m [m], M0
-inline constexpr int kFm = 62;     ///< fm_x, _y, _z: force f_s* rendered on the dummy [N], M0
+inline constexpr int kXm = 59;  ///< xm_x, _y, _z: the dummy probe's position x_m [m], M0
+inline constexpr int kFm = 62;  ///< fm_x, _y, _z: force f_s* rendered on the dummy [N], M0
 inline constexpr int kCount = 65;
 }  // namespace col
 

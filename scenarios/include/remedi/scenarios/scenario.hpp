@@ -208,7 +208,7 @@ struct Scenario {
   std::shared_ptr<const RobotModel> model;
   std::string urdf_path, scene_path;
 
-  MasterSpec master;  ///< the doctor's side (`master:`); disabled when absent
+  MasterSpec master;                 ///< the doctor's side (`master:`); disabled when absent
   std::vector<TimedEvent> timeline;  ///< in time order
   std::vector<ExpectationSpec> expectations;
 };

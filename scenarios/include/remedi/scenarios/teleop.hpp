@@ -58,10 +58,10 @@ struct TeleopMetrics {
   double from = 0.0, until = 0.0;  ///< [s]
   double coupled_s = 0.0;          ///< time coupled over the run [s]
   std::uint32_t couplings = 0, refusals = 0;
-  double last_sync_error_deg = 0.0;       ///< at the last press
-  double contact_force_max_N = 0.0;       ///< |fc| over the whole run
-  double window_force_max_N = 0.0;        ///< |fc| in the window
-  double force_overshoot_N = 0.0;         ///< window max minus the hand's target (regulating)
+  double last_sync_error_deg = 0.0;  ///< at the last press
+  double contact_force_max_N = 0.0;  ///< |fc| over the whole run
+  double window_force_max_N = 0.0;   ///< |fc| in the window
+  double force_overshoot_N = 0.0;    ///< window max minus the hand's target (regulating)
   double force_min_N[2] = {1e300, 1e300}, force_max_N[2] = {0.0, 0.0};  ///< per half
   double slave_min_m[2] = {1e300, 1e300}, slave_max_m[2] = {-1e300, -1e300};
   double master_min_m[2] = {1e300, 1e300}, master_max_m[2] = {-1e300, -1e300};

@@ -15,22 +15,22 @@
 namespace remedi::scenarios {
 
 struct VideoRecordOptions {
-  std::string path;                  ///< the MP4 to write
-  std::string camera = "overview";   ///< a scene camera or sim::Renderer::kProbeTrackCamera
-  int width = 1280, height = 720;    ///< [px]
-  int fps = 30;                      ///< [1/s]
+  std::string path;                 ///< the MP4 to write
+  std::string camera = "overview";  ///< a scene camera or sim::Renderer::kProbeTrackCamera
+  int width = 1280, height = 720;   ///< [px]
+  int fps = 30;                     ///< [1/s]
   /// Quality: the model's 4x MSAA and shadows cost ~4x the frame time on a CPU renderer
   /// (sim/README numbers in docs/videos.md); off by default to keep video runs near 2x.
   int multisamples = 0;
   bool shadows = false;
-  std::string orientation_method;    ///< shown in the overlay ("" hides it)
+  std::string orientation_method;  ///< shown in the overlay ("" hides it)
 };
 
 /// What the overlay shows at one tick.
 struct VideoTick {
-  double t = 0.0;                          ///< [s]
+  double t = 0.0;  ///< [s]
   const char* state = "";
-  Vector3d fc_S0 = Vector3d::Zero();       ///< patient's force on the probe [N]
+  Vector3d fc_S0 = Vector3d::Zero();  ///< patient's force on the probe [N]
   bool pedal = false, coupled = false;
   const char* fault = "";
 };
