@@ -36,15 +36,14 @@ Log run(const std::string& file, const std::string& out_name, const std::string&
 }
 
 Eigen::Vector3d tip(const Log& log, std::size_t r) {
-  return {log(r, "tip_x"), log(r, "tip_y"), log(r, "tip_z")};
+  return remedi::test::column3(log, r, "tip");
 }
 
 // The probe's rotation from row a to row b: angle [rad], and its axis's angle [rad] to the
 // probe's own axis `k` (0 = X, 1 = Y) at a.
 std::pair<double, double> turn(const Log& log, std::size_t a, std::size_t b, int k) {
-  const Eigen::Matrix3d R0 = tipRotation(log, a);
-  const Eigen::AngleAxisd aa(tipRotation(log, b) * R0.transpose());
-  return {aa.angle(), std::acos(std::min(1.0, std::abs(aa.axis().dot(R0.col(k)))))};
+  const remedi::test::Turn t = remedi::test::turnBetween(log, a, b, k);
+  return {t.angle, t.axis_to_probe};
 }
 
 double contactSecondsAbove(const Log& log, double f) {

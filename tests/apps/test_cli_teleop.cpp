@@ -17,12 +17,15 @@
 #include "support/scenario_cli.hpp"
 
 using Catch::Matchers::Contains;
+using remedi::test::column3;
 using remedi::test::Log;
 using remedi::test::readLog;
 using remedi::test::runRemedi;
 using remedi::test::scenarioPath;
 using remedi::test::slurp;
 using remedi::test::tipRotation;
+using remedi::test::Turn;
+using remedi::test::turnBetween;
 namespace fs = std::filesystem;
 
 namespace {
@@ -39,24 +42,6 @@ Log run(const std::string& file, const std::string& out_name, const std::string&
 
 nlohmann::json summary(const std::string& out_name) {
   return nlohmann::json::parse(slurp(tmpDir() / out_name / "summary.json"));
-}
-
-Eigen::Vector3d column3(const Log& log, std::size_t r, const std::string& g) {
-  return {log(r, g + "_x"), log(r, g + "_y"), log(r, g + "_z")};
-}
-
-// The probe's rotation from row a to row b, in S0: its angle [rad] and the angle [rad]
-// between its axis and the probe's own X axis at a (0: about its own axis of symmetry).
-struct Turn {
-  double angle = 0.0, axis_to_probe_x = 0.0;
-};
-Turn turnBetween(const Log& log, std::size_t a, std::size_t b) {
-  const Eigen::Matrix3d R0 = tipRotation(log, a);
-  const Eigen::AngleAxisd aa(tipRotation(log, b) * R0.transpose());
-  Turn t;
-  t.angle = aa.angle();
-  t.axis_to_probe_x = std::acos(std::min(1.0, std::abs(aa.axis().dot(R0.col(0)))));
-  return t;
 }
 
 double peakToPeak(const Log& log, double from, double to,
@@ -76,9 +61,9 @@ TEST_CASE("fig11_incremental: the probe turns 180 deg about an axis far from its
   const Log log = run(scenarioPath("fig11_incremental.yaml"), "fig11_incremental");
   // After the lift (3.0 s) and before the turn (3.5 s) to the end (the turn ends at 7.5 s).
   const Turn t = turnBetween(log, log.at(3.4), log.rows() - 1);
-  INFO("turn " << t.angle / kDeg << " deg, axis " << t.axis_to_probe_x / kDeg << " deg from X");
+  INFO("turn " << t.angle / kDeg << " deg, axis " << t.axis_to_probe / kDeg << " deg from X");
   CHECK(std::abs(t.angle / kDeg - 180.0) <= 10.0);
-  CHECK(t.axis_to_probe_x / kDeg >= 60.0);
+  CHECK(t.axis_to_probe / kDeg >= 60.0);
   // At the press the dummy's X (x of M0 = S0) and the probe's X (down) are 90 deg apart.
   const Eigen::Vector3d probe_x = tipRotation(log, log.at(1.0)).col(0);
   CHECK(std::acos(probe_x.dot(Eigen::Vector3d::UnitX())) / kDeg == Approx(90.0).margin(2.0));
@@ -89,10 +74,10 @@ TEST_CASE("fig11_mixed and fig11_direct_aligned: 180 deg about the probe's own X
   for (const char* name : {"fig11_mixed", "fig11_direct_aligned"}) {
     const Log log = run(scenarioPath(std::string(name) + ".yaml"), name);
     const Turn t = turnBetween(log, log.at(1.0), log.rows() - 1);
-    INFO(name << ": turn " << t.angle / kDeg << " deg, axis " << t.axis_to_probe_x / kDeg
+    INFO(name << ": turn " << t.angle / kDeg << " deg, axis " << t.axis_to_probe / kDeg
               << " deg from X");
     CHECK(std::abs(t.angle / kDeg - 180.0) <= 10.0);
-    CHECK(t.axis_to_probe_x / kDeg <= 10.0);
+    CHECK(t.axis_to_probe / kDeg <= 10.0);
     // Coupling without a jump: within 1 deg of the pre-press pose 0.3 s after the press.
     CHECK(turnBetween(log, log.at(0.9), log.at(1.3)).angle / kDeg < 1.0);
   }

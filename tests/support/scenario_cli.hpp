@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -40,6 +42,22 @@ inline Eigen::Matrix3d tipRotation(const Log& log, std::size_t r) {
   return Eigen::Quaterniond(log(r, "tip_qw"), log(r, "tip_qx"), log(r, "tip_qy"), log(r, "tip_qz"))
       .normalized()
       .toRotationMatrix();
+}
+
+/// A column triple at a row: column3(log, r, "tip") is (tip_x, tip_y, tip_z).
+inline Eigen::Vector3d column3(const Log& log, std::size_t r, const std::string& group) {
+  return {log(r, group + "_x"), log(r, group + "_y"), log(r, group + "_z")};
+}
+
+/// The probe's rotation from row a to row b, in S0: its angle [rad], and the angle [rad]
+/// between its axis and the probe's own axis `k` at a (0 = X, the axis of symmetry; 1 = Y).
+struct Turn {
+  double angle = 0.0, axis_to_probe = 0.0;
+};
+inline Turn turnBetween(const Log& log, std::size_t a, std::size_t b, int k = 0) {
+  const Eigen::Matrix3d R0 = tipRotation(log, a);
+  const Eigen::AngleAxisd aa(tipRotation(log, b) * R0.transpose());
+  return {aa.angle(), std::acos(std::min(1.0, std::abs(aa.axis().dot(R0.col(k)))))};
 }
 
 }  // namespace remedi::test
