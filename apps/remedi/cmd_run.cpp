@@ -226,7 +226,7 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         parseSize(opt->size, v.width, v.height);
         v.fps = opt->fps;
         v.orientation_method =
-            sc.master.enabled ? scenarios::methodName(sc.master.setpoint.method) : "";
+            sc.master.enabled ? toString(sc.master.setpoint.method) : "";
         run.video = v;
       }
       run.realtime = opt->realtime;

@@ -408,7 +408,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   ScenarioRun run(sc, link, &side, run_options);
   run.start();
   sim::OverlayInfo overlay;
-  if (sc.master.enabled) overlay.orientation_method = methodName(sc.master.setpoint.method);
+  if (sc.master.enabled) overlay.orientation_method = toString(sc.master.setpoint.method);
   bool more = true;
   while (more && !(options.stop && options.stop->load())) {
     more = run.tick();

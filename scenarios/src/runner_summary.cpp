@@ -58,7 +58,7 @@ nlohmann::json teleopJson(const Scenario& sc, const TeleopMetrics& m) {
   const double s1 = m.p2p(m.slave_min_m, m.slave_max_m, 1);
   const ChannelParams& c = sc.master.channel;
   return {
-      {"orientation_method", methodName(sc.master.setpoint.method)},
+      {"orientation_method", toString(sc.master.setpoint.method)},
       {"channel_mode", c.mode == ChannelMode::kWave ? "wave" : "direct"},
       {"latency_forward_s", c.forward.latency},
       {"latency_backward_s", c.backward.latency},

@@ -285,7 +285,7 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options) {
   parseInitial(src, top.get("initial"), sc);
   parseInitialState(top, sc);
   detail::resolveParameters(src, top, sc);
-  sc.master = parseMasterSpec(top.get("master"), src.file());
+  sc.master = detail::parseMaster(src, top.get("master"));
   if (sc.master.enabled && sc.pc_side != PcSide::kArmManager) {
     top.fail("master",
              "no master with pc_side: joint_level (teleoperation runs through the "

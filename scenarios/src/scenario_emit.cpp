@@ -49,6 +49,63 @@ void emitNumber(YAML::Emitter& out, const char* key, double v) {
   if (!std::isnan(v)) out << YAML::Key << key << YAML::Value << num(v);
 }
 
+void emitLink(YAML::Emitter& out, const LinkProfile& p) {
+  emitNumber(out, "latency_ms", p.latency * 1e3);
+  emitNumber(out, "jitter_ms", p.jitter * 1e3);
+  emitNumber(out, "loss", p.loss);
+}
+
+void emitMaster(YAML::Emitter& out, const MasterSpec& spec) {
+  if (!spec.enabled) return;
+  out << YAML::Key << "master" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "orientation_method" << YAML::Value << toString(spec.setpoint.method);
+  emitFlag(out, "eq18_as_printed", spec.setpoint.eq18_as_printed);
+  emitNumber(out, "motion_scale", spec.setpoint.motion_scale);
+  emitNumber(out, "sync_tolerance_rad", spec.setpoint.sync_tolerance);
+  out << YAML::Key << "channel" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "mode" << YAML::Value
+      << (spec.channel.mode == ChannelMode::kWave ? "wave" : "direct");
+  emitLink(out, spec.channel.forward);
+  out << YAML::Key << "backward" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  emitLink(out, spec.channel.backward);
+  out << YAML::EndMap;
+  emitNumber(out, "wave_impedance_Ns_m", spec.channel.wave_impedance);
+  emitNumber(out, "drift_gain_per_s", spec.channel.drift_gain);
+  out << YAML::EndMap;
+  out << YAML::Key << "feedback" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  emitNumber(out, "scale", spec.feedback.scale);
+  emitNumber(out, "max_force_N", spec.feedback.max_force);
+  out << YAML::EndMap;
+  out << YAML::Key << "hand" << YAML::Value << YAML::BeginSeq;
+  for (const HandKeyframe& h : spec.keyframes) {
+    out << YAML::Flow << YAML::BeginMap;
+    emitNumber(out, "t", h.t);
+    emitVector(out, "position_m", h.x_m);
+    emitVector(out, "euler_rad", h.phi_m);
+    emitFlag(out, "pedal", h.pedal);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  if (spec.regulate_force) {
+    const ForceRegulatingHandParams& p = spec.regulation;
+    out << YAML::Key << "regulate_force" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    emitNumber(out, "target_N", p.target_force);
+    out << YAML::Key << "direction" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << num(p.push_dir_M0.x()) << num(p.push_dir_M0.y()) << num(p.push_dir_M0.z())
+        << YAML::EndSeq;
+    emitNumber(out, "kp_m_per_N", p.kp);
+    emitNumber(out, "ki_m_per_Ns", p.ki);
+    emitNumber(out, "max_offset_m", p.max_offset);
+    emitNumber(out, "motor_lag_s", p.motor_lag);
+    emitNumber(out, "from_s", p.start_time);
+    emitNumber(out, "until_s", p.stop_time);
+    out << YAML::EndMap;
+  }
+  out << YAML::Key << "metrics_window_s" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << num(spec.metrics_from) << num(spec.metrics_until) << YAML::EndSeq;
+  out << YAML::EndMap;
+}
+
 void emitAction(YAML::Emitter& out, const EventAction& action) {
   std::visit(
       [&out](const auto& e) {
@@ -229,7 +286,7 @@ std::string resolvedScenarioYaml(const Scenario& sc) {
     }
   }
 
-  emitMasterSpec(out, sc.master);
+  emitMaster(out, sc.master);
 
   out << YAML::Key << "timeline" << YAML::Value << YAML::BeginSeq;
   for (const TimedEvent& te : sc.timeline) {

@@ -19,6 +19,9 @@ void applySet(YAML::Node& doc, const std::string& assignment, Source& src,
 /// and loads the typed parameters (plant, firmware) from the merged trees.
 void resolveParameters(const Source& src, const MapReader& top, Scenario& sc);
 
+/// The `master:` section (undefined or null: disabled), scenarios/src/scenario_master.cpp.
+MasterSpec parseMaster(const Source& src, const YAML::Node& node);
+
 /// timeline: and expect: lists.
 std::vector<TimedEvent> parseTimeline(const Source& src, const YAML::Node& node,
                                       const Scenario& sc);

@@ -5,8 +5,6 @@
 // docs/teleoperation.md.
 #pragma once
 
-#include <yaml-cpp/yaml.h>
-
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,12 +30,6 @@ struct MasterSpec {
   /// [from_s, until_s], else the whole run (until clipped to the duration by the runner).
   double metrics_from = 0.0, metrics_until = 1e9;
 };
-
-/// Parses `master:` (node may be undefined: disabled). Throws InputError with file:line: key.
-MasterSpec parseMasterSpec(const YAML::Node& node, const std::string& source);
-/// Writes the resolved section back (scenario.yaml).
-void emitMasterSpec(YAML::Emitter& out, const MasterSpec& spec);
-const char* methodName(OrientationMethod m);
 
 /// Per-tick teleoperation state for the log and the video overlay.
 struct TeleopTick {
