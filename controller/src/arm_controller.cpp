@@ -142,12 +142,10 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
   mi.tracking = homed && out_.c_js == JointSpaceCommand::kTrack;
   mi.homed = homed;
   mi.emergency_button = button;
-  // The F/T matters while the drives can act on it; with drives off (Rest Mode, Failure,
-  // Startup) a glitch, such as the jolt of brakes engaging, cannot push on the patient.
-  const bool drives_commanded =
+  mi.drives_active =
       out_.c_js == JointSpaceCommand::kTrack || out_.c_js == JointSpaceCommand::kHoming;
-  mi.ft_faults = drives_commanded ? ft.faults : std::uint8_t{0};
-  mi.contact_force = drives_commanded ? out_.h_s.head<3>().norm() : 0.0;
+  mi.ft_faults = ft.faults;
+  mi.contact_force = out_.h_s.head<3>().norm();
   mi.master_required = master_coupled_ && dm_.state() == ArmState::kRemoteExamination;
   mi.master_fresh = master_fresh_;
   const Fault& fault = monitoring_.check(mi);

@@ -125,12 +125,14 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
       }
     }
   }
-  if (in.ft_faults & ft_fault::kNotFinite) return fault(FaultCode::kFtNotFinite);
-  if (in.ft_faults & ft_fault::kSaturated) return fault(FaultCode::kFtSaturated);
-  if (in.ft_faults & ft_fault::kFrozen) return fault(FaultCode::kFtFrozen);
-  if (in.ft_faults & ft_fault::kSensorStatus) return fault(FaultCode::kFtSensorError);
-  if (in.contact_force > params_.contact_force_limit) {
-    return fault(FaultCode::kContactForce, -1, in.contact_force, params_.contact_force_limit);
+  if (in.drives_active) {
+    if (in.ft_faults & ft_fault::kNotFinite) return fault(FaultCode::kFtNotFinite);
+    if (in.ft_faults & ft_fault::kSaturated) return fault(FaultCode::kFtSaturated);
+    if (in.ft_faults & ft_fault::kFrozen) return fault(FaultCode::kFtFrozen);
+    if (in.ft_faults & ft_fault::kSensorStatus) return fault(FaultCode::kFtSensorError);
+    if (in.contact_force > params_.contact_force_limit) {
+      return fault(FaultCode::kContactForce, -1, in.contact_force, params_.contact_force_limit);
+    }
   }
   return Fault{};
 }

@@ -63,6 +63,9 @@ struct MonitoringInputs {
   bool tracking = false;              ///< drives on and homed: following error applies
   bool homed = false;                 ///< angles are absolute: limits and jumps apply
   bool emergency_button = false;
+  /// Drives commanded on (Track, Homing): F/T faults and the contact force apply. With
+  /// drives off a glitch, such as the jolt of the brakes engaging, cannot push on anyone.
+  bool drives_active = true;
   std::uint8_t ft_faults = 0;         ///< ft_fault:: bits from the F/T processing
   double contact_force = 0.0;         ///< |f_s| [N]
   bool master_required = false;       ///< teleoperation coupled: the master link matters
