@@ -225,8 +225,6 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         v.camera = opt->camera;
         parseSize(opt->size, v.width, v.height);
         v.fps = opt->fps;
-        v.orientation_method =
-            sc.master.enabled ? toString(sc.master.setpoint.method) : "";
         run.video = v;
       }
       run.realtime = opt->realtime;

@@ -48,10 +48,12 @@ void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& sele
       scenarios::RunOptions run;
       run.out_dir =
           (std::filesystem::temp_directory_path() / ("remedi_snapshot_" + sc.name)).string();
-      run.snapshot_at = o->at;
-      run.snapshot_path = o->out;
-      run.snapshot_view.camera = o->camera;
-      parseSize(o->size, run.snapshot_view.width, run.snapshot_view.height);
+      scenarios::RunOptions::Snapshot snapshot;
+      snapshot.at = o->at;
+      snapshot.path = o->out;
+      snapshot.camera = o->camera;
+      parseSize(o->size, snapshot.width, snapshot.height);
+      run.snapshot = snapshot;
       scenarios::runScenario(sc, run);
       if (!std::filesystem::exists(png)) {
         std::cerr << "remedi snapshot: the run ended before t = " << o->at << " s\n";

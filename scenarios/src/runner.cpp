@@ -391,24 +391,25 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   board.reset(sc.q0, sc.initial != InitialCondition::kPowerOff);
   SilenceableBoard link(board);
   SimPlantSide side(board, link, tissue);
-  if (!options.video && !options.snapshot_at) return runScenario(sc, link, &side, options);
+  if (!options.video && !options.snapshot) return runScenario(sc, link, &side, options);
 
   // With pictures: they only read the plant, after each tick (the log does not change).
+  const std::string method = sc.master.enabled ? toString(sc.master.setpoint.method) : "";
   std::unique_ptr<VideoRecorder> video;
   std::unique_ptr<sim::Renderer> still;
-  if (options.video) video = std::make_unique<VideoRecorder>(plant, *options.video);
+  if (options.video) video = std::make_unique<VideoRecorder>(plant, *options.video, method);
   std::atomic<bool> stop{false};
   RunOptions run_options = options;
-  if (options.snapshot_at) {
-    const RunOptions::SnapshotView& v = options.snapshot_view;
-    still = std::make_unique<sim::Renderer>(plant.model(), v.width, v.height);
-    still->setCamera(v.camera);
+  if (options.snapshot) {
+    still = std::make_unique<sim::Renderer>(plant.model(), options.snapshot->width,
+                                            options.snapshot->height);
+    still->setCamera(options.snapshot->camera);
     run_options.stop = &stop;
   }
   ScenarioRun run(sc, link, &side, run_options);
   run.start();
   sim::OverlayInfo overlay;
-  if (sc.master.enabled) overlay.orientation_method = toString(sc.master.setpoint.method);
+  overlay.orientation_method = method;
   bool more = true;
   while (more && !(options.stop && options.stop->load())) {
     more = run.tick();
@@ -421,10 +422,10 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     vt.coupled = row.v[col::kCoupled] == 1.0;
     vt.fault = row.fault.data();
     if (video) video->onTick(vt);
-    if (still && vt.t + 1e-9 >= *options.snapshot_at) {
+    if (still && vt.t + 1e-9 >= options.snapshot->at) {
       fillOverlay(vt, overlay);
       still->render(plant.model(), plant.data(), &overlay);
-      sim::writePng(options.snapshot_path, still->rgb(), still->width(), still->height());
+      sim::writePng(options.snapshot->path, still->rgb(), still->width(), still->height());
       still.reset();
       stop = true;
     }

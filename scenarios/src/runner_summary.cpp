@@ -70,11 +70,7 @@ nlohmann::json teleopJson(const Scenario& sc, const TeleopMetrics& m) {
       {"window_s", {m.from, m.until}},
       {"window_force_max_N", m.window_force_max_N},
       {"force_overshoot_N", numberOrNull(sc.master.regulate_force ? m.force_overshoot_N : NAN)},
-      {"force_p2p_halves_N",
-       {numberOrNull(m.force_max_N[0] >= m.force_min_N[0] ? m.force_max_N[0] - m.force_min_N[0]
-                                                          : 0.0),
-        numberOrNull(m.force_max_N[1] >= m.force_min_N[1] ? m.force_max_N[1] - m.force_min_N[1]
-                                                          : 0.0)}},
+      {"force_p2p_halves_N", halves(m.force_min_N, m.force_max_N, 1.0)},
       {"slave_oscillation_p2p_halves_mm", halves(m.slave_min_m, m.slave_max_m, 1e3)},
       {"master_oscillation_p2p_halves_mm", halves(m.master_min_m, m.master_max_m, 1e3)},
       {"slave_oscillation_growth", numberOrNull(s0 > 0.0 ? s1 / s0 : NAN)},

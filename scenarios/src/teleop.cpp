@@ -2,13 +2,13 @@
 
 #include <numbers>
 
-#include "remedi/scenarios/log.hpp"
+#include "remedi/scenarios/scenario.hpp"
 
 namespace remedi::scenarios {
 void TeleopMetrics::accumulate(double t, const MasterSpec& spec, const TeleopDriver& teleop,
                                const Vector3d& tip_S0, const Vector3d& fc_S0) {
   const TeleopTick& tk = teleop.tick();
-  if (tk.coupled) coupled_s += 0.001;
+  if (tk.coupled) coupled_s += kTickSeconds;
   const double f = fc_S0.allFinite() ? fc_S0.norm() : 0.0;
   contact_force_max_N = std::max(contact_force_max_N, f);
   if (t < from || t > until) return;

@@ -18,7 +18,8 @@ void fillOverlay(const VideoTick& tick, sim::OverlayInfo& overlay) {
   }
 }
 
-VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& options)
+VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& options,
+                             const std::string& orientation_method)
     : plant_(plant), options_(options) {
   sim::RenderOptions render;
   render.multisamples = options.multisamples;
@@ -30,7 +31,7 @@ VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& option
   video.height = options.height;
   video.fps = options.fps;
   writer_ = std::make_unique<sim::VideoWriter>(options.path, video);
-  overlay_.orientation_method = options.orientation_method;
+  overlay_.orientation_method = orientation_method;
 }
 
 void VideoRecorder::onTick(const VideoTick& tick) {

@@ -63,7 +63,6 @@ class DelayLine {
   /// sent, counted in `lost`; the random draws go on, so the pattern after the outage is
   /// the one without it.
   void setDown(bool down) { down_ = down; }
-  bool down() const { return down_; }
   const LinkStats& stats() const { return stats_; }
   const LinkProfile& profile() const { return profile_; }
   std::size_t inFlight() const { return size_; }

@@ -24,9 +24,9 @@ enum class FaultCode : std::uint8_t {
   kFtNotFinite,
   kFtFrozen,
   kFtSensorError,
-  kContactForce,    ///< |f_s| above the arm's 40 N
-  kBoardSilent,     ///< no state from the JointsController for too long
-  kMasterSilent,    ///< no message from the master for too long during teleoperation
+  kContactForce,  ///< |f_s| above the arm's 40 N
+  kBoardSilent,   ///< no state from the JointsController for too long
+  kMasterSilent,  ///< no message from the master for too long during teleoperation
 };
 inline constexpr int kNumFaultCodes = 15;
 const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
@@ -44,32 +44,32 @@ std::size_t formatFault(const Fault& f, char* buf, std::size_t size);
 
 struct MonitoringParams {
   std::array<double, kNumJoints> following_error_limit{};  ///< [rad]
-  double joint_limit_margin = 0.035;   ///< allowed beyond the URDF limits [rad]
-  double encoder_jump_factor = 3.0;    ///< jump = factor x velocity limit x dt [-]
-  double encoder_jump_floor = 0.005;   ///< ... but at least this [rad]
-  double contact_force_limit = 40.0;   ///< [N]
-  int board_timeout_ticks = 10;        ///< [ticks]
-  int master_timeout_ticks = 300;      ///< [ticks]
-  double dt = 0.001;                   ///< [s]
+  double joint_limit_margin = 0.035;                       ///< allowed beyond the URDF limits [rad]
+  double encoder_jump_factor = 3.0;   ///< jump = factor x velocity limit x dt [-]
+  double encoder_jump_floor = 0.005;  ///< ... but at least this [rad]
+  double contact_force_limit = 40.0;  ///< [N]
+  int board_timeout_ticks = 10;       ///< [ticks]
+  int master_timeout_ticks = 300;     ///< [ticks]
+  double dt = 0.001;                  ///< [s]
 };
 
 /// What monitoring looks at in one tick.
 struct MonitoringInputs {
-  bool board_fresh = true;            ///< a valid state arrived this tick
-  bool board_error = false;           ///< the link reports an error
-  const Vector7d* q_s = nullptr;      ///< measured joint angles [rad]
-  const Vector7d* q_sd = nullptr;     ///< the command the board is tracking [rad]
+  bool board_fresh = true;         ///< a valid state arrived this tick
+  bool board_error = false;        ///< the link reports an error
+  const Vector7d* q_s = nullptr;   ///< measured joint angles [rad]
+  const Vector7d* q_sd = nullptr;  ///< the command the board is tracking [rad]
   const std::array<std::uint16_t, kNumJoints>* joint_flags = nullptr;
-  bool tracking = false;              ///< drives on and homed: following error applies
-  bool homed = false;                 ///< angles are absolute: limits and jumps apply
+  bool tracking = false;  ///< drives on and homed: following error applies
+  bool homed = false;     ///< angles are absolute: limits and jumps apply
   bool emergency_button = false;
   /// Drives commanded on (Track, Homing): F/T faults and the contact force apply. With
   /// drives off a glitch, such as the jolt of the brakes engaging, cannot push on anyone.
   bool drives_active = true;
-  std::uint8_t ft_faults = 0;         ///< ft_fault:: bits from the F/T processing
-  double contact_force = 0.0;         ///< |f_s| [N]
-  bool master_required = false;       ///< teleoperation coupled: the master link matters
-  bool master_fresh = true;           ///< a master message arrived this tick
+  std::uint8_t ft_faults = 0;    ///< ft_fault:: bits from the F/T processing
+  double contact_force = 0.0;    ///< |f_s| [N]
+  bool master_required = false;  ///< teleoperation coupled: the master link matters
+  bool master_fresh = true;      ///< a master message arrived this tick
 };
 
 class Monitoring {

@@ -67,16 +67,17 @@ struct RunOptions {
   /// A UDP board's link statistics, copied into the result and summary.json ("link") at
   /// the end; null for the simulated board.
   const hal::UdpLinkStats* link_stats = nullptr;
-  /// Record an MP4 of the run (simulated plant only): the path, camera, size, fps.
+  /// Record an MP4 of the run (simulated plant only): the path, camera, size, fps. The
+  /// overlay's orientation method comes from the scenario.
   std::optional<VideoRecordOptions> video;
-  /// Stop after this simulated time and write a PNG of that instant (`remedi snapshot`).
-  std::optional<double> snapshot_at;
-  std::string snapshot_path;
-  struct SnapshotView {
+  /// Stop at simulated time `at` and write a PNG of that instant (`remedi snapshot`).
+  struct Snapshot {
+    double at = 0.0;  ///< [s]
+    std::string path;
     std::string camera = "overview";
     int width = 1280, height = 720;  ///< [px]
   };
-  SnapshotView snapshot_view;
+  std::optional<Snapshot> snapshot;
 };
 
 struct RunMetrics {

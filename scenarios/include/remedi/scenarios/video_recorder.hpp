@@ -20,10 +20,9 @@ struct VideoRecordOptions {
   int width = 1280, height = 720;   ///< [px]
   int fps = 30;                     ///< [1/s]
   /// Quality: the model's 4x MSAA and shadows cost ~4x the frame time on a CPU renderer
-  /// (sim/README numbers in docs/videos.md); off by default to keep video runs near 2x.
+  /// (build/bench/remedi_bench measures it); off by default to keep video runs near 2x.
   int multisamples = 0;
   bool shadows = false;
-  std::string orientation_method;  ///< shown in the overlay ("" hides it)
 };
 
 /// What the overlay shows at one tick.
@@ -41,8 +40,10 @@ void fillOverlay(const VideoTick& tick, sim::OverlayInfo& overlay);
 class VideoRecorder {
  public:
   /// Checks camera, size and output path and starts ffmpeg. Throws sim::RenderError or
-  /// sim::VideoError with a clear message (invalid input).
-  VideoRecorder(sim::Plant& plant, const VideoRecordOptions& options);
+  /// sim::VideoError with a clear message (invalid input). `orientation_method` is shown in
+  /// the overlay ("" hides it).
+  VideoRecorder(sim::Plant& plant, const VideoRecordOptions& options,
+                const std::string& orientation_method);
   /// Renders and writes a frame if `tick.t` has reached the next frame time.
   void onTick(const VideoTick& tick);
   /// Finishes the file; throws sim::VideoError when ffmpeg failed.
