@@ -270,6 +270,47 @@ timeline:
   CHECK((x - (x0 + e.position)).norm() < 1e-12);  // position kept
 }
 
+TEST_CASE_METHOD(test::MujocoTest, "A teleoperated tick allocates nothing, outages included") {
+  const Scenario sc = load("teleop_tick.yaml", R"yaml(duration: 2
+master:
+  orientation_method: mixed
+  channel: {mode: wave, latency_ms: 30, jitter_ms: 5, loss: 0.05, wave_impedance_Ns_m: 80}
+  hand:
+    - {t: 0, position_mm: [0, 0, 0], euler_deg: [0, 90, 90], pedal: false}
+    - {t: 0.3, pedal: true}
+    - {t: 1.5, position_mm: [0, 10, -20], euler_deg: [30, 90, 90]}
+  regulate_force: {target_N: 3, from_s: 1.0}
+timeline:
+  - {t: 0.05, event: rccs, command: GOTO_INIT_POSE}
+  - {t: 0.2, event: rccs, command: REMOTE_EXAMINATION}
+  - {t: 1.0, event: link, outage: 0.1}
+expect:
+  - {signal: coupled, stat: at, at: 0.5, above: 0.5}
+)yaml");
+  sim::Plant plant(sc.scene_path);
+  sim::TissueContact tissue(plant, sc.patient);
+  sim::SimJointsController board(plant, *sc.model, sc.firmware, sc.plant, sc.seed);
+  board.reset(sc.q0, true);
+  SimSide side(board, tissue);
+  RunOptions opt;
+  opt.out_dir = (tmpDir() / "teleop_tick").string();
+  ScenarioRun run(sc, board, &side, opt);
+  run.start();
+  for (int k = 0; k < 10; ++k) run.tick();
+  std::size_t allocations = 0;
+  {
+    test::AllocationCounter counter;
+    while (run.tick()) {
+    }
+    allocations = counter.count();
+  }
+  CHECK(allocations == 0);
+  const RunResult r = run.finish();
+  REQUIRE(r.has_teleop);
+  CHECK(r.teleop.couplings == 1);
+  for (const auto& e : r.expectations) CHECK(e.passed);
+}
+
 TEST_CASE_METHOD(test::MujocoTest, "An arm-manager tick allocates nothing, its events included") {
   const Scenario sc = load("arm_tick.yaml", R"yaml(duration: 1
 timeline:
