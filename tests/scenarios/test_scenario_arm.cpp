@@ -80,6 +80,35 @@ struct SimSide : PlantSide {
   }
 };
 
+// A scenario on the simulated arm, run to the end tick by tick: every row kept, and the
+// allocations of every tick after the first 10 (warm-up) counted.
+struct CountedRun {
+  sim::Plant plant;
+  sim::TissueContact tissue;
+  sim::SimJointsController board;
+  SimSide side;
+  RunOptions options;
+  std::unique_ptr<ScenarioRun> run;
+  std::vector<LogRow> rows;
+  std::size_t allocations = 0;
+
+  CountedRun(const Scenario& sc, const std::string& name)
+      : plant(sc.scene_path),
+        tissue(plant, sc.patient),
+        board(plant, *sc.model, sc.firmware, sc.plant, sc.seed),
+        side(board, tissue) {
+    board.reset(sc.q0, true);
+    options.out_dir = (tmpDir() / name).string();
+    run = std::make_unique<ScenarioRun>(sc, board, &side, options);
+    run->start();
+    for (int k = 0; k < 10; ++k) run->tick();
+    rows.reserve(static_cast<std::size_t>(sc.ticks) + 1);
+    test::AllocationCounter counter;
+    while (run->tick()) rows.push_back(run->lastRow());
+    allocations = counter.count();
+  }
+};
+
 }  // namespace
 
 TEST_CASE("Arm-manager events and keys are read into SI and written back") {
@@ -287,25 +316,9 @@ timeline:
 expect:
   - {signal: coupled, stat: at, at: 0.5, above: 0.5}
 )yaml");
-  sim::Plant plant(sc.scene_path);
-  sim::TissueContact tissue(plant, sc.patient);
-  sim::SimJointsController board(plant, *sc.model, sc.firmware, sc.plant, sc.seed);
-  board.reset(sc.q0, true);
-  SimSide side(board, tissue);
-  RunOptions opt;
-  opt.out_dir = (tmpDir() / "teleop_tick").string();
-  ScenarioRun run(sc, board, &side, opt);
-  run.start();
-  for (int k = 0; k < 10; ++k) run.tick();
-  std::size_t allocations = 0;
-  {
-    test::AllocationCounter counter;
-    while (run.tick()) {
-    }
-    allocations = counter.count();
-  }
-  CHECK(allocations == 0);
-  const RunResult r = run.finish();
+  CountedRun counted(sc, "teleop_tick");
+  CHECK(counted.allocations == 0);
+  const RunResult r = counted.run->finish();
   REQUIRE(r.has_teleop);
   CHECK(r.teleop.couplings == 1);
   for (const auto& e : r.expectations) CHECK(e.passed);
@@ -325,26 +338,10 @@ expect:
   - {signal: state, stat: in_order, equals: [Active.HoldPose, Active.GoToInitPose, Active.HoldPose, Active.RemoteExamination, Failure]}
   - {signal: fault, equals: "drive_fault:j3", stat: latency, since: 0.9, within: 0.002}
 )yaml");
-  sim::Plant plant(sc.scene_path);
-  sim::TissueContact tissue(plant, sc.patient);
-  sim::SimJointsController board(plant, *sc.model, sc.firmware, sc.plant, sc.seed);
-  board.reset(sc.q0, true);
-  SimSide side(board, tissue);
-  RunOptions opt;
-  opt.out_dir = (tmpDir() / "arm_tick").string();
-  ScenarioRun run(sc, board, &side, opt);
-  run.start();
-  for (int k = 0; k < 10; ++k) run.tick();
-  std::size_t allocations = 0;
-  std::vector<LogRow> rows;
-  rows.reserve(1001);
-  {
-    test::AllocationCounter counter;
-    while (run.tick()) rows.push_back(run.lastRow());
-    allocations = counter.count();
-  }
-  CHECK(allocations == 0);
-  const RunResult r = run.finish();
+  CountedRun counted(sc, "arm_tick");
+  const std::vector<LogRow>& rows = counted.rows;
+  CHECK(counted.allocations == 0);
+  const RunResult r = counted.run->finish();
   for (const auto& e : r.expectations) {
     INFO(e.name << ": " << e.value << " " << e.detail);
     CHECK(e.passed);
@@ -352,10 +349,10 @@ expect:
   auto at = [&](double t) { return rows[static_cast<std::size_t>(std::lround(t * 1000)) - 10]; };
   CHECK(std::string(at(0.3).state) == "Active.RemoteExamination");
   CHECK(std::isfinite(at(0.3).v[col::kRef]));
-  CHECK(run.armDriver()->controller().admittance().params().stiffness == 400.0);
+  CHECK(counted.run->armDriver()->controller().admittance().params().stiffness == 400.0);
   CHECK(std::string(at(0.95).fault.data()) == "drive_fault:j3");
   CHECK(std::isnan(at(0.1).v[col::kRef]));  // Hold Pose: no reference
-  requireNoWarnings(plant);
+  requireNoWarnings(counted.plant);
 }
 
 TEST_CASE_METHOD(
