@@ -90,9 +90,7 @@ void emitMaster(YAML::Emitter& out, const MasterSpec& spec) {
     const ForceRegulatingHandParams& p = spec.regulation;
     out << YAML::Key << "regulate_force" << YAML::Value << YAML::Flow << YAML::BeginMap;
     emitNumber(out, "target_N", p.target_force);
-    out << YAML::Key << "direction" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << num(p.push_dir_M0.x()) << num(p.push_dir_M0.y()) << num(p.push_dir_M0.z())
-        << YAML::EndSeq;
+    emitVector(out, "direction", p.push_dir_M0);
     emitNumber(out, "kp_m_per_N", p.kp);
     emitNumber(out, "ki_m_per_Ns", p.ki);
     emitNumber(out, "max_offset_m", p.max_offset);
