@@ -22,7 +22,13 @@ function(remedi_test_folder folder)
   target_link_libraries(${target} PRIVATE remedi_test_support remedi::scenarios remedi::hal
     urdfdom::urdfdom_model nlohmann_json::nlohmann_json remedi_warnings)
   add_dependencies(${target} remedi)
-  catch_discover_tests(${target} TEST_PREFIX "${folder}: ")
+  # --warn NoTests: a registered name that matches no test case fails instead of passing.
+  catch_discover_tests(${target} TEST_PREFIX "${folder}: " EXTRA_ARGS --warn NoTests)
+  add_test(NAME "${folder}: every test case is registered"
+    COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:${target}>
+      -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/${folder}
+      -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+      "-DPREFIX=${folder}:" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_registered.cmake)
 endfunction()
 
 foreach(folder controller hal sim scenarios apps)

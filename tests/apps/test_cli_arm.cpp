@@ -603,7 +603,7 @@ TEST_CASE("A silent board: hal errors counted from the injection, and remedi run
   CHECK(quiet.err.find("JointsController errors") == std::string::npos);
 }
 
-TEST_CASE("summary.json names the PC side; the resolved arm-manager scenario replays the log") {
+TEST_CASE("summary.json names the PC side - the resolved arm-manager scenario replays the log") {
   const fs::path a = tmpDir() / "replay_a", b = tmpDir() / "replay_b";
   REQUIRE(runRemedi("run " + scenarioPath("tool_change.yaml") + " --out " + a.string() + " --quiet")
               .status == 0);

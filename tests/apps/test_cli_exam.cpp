@@ -173,7 +173,7 @@ TEST_CASE("cardiac_exam: on the stiffer chest, pivoting about the contact point"
   CHECK(log.state.back() == "Active.RestMode");
 }
 
-TEST_CASE("remedi run --video: H.264 1280x720 30 fps, as long as the run; the log unchanged",
+TEST_CASE("remedi run --video: H.264 1280x720 30 fps, as long as the run - the log unchanged",
           "[cli][exam][video]") {
   const std::string file = scenarioPath("fig11_mixed.yaml");
   const fs::path video = tmpDir() / "fig11.mp4";

@@ -115,7 +115,7 @@ TEST_CASE("Loss: the lost fraction of a seeded profile matches its probability")
   CHECK(run(all, 100).empty());
 }
 
-TEST_CASE("Reordering happens only with jitter; delays stay within latency + jitter") {
+TEST_CASE("Reordering happens only with jitter - delays stay within latency + jitter") {
   DelayLine<MasterMessage> plain(profile(0.05, 0.0, 0.1, 3), kDt, "test");
   const auto a = run(plain, 20000);
   CHECK(plain.stats().stale == 0);
@@ -164,7 +164,7 @@ TEST_CASE("Determinism: the same seed gives the same deliveries, loss independen
   CHECK(seqs(ra) == seqs(rd));
 }
 
-TEST_CASE("Outage: a link that is down loses everything; afterwards the same pattern") {
+TEST_CASE("Outage: a link that is down loses everything - afterwards the same pattern") {
   // The same seeded lossy, jittery link twice, one of them down for ticks [200, 500).
   DelayLine<MasterMessage> plain(profile(0.02, 0.005, 0.2, 7), kDt, "test");
   DelayLine<MasterMessage> cut(profile(0.02, 0.005, 0.2, 7), kDt, "test");

@@ -108,7 +108,7 @@ TEST_CASE("After tare, the tool's weight is compensated at any orientation") {
   CHECK(ft.status().faults == 0);
 }
 
-TEST_CASE("A wrench on the tip comes out as h_s = [F_env; mu_env] at P in S0") {
+TEST_CASE("A wrench on the tip comes out as h_s = (F_env, mu_env) at P in S0") {
   std::mt19937 rng(12);
   const BodyInertia& tool = armModel().toolBelowFt();
   double worst = 0.0;

@@ -112,7 +112,7 @@ TEST_CASE("Fig. 11a, incremental: 90 deg misaligned, a 180 deg dummy turn about 
   CHECK(t.from_own_x >= 60 * kDeg);
 }
 
-TEST_CASE("Fig. 11c, mixed: Y and Z synchronised, X not; the probe turns about its own X") {
+TEST_CASE("Fig. 11c, mixed: Y and Z synchronised, X not - the probe turns about its own X") {
   const Vector3d phi_s(1.0, 0.4, 0.3);
   const Vector3d phi_m(-0.8, 0.4 + 2 * kDeg, 0.3 - 2 * kDeg);  // 2 deg off in Y and Z
   SetpointParams p;
@@ -178,7 +178,7 @@ TEST_CASE("Mixed: refused when the X axes differ by more than the tolerance") {
   CHECK(drive(tolerant, turnScript(phi_m, kPi), x0, R0).ever_coupled);
 }
 
-TEST_CASE("Eq (18): the twin follows the dummy; the printed sign turns the probe against it") {
+TEST_CASE("Eq (18): the twin follows the dummy - the printed sign turns the probe against it") {
   const Vector3d phi_s(1.0, 0.4, 0.3), phi_m(-0.8, 0.4, 0.3);
   const double turn = kPi / 2;  // 90 deg, where the two signs differ (at 180 deg they meet)
   for (bool printed : {false, true}) {
@@ -295,7 +295,7 @@ TEST_CASE("Clutching: release, move the master, press again: x_d and R_d never j
   CHECK(rotationAngle(sp.R_d() * expected.transpose()) < 1e-9);
 }
 
-TEST_CASE("A pedal already down at reset must be released first; bad inputs are held") {
+TEST_CASE("A pedal already down at reset must be released first - bad inputs are held") {
   Setpoint sp(kRs0);
   MasterSample m;
   m.pedal = true;

@@ -110,7 +110,7 @@ TEST_CASE_METHOD(test::MujocoTest, "Friction compensation at least halves the tr
   for (int i = 0; i < kNumJoints; ++i) CHECK(with[i] <= 0.5 * without[i]);
 }
 
-TEST_CASE_METHOD(test::MujocoTest, "Brakes hold the arm against gravity; released it sags") {
+TEST_CASE_METHOD(test::MujocoTest, "Brakes hold the arm against gravity - released it sags") {
   Rig rig;
   rig.board.reset(rig.q_init, true);
   rig.command.c_js = JointSpaceCommand::kDrivesOff;

@@ -145,7 +145,7 @@ TEST_CASE_METHOD(test::MujocoTest, "Default tissue: about 10 N at 10-20 mm on th
   CHECK(tissue.normalForce(0, -0.01, 0.0) == 0.0);
 }
 
-TEST_CASE("models/patient.yaml loads; bad tissue values are rejected with the key") {
+TEST_CASE("models/patient.yaml loads - bad tissue values are rejected with the key") {
   const auto tree = scenarios::loadYamlFile(test::projectPath("models/patient.yaml"));
   const sim::PatientParams p = scenarios::loadPatientParams(tree, "patient.yaml");
   CHECK(p.abdomen.stiffness == 5443.0);
