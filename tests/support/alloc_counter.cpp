@@ -3,12 +3,19 @@
 #include <atomic>
 #include <cstdlib>
 
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t n, size_t size);
-void* __libc_realloc(void* ptr, size_t size);
-void* __libc_memalign(size_t alignment, size_t size);
-}
+// Two ways to count, one per build:
+// - a plain build interposes glibc's allocation functions for the whole test process (the
+//   dynamic linker resolves these before libc's);
+// - under AddressSanitizer, which owns malloc itself, interposing would hand ASan's free()
+//   memory it never allocated and crash every test binary at start. There the counter uses
+//   the sanitizer allocator's own hook, which sees the same calls.
+#if defined(__SANITIZE_ADDRESS__)
+#define REMEDI_ALLOC_COUNTER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define REMEDI_ALLOC_COUNTER_ASAN 1
+#endif
+#endif
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -18,7 +25,27 @@ inline void note() {
 }
 }  // namespace
 
-// Interposed for the whole test process: the dynamic linker resolves these before libc's.
+#ifdef REMEDI_ALLOC_COUNTER_ASAN
+
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+
+namespace {
+void onMalloc(const volatile void*, std::size_t) { note(); }
+void onFree(const volatile void*) {}
+// Installed before main(): the hook is process-wide, like the interposition below.
+const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(onMalloc, onFree);
+}  // namespace
+
+#else
+
+extern "C" {
+void* __libc_malloc(size_t size);
+void* __libc_calloc(size_t n, size_t size);
+void* __libc_realloc(void* ptr, size_t size);
+void* __libc_memalign(size_t alignment, size_t size);
+}
+
 extern "C" {
 void* malloc(size_t size) {
   note();
@@ -47,8 +74,13 @@ int posix_memalign(void** out, size_t alignment, size_t size) {
 }
 }
 
+#endif
+
 namespace remedi::test {
 AllocationCounter::AllocationCounter() {
+#ifdef REMEDI_ALLOC_COUNTER_ASAN
+  (void)g_hooks_installed;
+#endif
   g_count = 0;
   g_counting = true;
 }
