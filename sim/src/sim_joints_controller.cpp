@@ -6,6 +6,20 @@
 
 namespace remedi::sim {
 
+namespace {
+
+/// Whole encoder edges below `counts`, as a real counter register holds them: saturated at
+/// +-2^62 (a diverged plant's angle must not overflow the cast, which is undefined), and a
+/// non-finite angle reads as the lowest count, a jump that monitoring flags.
+std::int64_t edgesBelow(double counts) {
+  constexpr double kMaxCounts = 4611686018427387904.0;  // 2^62 [counts]
+  if (!(counts > -kMaxCounts)) return -static_cast<std::int64_t>(kMaxCounts);
+  if (counts >= kMaxCounts) return static_cast<std::int64_t>(kMaxCounts);
+  return static_cast<std::int64_t>(std::floor(counts));
+}
+
+}  // namespace
+
 double countsPerRad(const PlantParams& params, int joint) {
   // Quadrature decoding counts four edges per line, on the motor shaft before the gear.
   return params.gear_ratio[joint] * 4.0 * params.encoder_lines / (2.0 * std::numbers::pi);
@@ -106,15 +120,15 @@ void SimJointsController::sample() {
   for (int i = 0; i < kNumJoints; ++i) {
     // Counts are quantised to whole encoder edges on the motor shaft.
     const double true_counts = (q[i] + encoder_jump_[i]) * counts_per_rad_[i];
-    std::int64_t counts = static_cast<std::int64_t>(std::floor(true_counts)) + powerup_counts_[i];
+    std::int64_t counts = edgesBelow(true_counts) + powerup_counts_[i];
     if (encoder_fault_[i] == EncoderFault::kFrozen) counts = frozen_counts_[i];
     sample_.encoder_counts[i] = counts;
     // Home switch: a cam that is on for every angle above the switch's edge; the encoder
     // interface captures the count at which the edge passes.
     if (q[i] >= params_.home_angle[i]) sample_.home_switches |= static_cast<std::uint16_t>(1u << i);
-    sample_.edge_counts[i] = static_cast<std::int64_t>(std::floor(
-                                 (params_.home_angle[i] + encoder_jump_[i]) * counts_per_rad_[i])) +
-                             powerup_counts_[i];
+    sample_.edge_counts[i] =
+        edgesBelow((params_.home_angle[i] + encoder_jump_[i]) * counts_per_rad_[i]) +
+        powerup_counts_[i];
   }
 }
 
