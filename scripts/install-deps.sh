@@ -6,6 +6,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git
+  ccache                 # compiler cache: a fresh clone (CI) rebuilds from it
   libmujoco-dev          # the plant: MuJoCo 2.2.2
   libqhull-dev           # Debian's mujoco CMake config names /usr/include/libqhull_r
   libeigen3-dev          # fixed-size linear algebra in the controller
