@@ -9,11 +9,10 @@
 #     The F/T sees the probe's own inertia (0.35 kg x up to 6 m/s^2, not compensated:
 #     docs/task-space.md), which moves x_sd by at most ~1 mm (1.8 % of the step).
 #   - the measured tip (FK of the encoders) follows x_sd within 3 mm during the step.
-#   - after it (from 1 s after the step) within 0.2 mm (issue 5): 0.155 mm at this seed.
-#     What is left is the board's friction relay: the joints wander
-#     +-friction_threshold / kp_position (0.25 mrad) around a reference that is never
-#     exactly still (F/T noise through the admittance). Other seeds give 0.14-0.29 mm
-#     (seeds 1-10; 6 of 10 within 0.2 mm); with friction_compensation off, 0.07 mm.
+#   - after it (from 1 s after the step) within 0.2 mm (issue 5): 0.068 mm at this seed,
+#     0.064-0.103 mm over seeds 1-20 (tests/apps/test_cli_seeds.cpp; scripts/seed-check.sh).
+#     The board's friction relay used to limit-cycle the joints here (0.14-0.29 mm): its
+#     compensation is now a feed-forward of the planned velocity (docs/model-parameters.md).
 # The run starts with GOTO_INIT_POSE so that the F/T is tared at rest, the way the decision
 # maker does it (row 12), and waits 3.8 s in Remote Examination for the null-space posture
 # motion that starts there to settle ("nothing else moves").

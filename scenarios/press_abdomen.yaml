@@ -4,9 +4,9 @@
 # where the tissue's force balances the virtual spring, f_s = -K (x_d - x_sd), about 9-10 N at
 # 14 mm indentation (abdomen: 5443 d^1.5 N, models/patient.yaml).
 # Breathing stays on (4 mm peak to peak at 0.25 Hz): the skin keeps moving the probe, which
-# keeps the joints sliding; a still skin (patient.breathing.amplitude: 0) makes the board's
-# friction relay limit-cycle the joints instead (see admittance_step.yaml), which is worse
-# for the equilibrium check below. Acceptance (issue 5), in the last 0.5 s:
+# keeps the joints sliding. The equilibrium check below holds at seeds 1-20 (0.16-0.21 of
+# its bound, tests/apps/test_cli_seeds.cpp); with the board's former friction relay it
+# failed at 8 of 20 (up to 1.27). Acceptance (issue 5), in the last 0.5 s:
 #   - |f_s + K (x_d - x_sd)| below 5 % of |f_s| + 0.2 N (recomputed row by row by
 #     tests/apps/test_cli_arm.cpp; the log has every term),
 #   - the processed F/T (f_x..f_z) within 0.5 N of the plant's ground truth (fc_x..fc_z),

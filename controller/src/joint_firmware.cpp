@@ -28,7 +28,6 @@ void JointFirmware::powerUp(const FirmwareSample& sample) {
   last_switches_ = sample.home_switches;
   started_ = true;
   integral_.setZero();
-  relay_sign_.setZero();
   dq_s_.setZero();
   last_mode_ = JointSpaceCommand::kDrivesOff;
   updateEstimates(sample);
@@ -102,7 +101,6 @@ void JointFirmware::control(const FirmwareCommand& command, FirmwareOutput& out)
   }
   if (!enabled) {
     integral_.setZero();
-    relay_sign_.setZero();
   }
   last_mode_ = mode;
 
@@ -137,11 +135,16 @@ void JointFirmware::control(const FirmwareCommand& command, FirmwareOutput& out)
     const double ff = track ? command.dq_ff[i] : 0.0;
     const double dq_ref = std::clamp(p.kp_position * position_error + ff, -v_max, v_max);
 
-    // Static-friction compensation: a relay with hysteresis on the demanded velocity. The
-    // sign follows dq_ref and is kept while |dq_ref| is below the threshold.
-    if (dq_ref > p.friction_threshold) relay_sign_[i] = 1.0;
-    if (dq_ref < -p.friction_threshold) relay_sign_[i] = -1.0;
-    out.tau_f[i] = friction_on ? relay_sign_[i] * p.static_friction : 0.0;
+    // Static-friction compensation, a feed-forward of the PC's planned velocity: the full
+    // identified friction in the direction of the planned motion once |dq_ff| reaches the
+    // threshold, proportionally less below it, none while the reference stands still. It
+    // depends on the command only, never on the position error or the measured velocity,
+    // so it adds no switching to the loop: a relay on dq_ref (which contains kp e) made a
+    // limit cycle of +-threshold/kp around a slowly moving reference (docs/model-parameters.md).
+    const double ramp = p.friction_threshold > 0.0
+                            ? std::clamp(ff / p.friction_threshold, -1.0, 1.0)
+                            : static_cast<double>((ff > 0.0) - (ff < 0.0));
+    out.tau_f[i] = friction_on ? ramp * p.static_friction : 0.0;
 
     // Velocity loop: PI with a clamped integral and conditional integration.
     const double velocity_error = dq_ref - dq_s_[i];

@@ -64,6 +64,13 @@ FirmwareParams loadFirmwareParams(const YAML::Node& tree, const std::string& sou
   const auto ilim = perJoint(source, tree["integral_limit"], "integral_limit", 0.0);
   const auto fs = perJoint(source, tree["static_friction"], "static_friction", 0.0);
   const auto thr = perJoint(source, tree["friction_threshold"], "friction_threshold", 0.0);
+  for (int i = 0; i < kNumJoints; ++i) {
+    // The friction feed-forward divides by it (ramp width of the compensation).
+    if (!(thr[i] > 0.0)) {
+      fail(source, tree["friction_threshold"], "friction_threshold", "values > 0",
+           "joint " + std::to_string(i + 1) + " = " + std::to_string(thr[i]));
+    }
+  }
   const auto ferr =
       perJoint(source, tree["following_error_limit_deg"], "following_error_limit_deg", 0.0, kDeg);
   FirmwareParams p;

@@ -334,9 +334,7 @@ TEST_CASE("admittance_step: x_sd follows eq (8), the tip follows x_sd") {
   CHECK(worst < 0.03 * step);
   CHECK(other < 0.002);
   CHECK(tip_during < 0.003);
-  // Issue 5's 0.2 mm after the step, at the scenario's seed. With the board's friction
-  // relay on, the joints wander by +-threshold/kp around a reference that is never quite
-  // still (the next test shows the diagnosis): other seeds give up to 0.29 mm.
+  // Issue 5's 0.2 mm after the step (seeds 1-20: tests/apps/test_cli_seeds.cpp).
   CHECK(tip_after < 0.0002);
 }
 
@@ -392,12 +390,8 @@ TEST_CASE("press_abdomen: steady contact, the F/T agrees with the ground truth")
   CHECK(ft_error < 0.5);
   CHECK(f_min > 5.0);
   CHECK(f_max < 20.0);
-  // Issue 5 asks ratio < 1. With the board's friction relay the joints' limit cycle makes
-  // the gel friction's force chatter (about +-0.5 N tangentially): what holds now is < 2.
-  CHECK(ratio < 2.0);
-  if (ratio >= 1.0)
-    WARN("press_abdomen: equilibrium residual "
-         << ratio << " x (5 % |f| + 0.2 N), issue 5 asks < 1 (friction relay limit cycle)");
+  // Issue 5 asks ratio < 1 (seeds 1-20: tests/apps/test_cli_seeds.cpp).
+  CHECK(ratio < 1.0);
 }
 
 TEST_CASE("press_abdomen without the board's friction relay meets the equilibrium exactly") {

@@ -110,6 +110,40 @@ TEST_CASE_METHOD(test::MujocoTest, "Friction compensation at least halves the tr
   for (int i = 0; i < kNumJoints; ++i) CHECK(with[i] <= 0.5 * without[i]);
 }
 
+// The reference the IK sends while its null-space posture motion dies out: every joint
+// creeps 5 mrad towards a new posture with a 1 s time constant (5 mrad/s at first, well
+// below 1 mrad/s after 2 s), the planned velocity as feed-forward. Static friction plus a
+// compensation that switches on the position error made each joint limit-cycle by
+// +-friction_threshold / kp_position (0.22-0.25 mrad) around such a reference; the joint
+// must instead follow it within a quarter of that band (a still one: 0.02 mrad).
+TEST_CASE_METHOD(test::MujocoTest,
+                 "A slowly creeping reference is followed without a limit cycle") {
+  Rig rig;
+  rig.board.reset(rig.q_init, true);
+  rig.command.c_js = JointSpaceCommand::kTrack;
+  rig.command.features = features::kDefault;
+  const double creep = 0.005, tau = 1.0;
+  Vector7d worst = Vector7d::Zero();
+  for (int k = 0; k < 6000; ++k) {
+    const double t = 0.001 * k;
+    rig.command.q_sd = rig.q_init + Vector7d::Constant(creep * (1.0 - std::exp(-t / tau)));
+    rig.command.dq_ff = Vector7d::Constant(creep / tau * std::exp(-t / tau));
+    const Vector7d q_sd_sent = rig.command.q_sd;
+    rig.tick();
+    // The state read at the next tick answers this command; compare from 2 s on.
+    if (k >= 2000) {
+      REQUIRE(rig.board.read(rig.state) == HalStatus::kOk);
+      worst = worst.cwiseMax((q_sd_sent - rig.state.q_s).cwiseAbs());
+    }
+  }
+  INFO("worst |q_sd - q_s| from 2 s on [mrad] " << (worst * 1e3).transpose());
+  for (int i = 0; i < kNumJoints; ++i) {
+    const JointLoopParams& p = rig.firmware.joints[i];
+    CHECK(worst[i] < 0.25 * p.friction_threshold / p.kp_position);
+  }
+  requireNoWarnings(rig.plant);
+}
+
 TEST_CASE_METHOD(test::MujocoTest, "Brakes hold the arm against gravity; released it sags") {
   Rig rig;
   rig.board.reset(rig.q_init, true);

@@ -1,8 +1,8 @@
 // The firmware twin: what the JointsController's main motion controller runs at 1 kHz
 // (paper section 3.1, Fig. 7). Per joint, a position loop (P, plus velocity feed-forward)
 // feeds a velocity loop (PI with anti-windup) whose output, plus gravity compensation from
-// the controller's model, plus static-friction compensation (a relay with hysteresis on
-// the demanded velocity), is the torque demand sent to the drive, saturated at the joint's
+// the controller's model, plus static-friction compensation (a feed-forward of the
+// identified friction along the PC's planned velocity), is the torque demand sent to the drive, saturated at the joint's
 // effort limit. The same code serves the simulated board and the UDP emulator.
 //
 // Encoder counts come in raw; the firmware turns them into angles with an offset that is
@@ -26,7 +26,8 @@ struct JointLoopParams {
   double velocity_limit = 1.5;          ///< clamp of the demanded velocity [rad/s]
   double torque_limit = 80.0;           ///< torque demand saturation [N m]
   double static_friction = 0.0;         ///< identified static friction, compensated [N m]
-  double friction_threshold = 0.002;    ///< relay hysteresis on demanded velocity [rad/s]
+  /// |dq_ff| from which the full static_friction is fed forward; linear below [rad/s].
+  double friction_threshold = 0.01;
   double following_error_limit = 0.05;  ///< |q_sd - q_s| above this is a fault [rad]
   double counts_per_rad = 1.0;          ///< encoder counts per joint radian [1/rad]
   double home_angle = 0.0;              ///< joint angle at the home-switch edge [rad]
@@ -118,7 +119,6 @@ class JointFirmware {
   Vector7d q_s_ = Vector7d::Zero();
   Vector7d dq_s_ = Vector7d::Zero();
   Vector7d integral_ = Vector7d::Zero();  // velocity-loop integral term [N m]
-  Vector7d relay_sign_ = Vector7d::Zero();
   Vector7d q_hold_ = Vector7d::Zero();
   JointSpaceCommand last_mode_ = JointSpaceCommand::kDrivesOff;
 };
