@@ -9,6 +9,13 @@
 #     The F/T sees the probe's own inertia (0.35 kg x up to 6 m/s^2, not compensated:
 #     docs/task-space.md), which moves x_sd by at most ~1 mm (1.8 % of the step).
 #   - the measured tip (FK of the encoders) follows x_sd within 3 mm during the step.
+#     The lag is the joint cascade's: eq (8) starts the step at K/M x 5 cm = 6.25 m/s^2, and
+#     the board feeds velocity forward but not acceleration, so the velocity loop trails by
+#     about J qdd / kp_velocity and the position error by that / kp_position. The same step
+#     along y (offset_mm [0, 50, 0]) moves mostly joint 1 (J ~ 2 kg m^2, qdd ~ 10 rad/s^2):
+#     2 x 10 / (120 x 40) = 4 mrad, 2.6 mm at 0.63 m; measured 3.6 mm at 62 ms (seed 1).
+#     Not a defect of eq (8) or the IK (x_sd follows eq (8) exactly); an acceleration
+#     feed-forward on the board would remove it.
 #   - after it (from 1 s after the step) within 0.2 mm (issue 5): 0.068 mm at this seed,
 #     0.064-0.103 mm over seeds 1-20 (tests/apps/test_cli_seeds.cpp; scripts/seed-check.sh).
 #     The board's friction relay used to limit-cycle the joints here (0.14-0.29 mm): its
