@@ -9,9 +9,10 @@
 # probe turns 180 deg about S0's x, an axis 90 deg away from its own X: it ends pointing up.
 # That is the paper's point: with incremental orientation the doctor's and the probe's
 # axes need not agree, and the probe does not turn about its own axis.
-# With --set master.motion_scale=0.5 the probe rises only 150 mm and the arm runs into the
-# patient during the turn: at 5.94 s joint 1 (at 0.87 rad/s, under its 1.5 rad/s limit)
-# stalls with its drive saturated at -80 N m, the F/T sees a 7 N jolt with no skin contact,
+# With --set master.motion_scale=0.5 the probe rises only 150 mm and the arm collides during
+# the turn (most likely a link with the patient, rigid for the links): at 5.94 s joint 1
+# (0.87 rad/s, under its 1.5 rad/s limit) stalls with its drive saturated at -80 N m, the
+# F/T sees a 7 N jolt with no skin contact,
 # and monitoring reports following_error:j1 at 5.991 s: the right reaction to a blocked
 # joint, not a velocity demand the cascade cannot follow. Lifting the dummy 600 mm at
 # scale 0.5 (300 mm at the probe) runs without a fault.
