@@ -43,6 +43,12 @@ monitoring:                 # the arm monitoring system (paper 3.4)
   contact_force_limit: 40.0 # |f_s| above this is a fault [N]
   board_timeout_ticks: 10   # ticks without a state from the JointsController = silent
   master_timeout_ticks: 300 # ticks without a master message while coupled = silent
+  # Task-space following error (Remote Examination, Hand Lead): the measured tip further
+  # than the limit from x_sd, or turned further than the angle from R_sd, on every tick for
+  # longer than the time is a fault (task_space_error). docs/decision-maker.md: the values.
+  task_space_error_limit: 0.02       # |p_tip - x_sd| [m], (0, 1]
+  task_space_orientation_limit: 0.1  # angle(R_tip, R_sd) [rad], (0, pi]
+  task_space_error_time: 0.1         # [s], [0, 10]
 
 hand_lead:                  # F/T -> velocity, an admittance without spring
   damping: 40.0             # D [N s/m]: an 8 N push -> 0.15 m/s before the limit

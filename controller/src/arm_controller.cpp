@@ -148,6 +148,13 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
   mi.contact_force = out_.h_s.head<3>().norm();
   mi.master_required = master_coupled_ && dm_.state() == ArmState::kRemoteExamination;
   mi.master_fresh = master_fresh_;
+  // Task space (the mode of the last tick): the tip measured now against the x_sd, R_sd
+  // that the command being tracked was computed from, as q_sd_prev_ for the joints.
+  mi.task_space = mi.tracking && out_.reference_valid;
+  if (mi.task_space) {
+    mi.task_space_error = (kin_s_.X_S0_P.translation() - out_.x_sd).norm();
+    mi.task_space_orientation_error = orientationError(out_.R_sd, kin_s_.X_S0_P.linear()).norm();
+  }
   const Fault& fault = monitoring_.check(mi);
 
   DecisionInputs di;

@@ -112,7 +112,13 @@ const IkStatus& InverseKinematics::step(const Vector6d& twist_sd, const Vector3d
   } else {
     status_.input_rejected = true;
   }
-  return stepImpl(twist);
+  stepImpl(twist);
+  if (x_target.allFinite() && R_target.allFinite()) {
+    const Isometry3d& X = data_.X_S0_P;
+    status_.residual_position = (x_target - X.translation()).norm();
+    status_.residual_orientation = orientationError(R_target, X.linear()).norm();
+  }
+  return status_;
 }
 
 const IkStatus& InverseKinematics::stepImpl(const Vector6d& twist_in) {

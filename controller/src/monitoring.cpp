@@ -24,6 +24,7 @@ constexpr const char* kNames[kNumFaultCodes] = {
     "contact_force",
     "board_silent",
     "master_silent",
+    "task_space_error",
 };
 }  // namespace
 
@@ -48,6 +49,7 @@ void Monitoring::reset() {
   have_last_q_ = false;
   board_silent_ = 0;
   master_silent_ = 0;
+  task_space_over_ = 0;
 }
 
 const Fault& Monitoring::check(const MonitoringInputs& in) {
@@ -123,6 +125,23 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
           return fault(FaultCode::kFollowingError, i, e, params_.following_error_limit[i]);
         }
       }
+    }
+  }
+  // Task space: the tip must follow x_sd, R_sd. A short excursion is the joint loops' lag;
+  // one that lasts is a pose the IK cannot reach (joints at their limits) or an arm that
+  // does not follow. NaN counts as over. Stale board data neither counts nor clears.
+  if (!in.task_space) {
+    task_space_over_ = 0;
+  } else if (in.board_fresh) {
+    const bool over_p = !(in.task_space_error <= params_.task_space_error_limit);
+    const bool over_o = !(in.task_space_orientation_error <= params_.task_space_orientation_limit);
+    task_space_over_ = (over_p || over_o) ? task_space_over_ + 1 : 0;
+    if (static_cast<double>(task_space_over_) * params_.dt >
+        params_.task_space_error_time + 0.5 * params_.dt) {
+      return over_p ? fault(FaultCode::kTaskSpaceError, -1, in.task_space_error,
+                            params_.task_space_error_limit)
+                    : fault(FaultCode::kTaskSpaceError, -1, in.task_space_orientation_error,
+                            params_.task_space_orientation_limit);
     }
   }
   if (in.drives_active) {

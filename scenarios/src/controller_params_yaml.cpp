@@ -137,7 +137,8 @@ ArmControllerParams loadControllerParams(const YAML::Node& tree, const std::stri
   checkKeys(
       m, source, "monitoring.",
       {"following_error_limit_deg", "joint_limit_margin", "encoder_jump_factor",
-       "encoder_jump_floor", "contact_force_limit", "board_timeout_ticks", "master_timeout_ticks"});
+       "encoder_jump_floor", "contact_force_limit", "board_timeout_ticks", "master_timeout_ticks",
+       "task_space_error_limit", "task_space_orientation_limit", "task_space_error_time"});
   const YAML::Node fe = m["following_error_limit_deg"];
   const std::string fe_key = "monitoring.following_error_limit_deg";
   if (fe.IsScalar() && fe.Scalar() == "firmware") {
@@ -170,6 +171,13 @@ ArmControllerParams loadControllerParams(const YAML::Node& tree, const std::stri
       wholeNumber(source, m["board_timeout_ticks"], "monitoring.board_timeout_ticks", 1, 100000);
   p.monitoring.master_timeout_ticks =
       wholeNumber(source, m["master_timeout_ticks"], "monitoring.master_timeout_ticks", 1, 100000);
+  p.monitoring.task_space_error_limit = number(source, m["task_space_error_limit"],
+                                               "monitoring.task_space_error_limit", 0.0, 1.0, true);
+  p.monitoring.task_space_orientation_limit =
+      number(source, m["task_space_orientation_limit"], "monitoring.task_space_orientation_limit",
+             0.0, std::numbers::pi, true);
+  p.monitoring.task_space_error_time =
+      number(source, m["task_space_error_time"], "monitoring.task_space_error_time", 0.0, 10.0);
 
   const YAML::Node hl = tree["hand_lead"];
   checkKeys(hl, source, "hand_lead.",

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -268,6 +269,77 @@ TEST_CASE("Position limits clamp q_sd as the last stage") {
   for (int k = 0; k < 50; ++k) ik.step(twist);
   CHECK(armModel().firstJointOutsideLimits(ik.q_sd()) == -1);
   CHECK((ik.status().clamped_joints & (1u << 3)) != 0);
+}
+
+TEST_CASE("The IK reports its residual: FK of its output against the target") {
+  // Oracle: forwardKinematics of the returned q_sd, evaluated here on its own data, against
+  // the target the step was given (Log(R_t R^T) as the rotation angle via the trace).
+  const auto oracle = [](const Vector7d& q, const Vector3d& x_t, const Matrix3d& R_t) {
+    KinematicsData kd;
+    forwardKinematics(armModel(), q, kd);
+    const double c =
+        std::clamp(((R_t * kd.X_S0_P.linear().transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
+    return std::pair<double, double>{(x_t - kd.X_S0_P.translation()).norm(), std::acos(c)};
+  };
+  IkParams p;
+  p.q_posture = qInit();
+  InverseKinematics ik(armModel(), p);
+
+  SECTION("a reachable target: the residual is tiny and equals the oracle") {
+    ik.reset(qInit());
+    const Isometry3d X0 = ik.data().X_S0_P;
+    const Vector3d v(0.02, -0.01, 0.015);  // [m/s]
+    double worst = 0.0;
+    for (int k = 1; k <= 500; ++k) {
+      const Vector3d x_t = X0.translation() + v * (k * p.dt);
+      Vector6d twist = Vector6d::Zero();
+      twist.head<3>() = v;
+      const IkStatus& s = ik.step(twist, x_t, X0.linear());
+      const auto [e_p, e_o] = oracle(ik.q_sd(), x_t, X0.linear());
+      CHECK(s.residual_position == Approx(e_p).margin(1e-12));
+      CHECK(s.residual_orientation == Approx(e_o).margin(1e-7));
+      worst = std::max(worst, s.residual_position);
+    }
+    CHECK(worst < 1e-5);
+  }
+
+  SECTION("a target out of reach: the residual grows to what the joints cannot give") {
+    // The target runs away from the shoulder at 0.2 m/s for 4 s: 0.8 m further than the
+    // tip, beyond any stretch of the arm, and turns 2 rad about S0's z while doing so.
+    ik.reset(qInit());
+    const Vector3d shoulder = ik.data().p_S0_J[1];
+    const Isometry3d X0 = ik.data().X_S0_P;
+    const Vector3d out = (X0.translation() - shoulder).normalized();
+    const double w = 0.5;  // [rad/s]
+    Vector3d x_t = X0.translation();
+    Matrix3d R_t = X0.linear();
+    for (int k = 1; k <= 4000; ++k) {
+      x_t = X0.translation() + 0.2 * out * (k * p.dt);
+      R_t = Eigen::AngleAxisd(w * k * p.dt, Vector3d::UnitZ()).toRotationMatrix() * X0.linear();
+      Vector6d twist;
+      twist << 0.2 * out, 0.0, 0.0, w;
+      ik.step(twist, x_t, R_t);
+    }
+    const IkStatus& s = ik.status();
+    const auto [e_p, e_o] = oracle(ik.q_sd(), x_t, R_t);
+    INFO("residual " << s.residual_position << " m, " << s.residual_orientation << " rad");
+    CHECK(e_p > 0.3);  // the arm really is out of reach
+    CHECK(s.residual_position == Approx(e_p).epsilon(1e-9));
+    CHECK(s.residual_orientation == Approx(e_o).margin(1e-7));
+  }
+
+  SECTION("without a target (hand lead) and with a non-finite one the residual is 0") {
+    ik.reset(qInit());
+    Vector6d twist = Vector6d::Zero();
+    twist[0] = 0.05;
+    CHECK(ik.step(twist).residual_position == 0.0);
+    Vector3d bad = ik.data().X_S0_P.translation();
+    bad[1] = std::nan("");
+    const IkStatus& s = ik.step(twist, bad, ik.data().X_S0_P.linear());
+    CHECK(s.input_rejected);
+    CHECK(s.residual_position == 0.0);
+    CHECK(s.residual_orientation == 0.0);
+  }
 }
 
 TEST_CASE("IK rejects bad parameters at set-up and bad twists in the tick") {

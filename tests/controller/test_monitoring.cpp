@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 
 #include "remedi/controller/ft_processing.hpp"
@@ -135,4 +136,74 @@ TEST_CASE("The first fault stays latched until reset") {
   rig.in.contact_force = 0.0;
   mon.reset();
   CHECK_FALSE(mon.check(rig.in).active());
+}
+
+TEST_CASE("Task-space error: a fault once over its bound for longer than its time") {
+  // Oracle: the parameters themselves. time / dt = 100 ticks over the bound are allowed;
+  // the 101st consecutive one (the error then lasted 0.1 s after the first) is the fault.
+  Rig rig;
+  rig.params.task_space_error_limit = 0.02;
+  rig.params.task_space_orientation_limit = 0.1;
+  rig.params.task_space_error_time = 0.1;
+  const int allowed = 100;  // 0.1 s / 1 ms
+  rig.in.task_space = true;
+
+  SECTION("position: just below the bound never trips, above it trips after the time") {
+    Monitoring mon(rig.model, rig.params);
+    rig.in.task_space_error = 0.0199;
+    for (int k = 0; k < 5000; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    rig.in.task_space_error = 0.0201;
+    for (int k = 0; k < allowed; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    const Fault& f = mon.check(rig.in);
+    CHECK(name(f) == "task_space_error");
+    CHECK(f.value == 0.0201);
+    CHECK(f.limit == 0.02);
+  }
+  SECTION("orientation alone trips the same way") {
+    Monitoring mon(rig.model, rig.params);
+    rig.in.task_space_orientation_error = 0.11;
+    for (int k = 0; k < allowed; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    const Fault& f = mon.check(rig.in);
+    CHECK(name(f) == "task_space_error");
+    CHECK(f.value == 0.11);
+    CHECK(f.limit == 0.1);
+  }
+  SECTION("the time counts consecutive ticks: one tick back within the bound restarts it") {
+    Monitoring mon(rig.model, rig.params);
+    for (int round = 0; round < 20; ++round) {
+      rig.in.task_space_error = 0.05;
+      for (int k = 0; k < allowed; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+      rig.in.task_space_error = 0.001;
+      REQUIRE_FALSE(mon.check(rig.in).active());
+    }
+  }
+  SECTION("outside the task-space modes the error is not looked at") {
+    Monitoring mon(rig.model, rig.params);
+    rig.in.task_space = false;
+    rig.in.task_space_error = 1.0;
+    rig.in.task_space_orientation_error = 3.0;
+    for (int k = 0; k < 5000; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    // ... and leaving them forgets the count.
+    rig.in.task_space = true;
+    for (int k = 0; k < allowed; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    rig.in.task_space = false;
+    REQUIRE_FALSE(mon.check(rig.in).active());
+    rig.in.task_space = true;
+    for (int k = 0; k < allowed; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    CHECK(name(mon.check(rig.in)) == "task_space_error");
+  }
+  SECTION("a non-finite error counts as over; a RESET forgets the count") {
+    Monitoring mon(rig.model, rig.params);
+    rig.in.task_space_error = std::nan("");
+    for (int k = 0; k < allowed; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    mon.reset();
+    for (int k = 0; k < allowed; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    CHECK(name(mon.check(rig.in)) == "task_space_error");
+  }
+  SECTION("time 0: the first tick over is the fault") {
+    rig.params.task_space_error_time = 0.0;
+    Monitoring mon(rig.model, rig.params);
+    rig.in.task_space_error = 0.03;
+    CHECK(name(mon.check(rig.in)) == "task_space_error");
+  }
 }

@@ -40,6 +40,12 @@ struct IkStatus {
   double max_velocity_ratio = 0.0;  ///< max_i |q'_sd,i| / limit_i after scaling [-]
   std::uint8_t clamped_joints = 0;  ///< bit i: joint i clamped at a position limit
   bool input_rejected = false;      ///< non-finite twist or target, treated as zero motion
+  /// Residual of the step with a target: |x_target - x_sd| [m] and the angle of
+  /// Log(R_target R_sd^T) [rad], with (x_sd, R_sd) = FK(q_sd) after the step. What the IK
+  /// could not reach (joint limits, velocity scaling, singular damping); 0 without a (finite)
+  /// target.
+  double residual_position = 0.0;
+  double residual_orientation = 0.0;
 };
 
 /// Damped pseudoinverse of J as above, into J_pinv; returns sigma_min, sets lambda.

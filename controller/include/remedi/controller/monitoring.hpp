@@ -24,11 +24,12 @@ enum class FaultCode : std::uint8_t {
   kFtNotFinite,
   kFtFrozen,
   kFtSensorError,
-  kContactForce,  ///< |f_s| above the arm's 40 N
-  kBoardSilent,   ///< no state from the JointsController for too long
-  kMasterSilent,  ///< no message from the master for too long during teleoperation
+  kContactForce,    ///< |f_s| above the arm's 40 N
+  kBoardSilent,     ///< no state from the JointsController for too long
+  kMasterSilent,    ///< no message from the master for too long during teleoperation
+  kTaskSpaceError,  ///< the tip away from x_sd (or turned from R_sd) beyond a bound for too long
 };
-inline constexpr int kNumFaultCodes = 15;
+inline constexpr int kNumFaultCodes = 16;
 const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
 
 struct Fault {
@@ -51,6 +52,12 @@ struct MonitoringParams {
   int board_timeout_ticks = 10;       ///< [ticks]
   int master_timeout_ticks = 300;     ///< [ticks]
   double dt = 0.001;                  ///< [s]
+  /// Task-space following error: |p_tip - x_sd| above task_space_error_limit, or the angle
+  /// between R_tip and R_sd above task_space_orientation_limit, on every tick for longer
+  /// than task_space_error_time (more than time / dt consecutive ticks) is a fault.
+  double task_space_error_limit = 0.02;       ///< [m]
+  double task_space_orientation_limit = 0.1;  ///< [rad]
+  double task_space_error_time = 0.1;         ///< [s]
 };
 
 /// What monitoring looks at in one tick.
@@ -70,6 +77,11 @@ struct MonitoringInputs {
   double contact_force = 0.0;    ///< |f_s| [N]
   bool master_required = false;  ///< teleoperation coupled: the master link matters
   bool master_fresh = true;      ///< a master message arrived this tick
+  /// A task-space mode ran last tick (Remote Examination, Hand Lead) with drives tracking:
+  /// the tip must follow x_sd, R_sd. The errors below are only read while it is true.
+  bool task_space = false;
+  double task_space_error = 0.0;              ///< |p_tip - x_sd| [m]
+  double task_space_orientation_error = 0.0;  ///< angle of Log(R_sd R_tip^T) [rad]
 };
 
 class Monitoring {
@@ -95,6 +107,7 @@ class Monitoring {
   std::uint16_t last_homed_mask_ = 0;
   int board_silent_ = 0;
   int master_silent_ = 0;
+  int task_space_over_ = 0;  // consecutive ticks with the task-space error over its bound
 };
 
 }  // namespace remedi
