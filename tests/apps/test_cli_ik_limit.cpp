@@ -33,7 +33,8 @@ double error(const Log& log, std::size_t r) {
 
 }  // namespace
 
-TEST_CASE("ik_limit: task_space_error 0.1 s after |tip - x_sd| passed 20 mm, then safe") {
+TEST_CASE(
+    "ik_limit: task_space_error 0.1 s after |tip - x_sd| passed 20 mm and safe the next tick") {
   const fs::path out =
       fs::temp_directory_path() / ("remedi_cli_ik_limit_" + std::to_string(::getpid()));
   const auto r = runRemedi("run " + std::string(REMEDI_TEST_ROOT) + "/scenarios/ik_limit.yaml" +
