@@ -71,6 +71,8 @@ const ChannelParams& checked(const ChannelParams& p) {
   check(std::isfinite(p.drift_max_speed) && p.drift_max_speed >= 0.0, s + "drift_max_speed",
         ">= 0 m/s", p.drift_max_speed);
   check(p.wave_hold_ticks >= 0, s + "wave_hold_ticks", ">= 0", p.wave_hold_ticks);
+  check(p.feedback_timeout_ticks >= 0, s + "feedback_timeout_ticks", ">= 0",
+        p.feedback_timeout_ticks);
   const auto m = static_cast<int>(p.mode);
   check(m == 0 || m == 1, s + "mode", "direct or wave (0, 1)", m);
   return p;
@@ -82,7 +84,11 @@ Channel::Channel(const ChannelParams& params)
     : params_(checked(params)),
       frame_(params.R_S0_M0),
       forward_(params.forward, params.dt, "ChannelParams: forward"),
-      backward_(params.backward, params.dt, "ChannelParams: backward") {}
+      backward_(params.backward, params.dt, "ChannelParams: backward") {
+  // A fresh message may come as late as the jitter after the one before it.
+  feedback_timeout_ = params_.feedback_timeout_ticks +
+                      backward_.delayTicks(params_.backward.jitter) - backward_.delayTicks(0.0);
+}
 
 std::int64_t Channel::tickOf(double t) const {
   return std::llround(t / params_.dt);
@@ -121,12 +127,15 @@ const MasterEnd& Channel::masterStep(double t, const MasterSample& m) {
     if (wave) rx_v_.arrive(msg.v, fresh, dt);
     if (!fresh) return;
     f_back_ = msg.f_s;
-    master_.coupled = msg.coupled;
+    coupled_back_ = msg.coupled;
     master_.fresh = true;
     master_.received_any = true;
     master_.age = t - msg.t_send;
   });
   master_.silent_ticks = master_.fresh ? 0 : master_.silent_ticks + 1;
+  // A slave that has said nothing for too long may have decoupled: unknown is not coupled.
+  master_.timed_out = master_.received_any && master_.silent_ticks > feedback_timeout_;
+  master_.coupled = coupled_back_ && !master_.timed_out;
 
   MasterMessage out;
   out.x_m = m.x_m;
@@ -146,7 +155,7 @@ const MasterEnd& Channel::masterStep(double t, const MasterSample& m) {
     master_.f_s = -w.F_m;  // the channel pushes back on the hand with F_m
     out.u = w.u_m;
   } else {
-    master_.f_s = f_back_;
+    master_.f_s = master_.timed_out ? Vector3d::Zero() : f_back_;
   }
   forward_.send(out, tick, t);
   return master_;
@@ -181,7 +190,7 @@ const SlaveEnd& Channel::slaveStep(double t, const Vector3d& f_s_S0, bool couple
   const bool f_ok = f_s_S0.allFinite();
   const Vector3d f_M0 = f_ok ? frame_.toM0(f_s_S0) : Vector3d::Zero();
   SlaveMessage out;
-  out.f_s = f_M0;
+  out.f_s = coupled ? f_M0 : Vector3d::Zero();  // nothing to feel while not coupled
   out.coupled = coupled;
   if (wave) {
     const double b = params_.wave_impedance, r = std::sqrt(2.0 * b);

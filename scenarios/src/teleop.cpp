@@ -55,10 +55,15 @@ const TeleopTick& TeleopDriver::step(double t, const Isometry3d& X_S0_P, const V
       regulated_ ? regulated_->step(t, feedback_.force()) : hand_->step(t, feedback_.force());
   const MasterEnd& me = channel_.masterStep(t, m);
   feedback_.update(me.f_s, me.coupled);
-  const SlaveEnd& se = channel_.slaveStep(t, f_s_S0, setpoint_.coupled());
+  // The slave is coupled only in Remote Examination: after a Failure, a HOLD or any other
+  // exit the setpoint may still hold its latch, but the arm no longer follows the master, and
+  // the flag that goes back with f_s tells the device to render nothing.
+  const bool slave_coupled = remote_examination && setpoint_.coupled();
+  const SlaveEnd& se = channel_.slaveStep(t, f_s_S0, slave_coupled);
   if (remote_examination && !was_remote_) {
     setpoint_.reset(X_S0_P.translation(), X_S0_P.linear());  // a new examination: uncoupled
   }
+  if (!remote_examination && was_remote_) setpoint_.reset();  // left it: decoupled
   was_remote_ = remote_examination;
   if (remote_examination) {
     setpoint_.update(se.master, X_S0_P.translation(), X_S0_P.linear());
@@ -69,6 +74,7 @@ const TeleopTick& TeleopDriver::step(double t, const Isometry3d& X_S0_P, const V
   tick_.coupled = remote_examination && setpoint_.coupled();
   tick_.f_feedback_M0 = feedback_.force();
   tick_.x_m = m.x_m;
+  tick_.phi_m = m.phi_m;
   tick_.master_fresh = se.fresh;
   return tick_;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "remedi/controller/channel.hpp"
+#include "remedi/controller/force_feedback.hpp"
 #include "support/alloc_counter.hpp"
 
 using namespace remedi;
@@ -458,4 +459,82 @@ TEST_CASE("The channel's ticks allocate nothing, in both modes") {
     CHECK(ch.forwardStats().overflow == 0);
     CHECK(ch.backwardStats().overflow == 0);
   }
+}
+
+// Issue 12, item 5: whatever the mode, delay and jitter, once the slave says "not coupled"
+// the device renders exactly nothing within the backward link's latency + jitter; the slave
+// sends no force while not coupled; and a slave that falls silent (an outage, a dead PC) is
+// taken as not coupled after the feedback timeout, instead of its last force staying on the
+// hand.
+TEST_CASE("Not coupled: the dummy renders exactly zero within latency + jitter, both modes") {
+  for (const ChannelMode mode : {ChannelMode::kDirect, ChannelMode::kWave}) {
+    for (const double jitter : {0.0, 0.005}) {
+      ChannelParams p;
+      p.mode = mode;
+      p.forward = profile(0.02, jitter, 0.0, 3);
+      p.backward = profile(0.02, jitter, 0.0, 4);
+      Channel ch(p);
+      ForceFeedback ff;
+      MasterSample m;
+      m.pedal = true;
+      const Vector3d contact(0.0, 0.0, 8.0);  // the patient pushes up on the probe [N]
+      const int k_off = 500;                  // the slave decouples here
+      const int bound = static_cast<int>(std::ceil((0.02 + jitter) / kDt - 1e-9));
+      INFO(toString(mode) << ", jitter " << jitter);
+      for (int k = 0; k < 900; ++k) {
+        const double t = k * kDt;
+        const MasterEnd& me = ch.masterStep(t, m);
+        const Vector3d& f = ff.update(me.f_s, me.coupled);
+        if (k == k_off - 1) CHECK(f.norm() > 5.0);  // the contact was felt while coupled
+        if (k >= k_off + bound) {
+          INFO("tick " << k);
+          REQUIRE(f == Vector3d::Zero());
+          REQUIRE_FALSE(me.coupled);
+          if (mode == ChannelMode::kDirect) REQUIRE(me.f_s == Vector3d::Zero());
+        }
+        ch.slaveStep(t, contact, k < k_off);
+      }
+    }
+  }
+}
+
+TEST_CASE("A silent slave: the master takes it as not coupled after the feedback timeout") {
+  for (const ChannelMode mode : {ChannelMode::kDirect, ChannelMode::kWave}) {
+    ChannelParams p;
+    p.mode = mode;
+    p.forward = profile(0.02);
+    p.backward = profile(0.02, 0.004);
+    p.feedback_timeout_ticks = 10;
+    Channel ch(p);
+    ForceFeedback ff;
+    MasterSample m;
+    const int k_down = 400;  // the link goes down; the last message arrives ~24 ticks later
+    int last_fresh = -1;
+    std::vector<bool> zero, timed_out;
+    for (int k = 0; k < 700; ++k) {
+      if (k == k_down) ch.setLinkDown(true);
+      const MasterEnd& me = ch.masterStep(k * kDt, m);
+      if (me.fresh) last_fresh = k;
+      const Vector3d& f = ff.update(me.f_s, me.coupled);
+      if (k > 100 && k < k_down) CHECK(f.norm() > 5.0);
+      zero.push_back(f == Vector3d::Zero());
+      timed_out.push_back(me.timed_out);
+      ch.slaveStep(k * kDt, Vector3d(0, 0, 8), true);
+    }
+    INFO(toString(mode) << ": last fresh " << last_fresh);
+    REQUIRE(last_fresh > k_down);
+    // Timed out once silent for more than timeout + the jitter's 4 ticks, and from then on
+    // nothing on the hand (the wave may have run out of energy earlier: zero sooner).
+    const auto t_out = static_cast<std::size_t>(last_fresh + 10 + 4 + 1);
+    CHECK_FALSE(timed_out[t_out - 1]);
+    for (std::size_t k = t_out; k < zero.size(); ++k) {
+      INFO("tick " << k);
+      REQUIRE(timed_out[k]);
+      REQUIRE(zero[k]);
+    }
+    if (mode == ChannelMode::kDirect) CHECK_FALSE(zero[t_out - 1]);  // held until then
+  }
+  ChannelParams bad;
+  bad.feedback_timeout_ticks = -1;
+  CHECK_THROWS_WITH(Channel(bad), Contains("ChannelParams: feedback_timeout_ticks"));
 }

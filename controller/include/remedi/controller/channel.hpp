@@ -120,6 +120,10 @@ struct ChannelParams {
   double drift_gain = 1.0;        ///< lambda of the drift correction [1/s]; 0 = off
   double drift_max_speed = 0.02;  ///< bound on the correction's speed [m/s]
   int wave_hold_ticks = 20;       ///< a wave is held at most this long without news [ticks]
+  /// The master end takes a slave silent for longer than this (plus the backward link's
+  /// jitter, on the grid) as not coupled, so the device renders nothing: a silent slave may
+  /// have decoupled or failed, and a stale force must not stay on the hand [ticks].
+  int feedback_timeout_ticks = 20;
   Matrix3d R_S0_M0 = Matrix3d::Identity();  ///< the slave's f_s goes to M0 with it
   double max_delay = 5.0;                   ///< latency + jitter at most [s] (bounds the queues)
   double dt = 0.001;                        ///< tick period [s]
@@ -128,7 +132,10 @@ struct ChannelParams {
 /// What the master end knows after masterStep().
 struct MasterEnd {
   Vector3d f_s = Vector3d::Zero();  ///< f_s* [N] in M0: direct: latest f_s; wave: -F_m
-  bool coupled = false;             ///< the slave's latest flag
+  /// The slave's latest flag, and false once the slave has been silent for longer than the
+  /// feedback timeout: render f_s only while it is true.
+  bool coupled = false;
+  bool timed_out = false;           ///< silent for longer than the feedback timeout
   bool fresh = false;               ///< a newer slave message arrived this tick
   bool received_any = false;
   std::int64_t silent_ticks = 0;  ///< ticks since the last fresh message (or the start)
@@ -172,7 +179,8 @@ class Channel {
   /// master sample (M0). Allocation-free, never throws.
   const MasterEnd& masterStep(double t, const MasterSample& master_M0);
   /// Slave end of one tick (after masterStep of the same tick): delivers the master's
-  /// messages due, reconstructs x_m*, then sends f_s [N] (S0; ignored while decoupled).
+  /// messages due, reconstructs x_m*, then sends f_s [N] (S0) and the coupled flag; while
+  /// not coupled the message carries zero force (and, in wave mode, F_e = 0).
   const SlaveEnd& slaveStep(double t, const Vector3d& f_s_S0, bool coupled);
 
   const MasterEnd& master() const { return master_; }
@@ -212,6 +220,8 @@ class Channel {
   Vector3d x_star_ = Vector3d::Zero();  // slave's reconstructed x_m [m]
   bool x_star_valid_ = false;
   Vector3d f_back_ = Vector3d::Zero();  // direct: latest f_s received [N]
+  bool coupled_back_ = false;           // the latest slave flag received
+  std::int64_t feedback_timeout_ = 0;   // [ticks], jitter included
   std::int64_t start_tick_master_ = 0, start_tick_slave_ = 0;
   bool master_started_ = false, slave_started_ = false;
 };

@@ -37,6 +37,7 @@ struct TeleopTick {
   bool coupled = false;
   Vector3d f_feedback_M0 = Vector3d::Zero();  ///< f_s* on the dummy [N]
   Vector3d x_m = Vector3d::Zero();            ///< the hand's dummy position [m], M0
+  Vector3d phi_m = Vector3d::Zero();          ///< its Euler angles of eq (11) [rad], M0
   bool master_fresh = true;
 };
 
