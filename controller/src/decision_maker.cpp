@@ -229,6 +229,7 @@ const DecisionOutputs& DecisionMaker::step(const DecisionInputs& in) {
     out_.command_rejected = true;
     ++rejected_;
     last_rejected_ = cmd;
+    last_rejected_state_ = s;
   }
   setModes();
   return out_;

@@ -116,6 +116,18 @@ const char* toString(Compare c) {
   return "?";
 }
 
+const char* toString(SummaryBound b) {
+  switch (b) {
+    case SummaryBound::kMax:
+      return "max";
+    case SummaryBound::kMin:
+      return "min";
+    case SummaryBound::kEquals:
+      return "equals";
+  }
+  return "?";
+}
+
 bool isPerJointSignal(const std::string& signal) {
   return signal == "following_error" || signal == "q" || signal == "qd" || signal == "tau";
 }
@@ -129,6 +141,7 @@ ExpectationChecker::ExpectationChecker(const std::vector<ExpectationSpec>& specs
     : specs_(specs), acc_(specs.size()) {
   for (std::size_t e = 0; e < specs.size(); ++e) {
     const ExpectationSpec& s = specs[e];
+    if (!s.summary.empty()) continue;  // judged on summary.json, not on the rows
     acc_[e].cond = mainCondition(s);
     if (s.text || isConditionStat(s.stat)) continue;
     if (isPerJointSignal(s.signal)) {
@@ -200,6 +213,7 @@ void ExpectationChecker::updateCondition(const ExpectationSpec& s, Acc& a, std::
 void ExpectationChecker::update(std::int64_t tick, const LogRow& row) {
   for (std::size_t e = 0; e < specs_.size(); ++e) {
     const ExpectationSpec& s = specs_[e];
+    if (!s.summary.empty()) continue;
     Acc& a = acc_[e];
     const bool at_now = tick == s.at_tick;
     const bool in_window = tick >= s.from_tick && tick <= s.to_tick;
@@ -248,6 +262,14 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
     ExpectationResult r;
     r.name = s.name;
     r.unit = siSuffix(s.dim);
+    if (!s.summary.empty()) {  // a placeholder: judgeSummaryExpectations() fills it in
+      r.value = kNaN;
+      r.limit = s.limit;
+      r.unit = "";
+      r.detail = "summary.json " + s.summary + ": not judged yet";
+      out.push_back(r);
+      continue;
+    }
     if (isConditionStat(s.stat)) {
       auto secs = [](std::int64_t t) { return t >= 0 ? static_cast<double>(t) * kTick : kNaN; };
       r.unit = "s";

@@ -8,7 +8,7 @@
 namespace remedi::scenarios {
 namespace {
 
-constexpr std::size_t kMaxRowBytes = 4096;  // 65 numbers of <= 16 chars, two short names
+constexpr std::size_t kMaxRowBytes = 4096;  // 79 numbers of <= 16 chars, two short names
 
 std::array<ColumnInfo, col::kCount> makeColumns() {
   std::array<ColumnInfo, col::kCount> c{};
@@ -49,6 +49,15 @@ std::array<ColumnInfo, col::kCount> makeColumns() {
     c[col::kXm + i] = {kXm[i], Dimension::kLength};
     c[col::kFm + i] = {kFm[i], Dimension::kForce};
   }
+  static const char* const kXmQ[] = {"xm_qw", "xm_qx", "xm_qy", "xm_qz"};
+  for (int i = 0; i < 4; ++i) c[col::kXmQ + i] = {kXmQ[i], Dimension::kNone};
+  static const char* const kFtRaw[] = {"ftraw_fx", "ftraw_fy", "ftraw_fz",
+                                       "ftraw_mx", "ftraw_my", "ftraw_mz"};
+  for (int i = 0; i < 6; ++i)
+    c[col::kFtRaw + i] = {kFtRaw[i], i < 3 ? Dimension::kForce : Dimension::kTorque};
+  static const char* const kFkQd[] = {"fkqd_x", "fkqd_y", "fkqd_z"};
+  for (int i = 0; i < 3; ++i) c[col::kFkQd + i] = {kFkQd[i], Dimension::kLength};
+  c[col::kRccsRefused] = {"rccs_refused", Dimension::kNone};
   return c;
 }
 

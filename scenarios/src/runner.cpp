@@ -168,6 +168,11 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
   }
   driver_.start(sc_);
   if (sc_.pc_side == PcSide::kArmManager) arm_ = std::make_unique<ArmDriver>(sc_);
+  // At most one refusal per rccs event: the list never grows inside the tick.
+  std::size_t rccs_events = 0;
+  for (const TimedEvent& e : sc_.timeline)
+    rccs_events += std::holds_alternative<RccsEvent>(e.action) ? 1 : 0;
+  refusals_.reserve(rccs_events);
   teleop_metrics_.from = sc_.master.metrics_from;
   teleop_metrics_.until = std::min(sc_.master.metrics_until, sc_.duration_s);
 }
@@ -279,8 +284,27 @@ void ScenarioRun::fillRow() {
     v[col::kQd + j] = cmd_.q_sd[j];
     v[col::kTau + j] = state_.tau_d[j];
   }
-  forwardKinematics(*sc_.model, state_.q_s, kin_);
-  putPose(v, col::kTip, kin_.X_S0_P.translation(), kin_.X_S0_P.linear());
+  // The tip from FK(q): the arm manager's controller has it (fb.q_s is state_.q_s); the
+  // joint-level bench computes it here.
+  if (arm_) {
+    const Isometry3d& X = arm_->outputs().X_S0_P;
+    putPose(v, col::kTip, X.translation(), X.linear());
+  } else {
+    forwardKinematics(*sc_.model, state_.q_s, kin_);
+    putPose(v, col::kTip, kin_.X_S0_P.translation(), kin_.X_S0_P.linear());
+  }
+  // FK(q_sd) of the command sent: the IK holds FK at its q_sd, which is the command unless
+  // another mode (or the safety stage) set q_sd; only then one FK here.
+  const InverseKinematics* ik = arm_ ? &arm_->controller().ik() : nullptr;
+  if (ik && ik->q_sd() == cmd_.q_sd) {
+    for (int i = 0; i < 3; ++i) v[col::kFkQd + i] = ik->data().X_S0_P.translation()[i];
+  } else {
+    forwardKinematics(*sc_.model, cmd_.q_sd, kin_);
+    for (int i = 0; i < 3; ++i) v[col::kFkQd + i] = kin_.X_S0_P.translation()[i];
+  }
+  for (int i = 0; i < 6; ++i) v[col::kFtRaw + i] = state_.ft.wrench_ft[i];  // as the board sent it
+  v[col::kRccsRefused] =
+      arm_ ? static_cast<double>(arm_->controller().decisionMaker().rejectedCommands()) : kNaN;
   for (int i = 0; i < 7; ++i) v[col::kRef + i] = v[col::kSd + i] = kNaN;
   for (int i = 0; i < 6; ++i) v[col::kF + i] = kNaN;
   if (arm_) {
@@ -306,6 +330,16 @@ void ScenarioRun::fillRow() {
     v[col::kXm + i] = teleop ? teleop->tick().x_m[i] : kNaN;
     v[col::kFm + i] = teleop ? teleop->tick().f_feedback_M0[i] : kNaN;
   }
+  if (teleop) {  // R_M0_m = R_z R_y R_x of eq (11), as a quaternion w first, w >= 0
+    Eigen::Quaterniond q(rotationFromEuler(teleop->tick().phi_m));
+    if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+    v[col::kXmQ + 0] = q.w();
+    v[col::kXmQ + 1] = q.x();
+    v[col::kXmQ + 2] = q.y();
+    v[col::kXmQ + 3] = q.z();
+  } else {
+    for (int i = 0; i < 4; ++i) v[col::kXmQ + i] = kNaN;
+  }
   v[col::kEstop] = state_.input(digital_inputs::kEmergencyButton) ? 1.0 : 0.0;
   v[col::kArmSecured] = state_.input(digital_inputs::kArmSecured) ? 1.0 : 0.0;
   v[col::kDrives] = !std::isnan(truth_.drives) ? truth_.drives : state_.allEnabled() ? 1.0 : 0.0;
@@ -328,6 +362,12 @@ void ScenarioRun::accumulateMetrics() {
     metrics_.following_error_max_abs[j] =
         std::max(metrics_.following_error_max_abs[j], std::abs(e));
     metrics_.tau_max_abs[j] = std::max(metrics_.tau_max_abs[j], std::abs(row_.v[col::kTau + j]));
+  }
+  if (arm_) {
+    const DecisionMaker& dm = arm_->controller().decisionMaker();
+    if (dm.outputs().command_rejected && refusals_.size() < refusals_.capacity()) {
+      refusals_.push_back({row_.v[col::kT], dm.lastRejected(), dm.lastRejectedState()});
+    }
   }
   if (const TeleopDriver* teleop = arm_ ? arm_->teleop() : nullptr) {
     const auto& v = row_.v;
@@ -365,6 +405,14 @@ RunResult ScenarioRun::finish() {
     r.has_link = true;
     r.link = *options_.link_stats;
   }
+  if (arm_) {
+    r.has_rccs = true;
+    r.rccs_refused = arm_->controller().decisionMaker().rejectedCommands();
+    r.rccs_refusals = refusals_;
+  }
+  judgeSummaryExpectations(sc_, r);  // the summary: kind, on the values written below
+  r.passed = !interrupted_ && csv_->ok();
+  for (const auto& e : r.expectations) r.passed = r.passed && e.passed;
   writeTextFile(std::filesystem::path(options_.out_dir) / "summary.json", summaryJson(sc_, r));
   if (!csv_->ok()) {
     throw std::runtime_error(options_.out_dir +

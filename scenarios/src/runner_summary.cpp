@@ -80,9 +80,57 @@ nlohmann::json teleopJson(const Scenario& sc, const TeleopMetrics& m) {
   };
 }
 
-}  // namespace
+nlohmann::json rccsJson(const RunResult& r) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const RccsRefusal& f : r.rccs_refusals) {
+    list.push_back({{"t", f.t}, {"command", toString(f.command)}, {"state", stateName(f.state)}});
+  }
+  return {{"refused", r.rccs_refused}, {"refused_commands", list}};
+}
 
-std::string summaryJson(const Scenario& sc, const RunResult& r) {
+// Every number, boolean or null of `j` by path: "a.b", "a.b[2]" (arrays indexed from 0).
+// Strings are names, not values, and are left out.
+void collectPaths(const nlohmann::json& j, const std::string& path, std::vector<std::string>& out) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      collectPaths(it.value(), path.empty() ? it.key() : path + "." + it.key(), out);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i)
+      collectPaths(j[i], path + "[" + std::to_string(i) + "]", out);
+  } else if (!j.is_string()) {
+    out.push_back(path);
+  }
+}
+
+// The value at `path` ("a.b[2].c"), or null when there is none.
+const nlohmann::json* lookup(const nlohmann::json& j, const std::string& path) {
+  const nlohmann::json* at = &j;
+  std::size_t i = 0;
+  while (i < path.size()) {
+    if (path[i] == '[') {
+      const std::size_t close = path.find(']', i);
+      if (close == std::string::npos || !at->is_array()) return nullptr;
+      const std::string digits = path.substr(i + 1, close - i - 1);
+      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
+        return nullptr;
+      const std::size_t n = std::stoul(digits);
+      if (n >= at->size()) return nullptr;
+      at = &(*at)[n];
+      i = close + 1;
+      if (i < path.size() && path[i] == '.') ++i;
+      continue;
+    }
+    const std::size_t end = path.find_first_of(".[", i);
+    const std::string key = path.substr(i, end == std::string::npos ? end : end - i);
+    if (!at->is_object() || !at->contains(key)) return nullptr;
+    at = &(*at)[key];
+    i = end == std::string::npos ? path.size() : end;
+    if (i < path.size() && path[i] == '.') ++i;
+  }
+  return at;
+}
+
+nlohmann::json summaryObject(const Scenario& sc, const RunResult& r) {
   nlohmann::json expectations = nlohmann::json::array();
   for (const ExpectationResult& e : r.expectations) {
     nlohmann::json j = {{"name", e.name}, {"passed", e.passed}, {"value", numberOrNull(e.value)}};
@@ -126,7 +174,57 @@ std::string summaryJson(const Scenario& sc, const RunResult& r) {
   out["pc_side"] = toString(sc.pc_side);
   if (r.has_link) out["link"] = linkJson(r.link);
   if (r.has_teleop) out["teleop"] = teleopJson(sc, r.teleop);
-  return out.dump(2) + "\n";
+  if (r.has_rccs) out["rccs"] = rccsJson(r);
+  return out;
+}
+
+}  // namespace
+
+std::string summaryJson(const Scenario& sc, const RunResult& r) {
+  return summaryObject(sc, r).dump(2) + "\n";
+}
+
+std::vector<std::string> summaryValuePaths(const Scenario& sc) {
+  RunResult r;  // every block this scenario's summary can have; --hal's link included
+  r.has_link = true;
+  r.has_teleop = sc.master.enabled;
+  r.has_rccs = sc.pc_side == PcSide::kArmManager;
+  nlohmann::json j = summaryObject(sc, r);
+  j.erase("expectations");  // the verdicts are not values to judge
+  std::vector<std::string> out;
+  collectPaths(j, "", out);
+  return out;
+}
+
+void judgeSummaryExpectations(const Scenario& sc, RunResult& r) {
+  const nlohmann::json j = summaryObject(sc, r);
+  for (std::size_t i = 0; i < sc.expectations.size() && i < r.expectations.size(); ++i) {
+    const ExpectationSpec& s = sc.expectations[i];
+    if (s.summary.empty()) continue;
+    ExpectationResult& e = r.expectations[i];
+    const nlohmann::json* v = lookup(j, s.summary);
+    e.value = !v                ? NAN
+              : v->is_boolean() ? (v->get<bool>() ? 1.0 : 0.0)
+              : v->is_number()  ? v->get<double>()
+                                : NAN;
+    e.limit = s.limit;
+    e.unit = "";
+    switch (s.summary_bound) {
+      case SummaryBound::kMax:
+        e.passed = e.value <= s.limit;
+        break;
+      case SummaryBound::kMin:
+        e.passed = e.value >= s.limit;
+        break;
+      case SummaryBound::kEquals:
+        e.passed = std::abs(e.value - s.limit) <= s.tolerance;
+        break;
+    }
+    e.detail = "summary.json " + s.summary +
+               (!v             ? ": not in this run's summary"
+                : v->is_null() ? ": null"
+                               : "");
+  }
 }
 
 }  // namespace remedi::scenarios

@@ -218,6 +218,15 @@ void emitCondition(YAML::Emitter& out, const Condition& c) {
 void emitExpectation(YAML::Emitter& out, const ExpectationSpec& e) {
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << e.name;
+  if (!e.summary.empty()) {  // summary: PATH, its bound, the tolerance with equals
+    out << YAML::Key << "summary" << YAML::Value << e.summary;
+    out << YAML::Key << toString(e.summary_bound) << YAML::Value << num(e.limit);
+    if (e.summary_bound == SummaryBound::kEquals) {
+      out << YAML::Key << "tolerance" << YAML::Value << num(e.tolerance);
+    }
+    out << YAML::EndMap;
+    return;
+  }
   out << YAML::Key << "signal" << YAML::Value << e.signal;
   if (e.joints) emitJoints(out, e.joints);
   out << YAML::Key << "stat" << YAML::Value << toString(e.stat);

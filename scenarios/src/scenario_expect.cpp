@@ -1,7 +1,11 @@
 // expect: the checks judged at the end of a run (expectation.hpp evaluates them).
 #include <limits>
 
+#include <algorithm>
+#include <regex>
+
 #include "remedi/controller/monitoring.hpp"
+#include "remedi/scenarios/runner.hpp"
 #include "remedi/scenarios/runner_state.hpp"
 #include "remedi/scenarios/scenario_parse.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
@@ -15,8 +19,10 @@ std::string signalList() {
   return "following_error, q, qd, tau (per joint, with joints), state, fault, a numeric "
          "column of log.csv (t, q1..q7, qd1..qd7, tau1..tau7, tip_x..tip_qz, ref_x..ref_qz, "
          "sd_x..sd_qz, f_x..m_z, fc_x..fc_z, indent, pedal, coupled, estop, arm_secured, "
-         "drives, brakes), norm(G) or distance(G, H) with G, H one of tip, ref, sd (positions), "
-         "f, fc (forces), m (moments)";
+         "drives, brakes, xm_x..xm_z, fm_x..fm_z, xm_qw..xm_qz, ftraw_fx..ftraw_mz, "
+         "fkqd_x..fkqd_z, rccs_refused), norm(G) or distance(G, H) with G, H one of tip, ref, "
+         "sd, fkqd (positions, S0), xm (M0), f, fc (forces, S0), fm (M0), ftraw (F/T frame), m "
+         "(moments); or, instead of a signal, summary: a path of summary.json";
 }
 
 // Vector groups of three columns for norm() and distance().
@@ -26,9 +32,11 @@ struct Group {
   Dimension dim;
 };
 constexpr Group kGroups[] = {
-    {"tip", col::kTip, Dimension::kLength}, {"ref", col::kRef, Dimension::kLength},
-    {"sd", col::kSd, Dimension::kLength},   {"f", col::kF, Dimension::kForce},
-    {"m", col::kF + 3, Dimension::kTorque}, {"fc", col::kFc, Dimension::kForce},
+    {"tip", col::kTip, Dimension::kLength},   {"ref", col::kRef, Dimension::kLength},
+    {"sd", col::kSd, Dimension::kLength},     {"f", col::kF, Dimension::kForce},
+    {"m", col::kF + 3, Dimension::kTorque},   {"fc", col::kFc, Dimension::kForce},
+    {"xm", col::kXm, Dimension::kLength},     {"fm", col::kFm, Dimension::kForce},
+    {"fkqd", col::kFkQd, Dimension::kLength}, {"ftraw", col::kFtRaw, Dimension::kForce},
 };
 
 const Group* findGroup(std::string name) {
@@ -222,8 +230,64 @@ bool isConditionStat(Stat s) {
          s == Stat::kInOrder;
 }
 
+// `summary: PATH` with exactly one of max, min, equals (+ tolerance), inclusive, in the units
+// the summary's key names (counts, _s, _N, _mm ...): a value of summary.json after the run.
+ExpectationSpec parseSummary(const Source& src, const YAML::Node& node, const std::string& path,
+                             const Scenario& sc) {
+  const MapReader r(src, node, path, {"name", "summary", "max", "min", "equals", "tolerance"});
+  ExpectationSpec e;
+  const YAML::Node p = r.get("summary");
+  if (!p.IsScalar() || p.Scalar().empty()) {
+    r.fail("summary", "a path of summary.json (rccs.refused, teleop.forward_link.lost ...)",
+           describe(p));
+  }
+  e.summary = p.Scalar();
+  const std::vector<std::string> paths = summaryValuePaths(sc);
+  if (std::find(paths.begin(), paths.end(), e.summary) == paths.end()) {
+    // The list, arrays folded: metrics.tau_max_abs_Nm[i] for [0] .. [6].
+    std::vector<std::string> names;
+    const std::regex index(R"(\[[0-9]+\])");
+    for (const std::string& q : paths) {
+      std::string folded = std::regex_replace(q, index, "[i]");
+      if (std::find(names.begin(), names.end(), folded) == names.end()) names.push_back(folded);
+    }
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    r.fail("summary",
+           "a number of this scenario's summary.json by path (arrays from [0]; link only with "
+           "--hal): " +
+               list,
+           "'" + e.summary + "'");
+  }
+  const int n = r.has("max") + r.has("min") + r.has("equals");
+  if (n != 1) {
+    if (n == 0) r.failMissing("max", "exactly one of max, min or equals");
+    r.fail(r.has("max") ? "max" : "min", "exactly one of max, min or equals", "more than one");
+  }
+  const char* which = r.has("max") ? "max" : r.has("min") ? "min" : "equals";
+  e.summary_bound = r.has("max")   ? SummaryBound::kMax
+                    : r.has("min") ? SummaryBound::kMin
+                                   : SummaryBound::kEquals;
+  e.limit = r.number(which, -kInf, kInf);
+  if (r.has("tolerance")) {
+    if (e.summary_bound != SummaryBound::kEquals) {
+      r.fail("tolerance", "a tolerance only with equals", "one with " + std::string(which));
+    }
+    e.tolerance = r.number("tolerance", 0.0, kInf);
+  }
+  e.signal = "summary";
+  e.from_s = 0.0;
+  e.to_s = sc.duration_s;
+  e.from_tick = e.to_tick = e.at_tick = -1;  // never accumulated
+  std::string name = "summary " + e.summary + " " + which + " " + formatNumber(e.limit);
+  if (e.tolerance > 0.0) name += " +- " + formatNumber(e.tolerance);
+  e.name = r.has("name") ? r.string("name") : name;
+  return e;
+}
+
 ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::string& path,
                          const Scenario& sc) {
+  if (node.IsMap() && node["summary"].IsDefined()) return parseSummary(src, node, path, sc);
   const MapReader r(src, node, path,
                     {"name", "signal", "joints", "stat", "at", "from", "to", "below@any",
                      "above@any", "equals@any", "tolerance@any", "since", "within", "when"});

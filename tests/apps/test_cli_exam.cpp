@@ -129,6 +129,11 @@ TEST_CASE("abdominal_exam: the whole examination, its acceptance from log.csv", 
   CHECK(log(log.at(41.0), "coupled") == 1.0);
   CHECK((tip(log, log.at(40.4)) - tip(log, log.at(38.2))).norm() < 5e-3);  // the dummy moved 3 cm
   CHECK(log.norm3(log.at(40.4), "fc") > 3.0);
+  // Not coupled (the clutch, the lift-off, Hold Pose, Parking): nothing on the dummy after
+  // the channel's 2 ticks (no latency).
+  double first_bad = -1.0;
+  CHECK(remedi::test::forceWhileUncoupled(log, 0.002, first_bad) == 0);
+  INFO("first force while uncoupled at " << first_bad << " s");
   // Lift-off before parking.
   for (std::size_t r = log.at(48.0); r < parking; ++r) REQUIRE(log.norm3(r, "fc") == 0.0);
   // Drives off and brakes on at the end.

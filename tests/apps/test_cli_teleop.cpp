@@ -201,6 +201,87 @@ TEST_CASE("Link outages: a short one is held, a long one is master_silent and Fa
   });
   CHECK(safe - first_fault <= 2);
   CHECK(log.state.back() == "Failure");
+  // Issue 12: after the Failure the dummy renders nothing (20 ms latency). The link is down
+  // until 10 s: the master end times the silent slave out instead of keeping its last force.
+  double first_bad = -1.0;
+  CHECK(remedi::test::forceWhileUncoupled(log, 0.022, first_bad) == 0);
+  INFO("first force while uncoupled at " << first_bad << " s");
+  for (std::size_t r = log.at(9.1); r < log.rows(); ++r) REQUIRE(log.norm3(r, "fm") == 0.0);
+}
+
+TEST_CASE("teleop_failure_feedback: nothing on the dummy uncoupled; a refused command counted",
+          "[cli][teleop][watchdog]") {
+  const Log log = run(scenarioPath("teleop_failure_feedback.yaml"), "teleop_failure_feedback");
+  // Wave channel, 50 ms + up to 5 ms each way: the clutch (3.5-4 s) and the Failure (6 s).
+  double first_bad = -1.0;
+  const std::size_t bad = remedi::test::forceWhileUncoupled(log, 0.057, first_bad);
+  INFO(bad << " rows with a force while uncoupled, the first at " << first_bad << " s");
+  CHECK(bad == 0);
+  CHECK(log.norm3(log.at(3.4), "fm") > 1.5);  // felt while coupled
+  CHECK(log.norm3(log.at(5.9), "fm") > 1.5);
+  CHECK(log(log.at(6.0), "coupled") == 1.0);  // the Failure's own row, then uncoupled
+  CHECK(log(log.at(6.001), "coupled") == 0.0);
+  CHECK(log.state[log.at(6.0)] == "Failure");
+  // What the stop looks like on the sensor: the raw sample (F/T frame, as the board sent it)
+  // jumps at the tick after the Failure by far more than the contact's 6 N, which the 30 Hz
+  // filter turns into the processed force's swing against the contact.
+  const auto raw = [&log](std::size_t r) {
+    return Eigen::Vector3d(log(r, "ftraw_fx"), log(r, "ftraw_fy"), log(r, "ftraw_fz"));
+  };
+  double raw_jump = 0.0;
+  for (std::size_t r = log.at(6.0); r <= log.at(6.01); ++r)
+    raw_jump = std::max(raw_jump, (raw(r) - raw(log.at(5.99))).norm());
+  INFO("raw F/T jump after the Failure: " << raw_jump << " N");
+  CHECK(raw_jump > 20.0);
+  // FK(q_sd): in Remote Examination the IK's q_sd puts the tip on x_sd (closed-loop IK);
+  // with the drives off q_sd follows q, so FK(q_sd) is the measured tip, exactly.
+  for (std::size_t r = log.at(1.0); r < log.at(6.0); r += 50) {
+    INFO("t = " << log(r, "t"));
+    CHECK(log.dist3(r, "fkqd", "sd") < 1e-3);
+  }
+  for (std::size_t r = log.at(6.01); r < log.rows(); r += 50)
+    CHECK(log.dist3(r, "fkqd", "tip") == 0.0);
+  // The dummy's orientation: the hand keeps euler (0, 0, 0), the identity quaternion.
+  CHECK(log(log.at(3.0), "xm_qw") == 1.0);
+  CHECK(log(log.at(3.0), "xm_qx") == 0.0);
+  // The refused HAND_LEAD: the log's count steps at 5 s, summary.json lists it.
+  CHECK(log(log.at(4.999), "rccs_refused") == 0.0);
+  CHECK(log(log.at(5.0), "rccs_refused") == 1.0);
+  CHECK(log(log.rows() - 1, "rccs_refused") == 1.0);
+  const auto s = summary("teleop_failure_feedback");
+  CHECK(s["rccs"]["refused"] == 1);
+  REQUIRE(s["rccs"]["refused_commands"].size() == 1);
+  CHECK(s["rccs"]["refused_commands"][0]["t"].get<double>() == 5.0);
+  CHECK(s["rccs"]["refused_commands"][0]["command"] == "HAND_LEAD");
+  CHECK(s["rccs"]["refused_commands"][0]["state"] == "Active.RemoteExamination");
+  bool judged = false;
+  for (const auto& e : s["expectations"]) {
+    if (e["name"] != "one refused command in summary.json") continue;
+    judged = true;
+    CHECK(e["passed"] == true);
+    CHECK(e["value"].get<double>() == 1.0);
+  }
+  CHECK(judged);
+  // The same expectation the other way fails the run (exit 1), with its value.
+  const fs::path out = tmpDir() / "refused_max0";
+  const auto r =
+      runRemedi("run " + scenarioPath("teleop_failure_feedback.yaml") + " --out " + out.string() +
+                " --quiet --set 'expect=[{summary: rccs.refused, "
+                "max: 0}, {summary: teleop.couplings, min: 2}]'");
+  CHECK(r.status == 1);
+  const auto s2 = nlohmann::json::parse(slurp(out / "summary.json"));
+  REQUIRE(s2["expectations"].size() == 2);
+  CHECK(s2["expectations"][0]["passed"] == false);
+  CHECK(s2["expectations"][0]["value"].get<double>() == 1.0);
+  CHECK(s2["expectations"][1]["passed"] == true);  // pressed at 0.5 s and 4 s
+  CHECK(s2["expectations"][1]["value"].get<double>() == 2.0);
+  // An unknown summary path is an input error: exit 2, file, line and key.
+  const fs::path bad_file = tmpDir() / "bad_summary.yaml";
+  std::ofstream(bad_file) << "name: bad_summary\nduration: 1\nexpect:\n"
+                             "  - {summary: teleop.watchdog_trips, max: 0}\n";
+  const auto rb = runRemedi("run " + bad_file.string() + " --out " + (tmpDir() / "bs").string());
+  CHECK(rb.status == 2);
+  CHECK_THAT(rb.err, Contains("bad_summary.yaml:4: expect[0].summary") && Contains("rccs.refused"));
 }
 
 TEST_CASE("master: errors name the file, line and key and exit 2", "[cli][teleop][errors]") {

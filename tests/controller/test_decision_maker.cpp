@@ -219,8 +219,21 @@ TEST_CASE("Row 28: commands that do not apply are rejected and change nothing") 
       CHECK(out.command_rejected);
       CHECK(dm.rejectedCommands() == 1);
       CHECK(dm.lastRejected() == command);
+      CHECK(dm.lastRejectedState() == state);
     }
   }
+}
+
+TEST_CASE("Row 28: a command refused in the tick a fault wins is reported in the old state") {
+  DecisionMaker dm = reach(S::kRemoteExamination);
+  DecisionInputs in = healthy();
+  in.fault = true;            // row 2 fires this tick ...
+  in.command = C::kHandLead;  // ... and HAND_LEAD applies neither here nor there
+  const DecisionOutputs& out = dm.step(in);
+  CHECK(out.state == S::kFailure);
+  CHECK(out.command_rejected);
+  CHECK(dm.lastRejected() == C::kHandLead);
+  CHECK(dm.lastRejectedState() == S::kRemoteExamination);
 }
 
 TEST_CASE("Each state's c_ts and c_js") {

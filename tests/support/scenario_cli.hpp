@@ -60,4 +60,27 @@ inline Turn turnBetween(const Log& log, std::size_t a, std::size_t b, int k = 0)
   return {aa.angle(), std::acos(std::min(1.0, std::abs(aa.axis().dot(R0.col(k)))))};
 }
 
+/// Rows at which the dummy renders a force (fm != 0) although the slave has not been coupled
+/// (coupled = 0) for longer than `lag` [s], the channel's backward latency + jitter + 2
+/// ticks (issue 12): at most that long may the device still render what was sent before.
+/// Returns the number of such rows; `first` is set to the first one's time [s] (or -1).
+inline std::size_t forceWhileUncoupled(const Log& log, double lag, double& first) {
+  std::size_t bad = 0;
+  first = -1.0;
+  double since = -1.0;  // start of the current uncoupled run [s]
+  for (std::size_t r = 0; r < log.rows(); ++r) {
+    const double t = log(r, "t");
+    if (log(r, "coupled") != 0.0) {
+      since = -1.0;
+      continue;
+    }
+    if (since < 0.0) since = t;
+    const bool rendering = log(r, "fm_x") != 0.0 || log(r, "fm_y") != 0.0 || log(r, "fm_z") != 0.0;
+    if (t - since > lag + 1e-9 && rendering) {
+      if (bad++ == 0) first = t;
+    }
+  }
+  return bad;
+}
+
 }  // namespace remedi::test

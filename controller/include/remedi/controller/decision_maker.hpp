@@ -95,6 +95,9 @@ class DecisionMaker {
   ArmState state() const { return out_.state; }
   std::uint32_t rejectedCommands() const { return rejected_; }
   RccsCommand lastRejected() const { return last_rejected_; }
+  /// The state the last rejected command was refused in (the state before this tick's
+  /// step: a tick may refuse a command and then enter Failure by row 1 or 2).
+  ArmState lastRejectedState() const { return last_rejected_state_; }
 
  private:
   void enter(ArmState s, std::uint8_t row);
@@ -104,6 +107,7 @@ class DecisionMaker {
   bool stopped_ = false;  // Shutdown: the arm has come to rest, drives may go off
   std::uint32_t rejected_ = 0;
   RccsCommand last_rejected_ = RccsCommand::kNone;
+  ArmState last_rejected_state_ = ArmState::kStartup;
 };
 
 }  // namespace remedi

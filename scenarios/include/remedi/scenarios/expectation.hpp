@@ -70,9 +70,19 @@ struct Condition {
   bool holds(const LogRow& row) const;
 };
 
+/// The bound of a `summary:` expectation, inclusive: value <= max, >= min, or within the
+/// tolerance of equals.
+enum class SummaryBound : std::uint8_t { kMax, kMin, kEquals };
+const char* toString(SummaryBound b);
+
 /// One expectation, resolved: SI units, ticks computed.
 struct ExpectationSpec {
   std::string name;
+  /// The `summary:` kind: a summary.json value by path ("rccs.refused",
+  /// "teleop.forward_link.lost", "metrics.tau_max_abs_Nm[2]"), judged after the run against
+  /// summary_bound with limit (and tolerance); empty for the log's signals.
+  std::string summary;
+  SummaryBound summary_bound = SummaryBound::kMax;
   std::string signal;       ///< as written: following_error, q, qd, tau, a column, state, fault
   std::uint8_t joints = 0;  ///< per-joint signals: bit i = joint i+1; 0 otherwise
   bool text = false;        ///< state or fault

@@ -35,7 +35,11 @@ inline constexpr int kDrives = 57;
 inline constexpr int kBrakes = 58;
 inline constexpr int kXm = 59;  ///< xm_x, _y, _z: the dummy probe's position x_m [m], M0
 inline constexpr int kFm = 62;  ///< fm_x, _y, _z: force f_s* rendered on the dummy [N], M0
-inline constexpr int kCount = 65;
+inline constexpr int kXmQ = 65;          ///< xm_qw, _qx, _qy, _qz: the dummy's orientation R_M0_m
+inline constexpr int kFtRaw = 69;        ///< ftraw_fx .. ftraw_mz: the F/T sample as read [N, N m]
+inline constexpr int kFkQd = 75;         ///< fkqd_x, _y, _z: the tip at q_sd, FK(q_sd) [m], S0
+inline constexpr int kRccsRefused = 78;  ///< RCCS commands refused so far (row 28) [-]
+inline constexpr int kCount = 79;
 }  // namespace col
 
 struct ColumnInfo {

@@ -89,6 +89,13 @@ struct RunMetrics {
   int physics_warnings = 0;                             ///< PlantSide::warningCount()
 };
 
+/// An RCCS command the decision maker refused (docs/decision-maker.md row 28).
+struct RccsRefusal {
+  double t = 0.0;  ///< [s]
+  RccsCommand command = RccsCommand::kNone;
+  ArmState state = ArmState::kStartup;  ///< the state it was refused in
+};
+
 struct RunResult {
   bool passed = false;
   bool interrupted = false;
@@ -103,6 +110,9 @@ struct RunResult {
   hal::UdpLinkStats link;  ///< with has_link: RunOptions::link_stats at the end
   bool has_teleop = false;
   TeleopMetrics teleop;  ///< with has_teleop (a master: section): summary.json "teleop"
+  bool has_rccs = false;  ///< the arm manager ran: summary.json "rccs"
+  std::uint32_t rccs_refused = 0;
+  std::vector<RccsRefusal> rccs_refusals;  ///< every refusal, in time order
 };
 
 /// One run over a board. Construction checks the scenario against the board and
@@ -153,6 +163,7 @@ class ScenarioRun {
   Vector7d fe_sum_sq_ = Vector7d::Zero();
   RunMetrics metrics_;
   TeleopMetrics teleop_metrics_;
+  std::vector<RccsRefusal> refusals_;  // capacity: the timeline's rccs events, never grown
   std::chrono::steady_clock::time_point wall_start_;
   double cpu_start_ = 0.0;  // [s]
 };
@@ -167,5 +178,13 @@ RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSid
 
 /// summary.json's text.
 std::string summaryJson(const Scenario& sc, const RunResult& r);
+/// The paths ("rccs.refused", "teleop.forward_link.lost", "metrics.tau_max_abs_Nm[2]") of
+/// every number, boolean or null summary.json can hold for this scenario (the `link` block
+/// of --hal included): what a `summary:` expectation may name.
+std::vector<std::string> summaryValuePaths(const Scenario& sc);
+/// Judges the scenario's `summary:` expectations on the summary of `r` (their placeholders
+/// in r.expectations are replaced). A path missing from this run's summary (link without
+/// --hal), or a null there, fails.
+void judgeSummaryExpectations(const Scenario& sc, RunResult& r);
 
 }  // namespace remedi::scenarios
