@@ -214,7 +214,10 @@ TEST_CASE("A short run writes the three files and exits 0 or 1 by its expectatio
   }
   expected_header +=
       ",f_x,f_y,f_z,m_x,m_y,m_z,fc_x,fc_y,fc_z,indent,pedal,coupled,estop,arm_secured,drives,"
-      "brakes,xm_x,xm_y,xm_z,fm_x,fm_y,fm_z,fault";
+      "brakes,xm_x,xm_y,xm_z,fm_x,fm_y,fm_z,"
+      // issue 12: the dummy's orientation, the raw F/T sample, FK(q_sd), refused commands
+      "xm_qw,xm_qx,xm_qy,xm_qz,ftraw_fx,ftraw_fy,ftraw_fz,ftraw_mx,ftraw_my,ftraw_mz,fkqd_x,"
+      "fkqd_y,fkqd_z,rccs_refused,fault";
   std::string header = csv.header[0];
   for (std::size_t i = 1; i < csv.header.size(); ++i) header += "," + csv.header[i];
   CHECK(header == expected_header);
