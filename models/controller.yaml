@@ -23,9 +23,9 @@ ik:                         # eq (1), damped pseudoinverse with a null-space pos
   clik_gain: 20.0           # closed-loop IK pose feedback [1/s], < 1000
 
 force_cap:                  # the 40 N cap of paper 2.2, controller side
-  force_cap: 35.0           # bound on K (x_d - x_sd) along the push [N]
+  force_cap: 22.0           # bound on K |x_d - x_sd| [N] (the breathing budget, docs/task-space.md)
   contact_threshold: 1.0    # |f_s| above which the push is along -f_s [N]
-  approach_speed: 0.1       # max advance of x_d along the push [m/s]; .inf turns it off
+  approach_speed: 0.1       # max speed of x_d in any direction but straight back [m/s]; .inf: off
 
 ft:                         # F/T processing
   cutoff_hz: 30.0           # first-order low-pass [Hz]; 0 = off; below 500 Hz (Nyquist)

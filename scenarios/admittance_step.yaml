@@ -22,6 +22,12 @@ description: Free-space 5 cm step of x_d across the probe axis at t = 4 s; x_sd 
 seed: 1
 duration: 6.5
 initial: q_init_homed_enabled        # Active.HoldPose at q_init from t = 0
+# The 40 N cap's stage 1 limits the reference's speed in every direction but straight back
+# (issue 12, docs/task-space.md); this scenario checks eq (8)'s own step response in free
+# space, so it turns stage 1 off, and sets the lead bound back to 35 N / K = 7 cm: the probe's
+# own inertia reaches the F/T as ~2 N during the step (above the cap's 1 N contact threshold),
+# which would otherwise bound the whole 5 cm lead to 22 N / K = 4.4 cm.
+controller: {force_cap: {approach_speed: .inf, force_cap: 35}}
 timeline:
   - {t: 0, event: rccs, command: GOTO_INIT_POSE}       # tare at rest (HoldPose at 0.1 s)
   - {t: 0.2, event: rccs, command: REMOTE_EXAMINATION}

@@ -1,8 +1,8 @@
 # Task space (issue 5): the doctor drives x_d 10 cm past the skin (15 cm down from the init
 # pose, whose tip is 4.9 cm above the abdomen, in 1 s). The 40 N cap (docs/task-space.md)
-# rate-limits x_d along the probe axis to 0.1 m/s and bounds its lead on x_sd to
-# F_cap / K = 7 cm, so the contact settles at about 35 N and the plant's ground-truth contact
-# force never exceeds 40 N.
+# rate-limits x_d to 0.1 m/s (in every direction but straight back) and bounds its lead on
+# x_sd to F_cap / K = 4.4 cm, so the contact settles at about F_cap = 22 N (the breathing
+# budget, issue 12) and the plant's ground-truth contact force never exceeds 40 N.
 name: overpush
 description: x_d driven 10 cm past the skin of the abdomen; the ground-truth contact force stays below 40 N.
 seed: 1
@@ -17,10 +17,10 @@ expect:
     signal: norm(fc)
     stat: max
     below_N: 40
-  - name: the probe does press (above 30 N at the end)
+  - name: the probe does press (above 18 N at the end; F_cap 22 N)
     signal: norm(fc)
     stat: final
-    above_N: 30
+    above_N: 18
   - name: x_d really is 10 cm below the skin (ref_z at the end, skin at about 0.03 m)
     signal: ref_z
     stat: final

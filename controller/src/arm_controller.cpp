@@ -221,8 +221,8 @@ void ArmController::runMode(double t, const ArmFeedback& fb) {
     case TaskSpaceMode::kTeleoperation: {
       const Vector3d f_s = out_.h_s.head<3>();
       const Vector3d x_d_capped =
-          force_cap_.limit(x_d_, admittance_.x_sd(), f_s, kin_s_.X_S0_P.linear().col(0),
-                           admittance_.params().stiffness);
+          force_cap_.limit(x_d_, admittance_.x_sd(), kin_s_.X_S0_P.translation(), f_s,
+                           kin_s_.X_S0_P.linear().col(0), admittance_.params().stiffness);
       admittance_.step(x_d_capped, R_d_, out_.h_s);
       ik_.step(admittance_.twist_sd(), admittance_.x_sd(), admittance_.R_sd());
       out_.q_sd = ik_.q_sd();
