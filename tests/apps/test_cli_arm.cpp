@@ -427,7 +427,7 @@ TEST_CASE("overpush: the ground-truth contact force never exceeds 40 N") {
   const std::size_t end = log.rows() - 1;
   INFO("max |fc| " << f_max << " N; x_d " << log(end, "ref_z") << " m, tip " << log(end, "tip_z"));
   CHECK(f_max < 40.0);
-  CHECK(f_max > 30.0);  // it does press
+  CHECK(f_max > 0.8 * 22.0);  // it does press (at F_cap = 22 N, issue 12)
   // x_d 10 cm past the skin: below the skin's (indented) surface by more than 9 cm
   CHECK(log(end, "ref_z") < log(end, "tip_z") + log(end, "indent") - 0.09);
 }
