@@ -1,5 +1,5 @@
 # Arm manager (issue 6), monitoring: contact force above the limit. The 40 N cap keeps the
-# controller's own pressing at 35 N at most (overpush.yaml), so the monitor fires on loads
+# controller's own pressing at 22 N at most (overpush.yaml), so the monitor fires on loads
 # the controller does not command: here the assistant leans on the probe with 60 N (push
 # event, downwards, at the tip) while the arm holds its pose. The processed F/T (30 Hz
 # filter) passes 40 N about 7 ms after the push starts: contact_force; the reaction is then
