@@ -38,8 +38,8 @@ monitoring:                 # the arm monitoring system (paper 3.4)
   # following_error_limit_deg; or one value for all joints, or a list of 7.
   following_error_limit_deg: firmware
   joint_limit_margin: 0.035 # allowed beyond the URDF position limits [rad] (2 deg)
-  encoder_jump_factor: 3.0  # a jump is > factor x velocity limit x 1 ms ... [-]
-  encoder_jump_floor: 0.005 # ... and > this [rad]
+  encoder_jump_factor: 3.0  # a jump is > factor x velocity limit x 1 ms x ticks between the samples ... [-]
+  encoder_jump_floor: 0.005 # ... and > this [rad] (docs/decision-maker.md)
   contact_force_limit: 40.0 # |f_s| above this is a fault [N]
   board_timeout_ticks: 10   # ticks without a state from the JointsController = silent
   master_timeout_ticks: 300 # ticks without a master message while coupled = silent

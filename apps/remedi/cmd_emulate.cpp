@@ -3,6 +3,7 @@
 // PC software can be tested on loopback. Prints a JSON report when it ends.
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 
@@ -24,7 +25,21 @@ struct EmulateCliOptions {
   double duration = 0.0;
   double hold_after_ms = hal::BoardWatchdog::kDefaultHoldAfterMs;
   double brake_after_ms = hal::BoardWatchdog::kDefaultBrakeAfterMs;
+  std::vector<std::string> withhold_states;  // "AT:N"
 };
+
+// "--withhold-states AT:N": the states of session periods AT .. AT+N-1 are not sent.
+bool parseWithhold(const std::string& text, sim::EmulatorOptions::Withhold& w) {
+  unsigned long long at = 0, count = 0;
+  char colon = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%llu%c%llu%c", &at, &colon, &count, &rest) != 3 || colon != ':' ||
+      at < 1 || count < 1 || text.find('-') != std::string::npos) {
+    return false;
+  }
+  w.at = at;
+  w.count = count;
+  return true;
+}
 
 std::atomic<bool> g_stop_emulator{false};
 extern "C" void onEmulatorSignal(int) {
@@ -55,6 +70,16 @@ int runEmulator(const GlobalOptions& global, const EmulateCliOptions& o) {
   options.duration_s = o.duration;
   options.hold_after_ms = o.hold_after_ms;
   options.brake_after_ms = o.brake_after_ms;
+  for (const std::string& text : o.withhold_states) {
+    sim::EmulatorOptions::Withhold w;
+    if (!parseWithhold(text, w)) {
+      std::cerr << "remedi emulate: --withhold-states: expected AT:N with AT >= 1 (the "
+                   "session's period [ms]) and N >= 1 states, got '"
+                << text << "'\n";
+      return kExitInvalidInput;
+    }
+    options.withhold_states.push_back(w);
+  }
   if (!(o.hold_after_ms > 0.0 && o.hold_after_ms <= o.brake_after_ms)) {
     std::cerr << "remedi emulate: --hold-after-ms/--brake-after-ms: expected 0 < hold <= brake, "
                  "got "
@@ -109,6 +134,12 @@ void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selec
   cmd->add_option("--brake-after-ms", o->brake_after_ms,
                   "board watchdog: drives off, brakes on after this long [ms]")
       ->capture_default_str();
+  cmd->add_option("--withhold-states", o->withhold_states,
+                  "a stall: the board keeps running but does not send the states of the "
+                  "session's periods AT..AT+N-1 (AT:N, 1 = the first period after the link "
+                  "start [ms]); repeatable")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->callback([&global, &selected, o] {
     selected = [&global, o]() -> int {
       try {

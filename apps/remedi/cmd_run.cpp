@@ -1,7 +1,8 @@
 // remedi run: runs a scenario (docs/scenarios.md) on the simulated arm, or with
 // --hal udp://HOST:PORT against a JointsController board over UDP (a real one, or
 // `remedi emulate`), and writes log.csv, summary.json and the resolved scenario.yaml.
-// Exit 0 when every expectation holds, 1 when one fails (or the run is interrupted), 2 on
+// Exit 0 when every expectation holds, 1 when one fails (or the run is interrupted, or a
+// lockstep run's board missed an answer: summary.json hal_lockstep_broken), 2 on
 // invalid input (a bad --hal, or a board that does not answer: nothing is run).
 #include <unistd.h>
 
@@ -69,10 +70,12 @@ class ProgressBar {
   bool drawn_ = false;
 };
 
-// The receive wait of a lockstep run against an emulator on loopback: each read() waits
-// (bounded) for the state echoing the command just sent, so the log equals the in-process
-// run. With --realtime the read never blocks (a real board answers within its period).
-constexpr int kLockstepReceiveWaitUs = 5000;
+// A lockstep run against `remedi emulate` (no --realtime): each read() waits for the state
+// echoing the command just sent, as long as the board needs, so the log equals the
+// in-process run; only a board that has not answered within this bound breaks the lockstep
+// (the run then fails). With --realtime the read never blocks (a real board answers within
+// its period) and the state timeout applies.
+constexpr int kLockstepTimeoutMs = 2000;
 
 // "--hal udp://HOST:PORT" into the client's configuration; false with `error` otherwise.
 bool parseHalUrl(const std::string& url, hal::UdpJointsControllerConfig& config,
@@ -133,7 +136,12 @@ void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const 
                 << " (limit " << limit << ")\n";
     if (!quiet) std::cout << line << "\n";
   }
-  if (r.metrics.hal_errors > 0) {
+  if (r.lockstep_broken) {
+    std::cerr << "remedi: lockstep broken at t = " << r.metrics.first_hal_error_s
+              << " s: " << r.lockstep_error
+              << "; from there on the log is not the in-process run's, so the run fails "
+                 "(summary.json hal_lockstep_broken)\n";
+  } else if (r.metrics.hal_errors > 0) {
     // Not a verdict (a fault scenario silences the board on purpose), but never silent:
     // a joint-level run has no monitoring to react to a board that stopped answering.
     std::cerr << "remedi: warning: " << r.metrics.hal_errors
@@ -203,7 +211,8 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       if (!opt->hal.empty()) {
         std::string error;
         if (!parseHalUrl(opt->hal, udp, error)) throw scenarios::InputError(error);
-        udp.receive_wait_us = opt->realtime ? 0 : kLockstepReceiveWaitUs;
+        udp.receive_wait_us = 0;
+        udp.lockstep_timeout_ms = opt->realtime ? 0 : kLockstepTimeoutMs;
       }
       scenarios::LoadOptions load;
       load.root = global.root;
@@ -212,6 +221,9 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       if (opt->decimate_option->count()) load.decimate = opt->decimate;
       const scenarios::Scenario sc = scenarios::loadScenario(opt->scenario, load);
       const std::string dir = opt->out.empty() ? global.root + "/renders/" + sc.name : opt->out;
+      // The link's state timeout is the monitoring's board timeout (10 ticks by default): a
+      // scenario that allows the board a longer silence allows it on the link too.
+      udp.state_timeout_ms = sc.controller.monitoring.board_timeout_ticks;
 
       scenarios::RunOptions run;
       run.out_dir = dir;
@@ -241,6 +253,8 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       } else {
         hal::UdpJointsController board(udp);
         run.link_stats = &board.stats();
+        run.lockstep = !opt->realtime;
+        run.hal_error_text = [&board] { return std::string(board.lastError()); };
         // No plant behind a UDP board: plant-side events are an InputError here.
         scenarios::ScenarioRun srun(sc, board, nullptr, run);
         try {

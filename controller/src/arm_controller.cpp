@@ -137,6 +137,7 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
   mi.board_fresh = fb.fresh || !started_;
   mi.board_error = fb.link_error;
   mi.q_s = &fb.q_s;
+  mi.board_tick = fb.board_tick;
   mi.q_sd = &q_sd_prev_;
   mi.joint_flags = &fb.joint_flags;
   mi.tracking = homed && out_.c_js == JointSpaceCommand::kTrack;

@@ -8,6 +8,7 @@
 
 namespace remedi {
 namespace {
+constexpr int kTickCounterMax = 1000000000;
 constexpr const char* kNames[kNumFaultCodes] = {
     "",
     "emergency_button",
@@ -46,6 +47,7 @@ void Monitoring::reset() {
   latched_ = Fault{};
   current_ = Fault{};
   have_last_q_ = false;
+  ticks_since_last_q_ = 0;
   board_silent_ = 0;
   master_silent_ = 0;
 }
@@ -56,10 +58,19 @@ const Fault& Monitoring::check(const MonitoringInputs& in) {
   return latched_;
 }
 
+double Monitoring::jumpTicks(std::uint64_t board_tick) const {
+  // The board's count only when it advanced (0 = a board that does not report it).
+  const std::uint64_t board =
+      board_tick > last_board_tick_ && last_board_tick_ > 0 ? board_tick - last_board_tick_ : 0;
+  const std::uint64_t pc = static_cast<std::uint64_t>(std::max(ticks_since_last_q_, 1));
+  return static_cast<double>(std::max(board, pc));
+}
+
 Fault Monitoring::firstFault(const MonitoringInputs& in) {
   auto fault = [](FaultCode code, int joint = -1, double value = 0.0, double limit = 0.0) {
     return Fault{code, joint, value, limit};
   };
+  if (ticks_since_last_q_ < kTickCounterMax) ++ticks_since_last_q_;  // saturates
   if (in.emergency_button) return fault(FaultCode::kEmergencyButton);
 
   // Watchdog on the JointsController: its state must keep coming.
@@ -85,8 +96,12 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
     for (int i = 0; i < kNumJoints; ++i) {
       if (!std::isfinite(q[i])) return fault(FaultCode::kEncoderFault, i);
     }
-    // Encoders: a change no drive could produce within one tick is a fault of the encoder.
-    // Not across a homing latch, where the angle's zero moves by design.
+    // Encoders: a change no drive could produce in the time between the two samples is a
+    // fault of the encoder. That time is the board's ticks between them (its own period
+    // counter; states withheld or delayed on the link still count) or the PC's ticks since
+    // the last fresh state, whichever is longer: after a stall the angle has moved by up to
+    // that many ticks of motion. Not across a homing latch, where the angle's zero moves
+    // by design.
     std::uint16_t homed_mask = 0;
     if (in.joint_flags) {
       for (int i = 0; i < kNumJoints; ++i) {
@@ -96,17 +111,20 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
     const std::uint16_t stable = homed_mask & last_homed_mask_;
     last_homed_mask_ = homed_mask;
     if (have_last_q_ && in.homed) {
+      const double ticks = jumpTicks(in.board_tick);
       for (int i = 0; i < kNumJoints; ++i) {
         if (in.joint_flags && !(stable & (1u << i))) continue;
-        const double limit =
-            std::max(params_.encoder_jump_floor,
-                     params_.encoder_jump_factor * model_.limits()[i].velocity * params_.dt);
+        const double limit = std::max(
+            params_.encoder_jump_floor,
+            params_.encoder_jump_factor * model_.limits()[i].velocity * params_.dt * ticks);
         const double jump = std::abs(q[i] - last_q_[i]);
         if (jump > limit) return fault(FaultCode::kEncoderJump, i, jump, limit);
       }
     }
     last_q_ = q;
     have_last_q_ = true;
+    last_board_tick_ = in.board_tick;
+    ticks_since_last_q_ = 0;
     if (in.homed) {
       for (int i = 0; i < kNumJoints; ++i) {
         const JointLimits& lim = model_.limits()[i];

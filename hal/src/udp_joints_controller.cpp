@@ -49,6 +49,9 @@ HalStatus UdpJointsController::configure() {
   if (config_.receive_wait_us < 0 || config_.receive_wait_us > 1000000) {
     return invalid("receive_wait_us", "0..1000000", config_.receive_wait_us);
   }
+  if (config_.lockstep_timeout_ms < 0 || config_.lockstep_timeout_ms > 600000) {
+    return invalid("lockstep_timeout_ms", "0..600000", config_.lockstep_timeout_ms);
+  }
   if (config_.activate_timeout_ms < 1) {
     return invalid("activate_timeout_ms", ">= 1", config_.activate_timeout_ms);
   }
@@ -167,11 +170,24 @@ HalStatus UdpJointsController::read(JointsState& state) {
   if (!active_) return HalStatus::kNotActive;
   if (timed_out_) return HalStatus::kError;
   if (drain(false) == Drain::kError) return HalStatus::kError;
-  if (config_.receive_wait_us > 0 && sent_in_session_ && !echo_of_last_sent_) {
-    const std::int64_t deadline = nowNs() + std::int64_t{config_.receive_wait_us} * 1000;
-    for (std::int64_t now = nowNs(); !echo_of_last_sent_ && now < deadline; now = nowNs()) {
-      socket_.waitReadable(std::chrono::microseconds((deadline - now + 999) / 1000));
-      if (drain(false) == Drain::kError) return HalStatus::kError;
+  const bool awaiting = sent_in_session_ && !echo_of_last_sent_;
+  if (config_.lockstep_timeout_ms > 0 && awaiting) {
+    // Lockstep exists to be exact: the state of the last command, however long it takes.
+    if (!waitForEcho(nowNs() + std::int64_t{config_.lockstep_timeout_ms} * 1000000)) {
+      return HalStatus::kError;
+    }
+    if (!echo_of_last_sent_) {
+      timed_out_ = true;
+      ++stats_.timeouts;
+      setError(
+          "udp board %s: lockstep broken: expected the state echoing command %u within %d ms, "
+          "got none (lockstep_timeout_ms)",
+          board_name_.data(), last_sent_, config_.lockstep_timeout_ms);
+      return HalStatus::kError;
+    }
+  } else if (config_.receive_wait_us > 0 && awaiting) {
+    if (!waitForEcho(nowNs() + std::int64_t{config_.receive_wait_us} * 1000)) {
+      return HalStatus::kError;
     }
   }
   if (pending_) {
@@ -191,6 +207,14 @@ HalStatus UdpJointsController::read(JointsState& state) {
     return HalStatus::kError;
   }
   return HalStatus::kNoNewData;
+}
+
+bool UdpJointsController::waitForEcho(std::int64_t deadline_ns) {
+  for (std::int64_t now = nowNs(); !echo_of_last_sent_ && now < deadline_ns; now = nowNs()) {
+    socket_.waitReadable(std::chrono::microseconds((deadline_ns - now + 999) / 1000));
+    if (drain(false) == Drain::kError) return false;
+  }
+  return true;
 }
 
 UdpJointsController::Drain UdpJointsController::drain(bool linking) {

@@ -352,6 +352,14 @@ RunResult ScenarioRun::finish() {
   r.expectations = checker_.results();
   r.passed = !interrupted_ && csv_->ok();
   for (const auto& e : r.expectations) r.passed = r.passed && e.passed;
+  if (options_.lockstep && metrics_.hal_errors > 0) {
+    // From that tick on the log is not the in-process run's: whatever the expectations say,
+    // this run proves nothing.
+    r.lockstep_broken = true;
+    r.passed = false;
+    if (options_.hal_error_text) r.lockstep_error = options_.hal_error_text();
+    if (r.lockstep_error.empty()) r.lockstep_error = "a tick whose read() or write() was not ok";
+  }
   metrics_.following_error_rms =
       (fe_sum_sq_ / static_cast<double>(std::max<std::int64_t>(k_, 1))).cwiseSqrt();
   if (plant_) metrics_.physics_warnings = plant_->warningCount();

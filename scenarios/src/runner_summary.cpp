@@ -125,6 +125,10 @@ std::string summaryJson(const Scenario& sc, const RunResult& r) {
   };
   out["pc_side"] = toString(sc.pc_side);
   if (r.has_link) out["link"] = linkJson(r.link);
+  if (r.has_link || r.lockstep_broken) {
+    out["hal_lockstep_broken"] = r.lockstep_broken;
+    if (r.lockstep_broken) out["hal_lockstep_error"] = r.lockstep_error;
+  }
   if (r.has_teleop) out["teleop"] = teleopJson(sc, r.teleop);
   return out.dump(2) + "\n";
 }

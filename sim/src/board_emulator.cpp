@@ -32,8 +32,20 @@ void BoardEmulator::applyCommand(const hal::JointsCommand& cmd) {
   ++report_.periods;
 }
 
+bool BoardEmulator::withheld(std::uint64_t session_period) const {
+  for (const EmulatorOptions::Withhold& w : options_.withhold_states) {
+    if (session_period >= w.at && session_period - w.at < w.count) return true;
+  }
+  return false;
+}
+
 void BoardEmulator::answer(bool link_start) {
   board_.read(state_);
+  if (link_start) session_period_ = 0;
+  if (!link_start && endpoint_.sessionActive() && withheld(++session_period_)) {
+    ++report_.withheld_states;  // the board ran this period; its state is not sent
+    return;
+  }
   endpoint_.sendState(state_, link_start);
 }
 
@@ -146,7 +158,7 @@ std::string emulatorReportJson(const EmulatorReport& r, bool lockstep) {
   std::snprintf(
       buf, sizeof buf,
       "{\"mode\": \"%s\", \"periods\": %llu, \"commands\": %llu, \"watchdog_holds\": %llu, "
-      "\"watchdog_brakes\": %llu, \"deadline_misses\": %llu, "
+      "\"watchdog_brakes\": %llu, \"deadline_misses\": %llu, \"withheld_states\": %llu, "
       "\"deadline_miss_ratio\": %.6g, \"jitter_us\": {\"p50\": %.3f, \"p99\": %.3f, "
       "\"max\": %.3f}, \"link\": {\"received\": %llu, \"accepted\": %llu, "
       "\"link_starts\": %llu, \"lost\": %llu, \"rejected\": %llu, \"sent\": %llu}, "
@@ -156,6 +168,7 @@ std::string emulatorReportJson(const EmulatorReport& r, bool lockstep) {
       static_cast<unsigned long long>(r.watchdog_holds),
       static_cast<unsigned long long>(r.watchdog_brakes),
       static_cast<unsigned long long>(r.deadline_misses),
+      static_cast<unsigned long long>(r.withheld_states),
       r.periods ? static_cast<double>(r.deadline_misses) / static_cast<double>(r.periods) : 0.0,
       r.jitter_us.p50, r.jitter_us.p99, r.jitter_us.max,
       static_cast<unsigned long long>(r.link.received),

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <string>
 
 #include "remedi/controller/ft_processing.hpp"
@@ -135,4 +136,84 @@ TEST_CASE("The first fault stays latched until reset") {
   rig.in.contact_force = 0.0;
   mon.reset();
   CHECK_FALSE(mon.check(rig.in).active());
+}
+
+// The encoder jump limit is factor x velocity limit x dt x (ticks between the two samples),
+// at least the floor. Oracle: the URDF's velocity limit of joint 7 (2.5 rad/s) and the
+// parameters, so a move at the velocity limit over the elapsed ticks is always plausible.
+namespace {
+double jumpLimit(const Rig& r, int joint, int ticks) {
+  return std::max(
+      r.params.encoder_jump_floor,
+      r.params.encoder_jump_factor * r.model.limits()[joint].velocity * r.params.dt * ticks);
+}
+}  // namespace
+
+TEST_CASE("Encoder jump after a stall of the board's states: the limit scales with the ticks") {
+  Rig rig;
+  REQUIRE(rig.model.limits()[6].velocity == 2.5);  // models/remedi_arm.urdf, joint 7
+  const double v7 = rig.model.limits()[6].velocity;
+  // The states of 4 ticks do not arrive; the 5th shows the motion of 5 ticks.
+  const auto stall = [&](Monitoring& mon, double move) {
+    REQUIRE_FALSE(mon.check(rig.in).active());
+    rig.in.board_fresh = false;
+    for (int k = 0; k < 4; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+    rig.in.board_fresh = true;
+    rig.q[6] += move;
+    rig.q_sd[6] += move;
+    return mon.check(rig.in);
+  };
+  SECTION("the issue's case: 8.2 mrad at 1.6 rad/s after 4 ticks without a state") {
+    Monitoring mon(rig.model, rig.params);
+    CHECK_FALSE(stall(mon, 0.0082).active());
+  }
+  SECTION("joint 7 at its velocity limit for 5 ticks, times the factor, is not a jump") {
+    Monitoring mon(rig.model, rig.params);
+    CHECK_FALSE(stall(mon, 0.99 * rig.params.encoder_jump_factor * v7 * 0.005).active());
+  }
+  SECTION("beyond factor x velocity limit x 5 ticks it is one") {
+    Monitoring mon(rig.model, rig.params);
+    const Fault& f = stall(mon, 1.01 * rig.params.encoder_jump_factor * v7 * 0.005);
+    CHECK(name(f) == "encoder_jump:j7");
+    CHECK(f.limit == Approx(jumpLimit(rig, 6, 5)));
+  }
+  SECTION("one tick after a fresh state the limit is one tick's again") {
+    Monitoring mon(rig.model, rig.params);
+    REQUIRE_FALSE(stall(mon, 0.0082).active());
+    rig.q[6] += 0.0082;  // the same move, now within one tick
+    rig.q_sd[6] += 0.0082;
+    const Fault& f = mon.check(rig.in);
+    CHECK(name(f) == "encoder_jump:j7");
+    CHECK(f.limit == Approx(jumpLimit(rig, 6, 1)));
+  }
+}
+
+TEST_CASE("Encoder jump: the board's tick counter gives the time between the samples") {
+  // The PC saw a fresh state every tick, but the board ran 6 periods between two of them
+  // (the PC was late): the angle moved by 6 periods of motion.
+  Rig rig;
+  const double v7 = rig.model.limits()[6].velocity;
+  const double factor = rig.params.encoder_jump_factor;
+  const auto move = [&](Monitoring& mon, std::uint64_t ticks, double dq) {
+    rig.in.board_tick = 100;
+    REQUIRE_FALSE(mon.check(rig.in).active());
+    rig.in.board_tick = 100 + ticks;
+    rig.q[6] += dq;
+    rig.q_sd[6] += dq;
+    return mon.check(rig.in);
+  };
+  SECTION("within factor x velocity limit x 6 board ticks") {
+    Monitoring mon(rig.model, rig.params);
+    CHECK_FALSE(move(mon, 6, 0.99 * factor * v7 * 0.006).active());
+  }
+  SECTION("beyond it") {
+    Monitoring mon(rig.model, rig.params);
+    const Fault& f = move(mon, 6, 1.01 * factor * v7 * 0.006);
+    CHECK(name(f) == "encoder_jump:j7");
+    CHECK(f.limit == Approx(jumpLimit(rig, 6, 6)));
+  }
+  SECTION("a board tick that did not advance leaves the PC's one tick") {
+    Monitoring mon(rig.model, rig.params);
+    CHECK(name(move(mon, 0, 1.01 * factor * v7 * 0.001)) == "encoder_jump:j7");
+  }
 }

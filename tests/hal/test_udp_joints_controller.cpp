@@ -45,6 +45,8 @@ class FakeBoard {
   std::atomic<int> drop_percent{0};                        // drops states of ~this % of commands
   std::atomic<std::uint32_t> drop_first{1}, drop_last{0};  // drops states of this range
   std::atomic<int> garbage_per_state{0};                   // random datagrams before each state
+  std::atomic<std::uint32_t> slow_first{1}, slow_last{0};  // answers these commands late
+  std::atomic<int> slow_ms{0};                             // ... by this long [ms]
   std::atomic<std::uint64_t> dropped{0}, garbage_sent{0}, commands{0}, link_starts{0};
 
  private:
@@ -87,6 +89,9 @@ class FakeBoard {
         if (!link && shouldDrop(c.sequence)) {
           ++dropped;
           continue;
+        }
+        if (!link && c.sequence >= slow_first.load() && c.sequence <= slow_last.load()) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(slow_ms.load()));
         }
         for (int g = 0; g < garbage_per_state; ++g) sendGarbage(from);
         state_.sequence_echo = c.sequence;
@@ -387,4 +392,74 @@ TEST_CASE("UDP client: 1% random loss is tolerated, a burst above the timeout is
   CHECK(first_error_tick >= 5 + 9);
   CHECK(first_error_tick <= 5 + 10);
   CHECK(pc.stats().timeouts == 1);
+}
+
+// Lockstep (remedi run --hal without --realtime) must be exact: the state of every command,
+// however late. `remedi run` used to wait 5 ms (receive_wait_us) and then carried on with
+// no new data: one slow round trip and the log differed from the in-process run.
+static UdpJointsControllerConfig lockstepConfigFor(const FakeBoard& board,
+                                                   int lockstep_timeout_ms) {
+  UdpJointsControllerConfig c = configFor(board, 0);
+  c.lockstep_timeout_ms = lockstep_timeout_ms;
+  return c;
+}
+
+TEST_CASE("UDP client in lockstep: an echo 30 ms late is waited for, no error", "[udp]") {
+  FakeBoard board;
+  board.slow_first = 3;
+  board.slow_last = 4;
+  board.slow_ms = 30;
+  UdpJointsController pc(lockstepConfigFor(board, 2000));
+  REQUIRE(pc.configure() == HalStatus::kOk);
+  REQUIRE(pc.activate() == HalStatus::kOk);
+  JointsState s;
+  REQUIRE(pc.read(s) == HalStatus::kOk);
+  for (std::uint32_t seq = 1; seq <= 20; ++seq) {
+    const JointsCommand cmd = commandFor(seq);
+    REQUIRE(pc.write(cmd) == HalStatus::kOk);
+    INFO("command " << seq);
+    REQUIRE(pc.read(s) == HalStatus::kOk);
+    CHECK(s.sequence_echo == seq);  // every tick the state of its own command
+    CHECK(s.q_s == cmd.q_sd);
+  }
+  CHECK(pc.stats().no_new_data == 0);
+  CHECK(pc.stats().timeouts == 0);
+  CHECK(pc.stats().late == 0);
+  CHECK(pc.stats().rtt.maxSeconds() >= 0.030);  // the slow ones were really slow
+  CHECK(std::string(pc.lastError()).empty());
+}
+
+TEST_CASE("UDP client in lockstep: an echo that never comes breaks the lockstep, loudly", "[udp]") {
+  FakeBoard board;
+  board.drop_first = 5;
+  board.drop_last = 5;
+  UdpJointsController pc(lockstepConfigFor(board, 50));
+  REQUIRE(pc.configure() == HalStatus::kOk);
+  REQUIRE(pc.activate() == HalStatus::kOk);
+  JointsState s;
+  REQUIRE(pc.read(s) == HalStatus::kOk);
+  for (std::uint32_t seq = 1; seq <= 4; ++seq) {
+    REQUIRE(pc.write(commandFor(seq)) == HalStatus::kOk);
+    REQUIRE(pc.read(s) == HalStatus::kOk);
+  }
+  REQUIRE(pc.write(commandFor(5)) == HalStatus::kOk);
+  CHECK(pc.read(s) == HalStatus::kError);  // not kNoNewData: the run can no longer be exact
+  CHECK(std::string(pc.lastError()) ==
+        "udp board 127.0.0.1:" + std::to_string(board.port()) +
+            ": lockstep broken: expected the state echoing command 5 within 50 ms, got none "
+            "(lockstep_timeout_ms)");
+  CHECK(pc.stats().timeouts == 1);
+  CHECK(s.sequence_echo == 4);  // `state` untouched
+  // Latched, even though the board answers again, until the next activate().
+  REQUIRE(pc.write(commandFor(6)) == HalStatus::kOk);
+  CHECK(pc.read(s) == HalStatus::kError);
+  REQUIRE(pc.activate() == HalStatus::kOk);
+  CHECK(pc.read(s) == HalStatus::kOk);
+  CHECK(std::string(pc.lastError()).empty());
+
+  UdpJointsControllerConfig bad = lockstepConfigFor(board, -1);
+  UdpJointsController invalid(bad);
+  CHECK(invalid.configure() == HalStatus::kError);
+  CHECK(std::string(invalid.lastError()) ==
+        "udp config: lockstep_timeout_ms: expected 0..600000, got -1");
 }

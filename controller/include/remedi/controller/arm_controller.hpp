@@ -50,6 +50,9 @@ struct ArmControllerParams {
 struct ArmFeedback {
   bool fresh = false;        ///< a new valid state arrived this tick
   bool link_error = false;   ///< the link to the board reports an error
+  /// The board's period counter at the sample (JointsState::board_tick), 0 = unknown: how
+  /// many ticks passed between two fresh states, for the encoder jump check.
+  std::uint64_t board_tick = 0;
   Vector7d q_s = Vector7d::Zero();   ///< [rad]
   Vector7d dq_s = Vector7d::Zero();  ///< [rad/s]
   std::array<std::uint16_t, kNumJoints> joint_flags{};

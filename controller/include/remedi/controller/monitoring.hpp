@@ -45,8 +45,10 @@ std::size_t formatFault(const Fault& f, char* buf, std::size_t size);
 struct MonitoringParams {
   std::array<double, kNumJoints> following_error_limit{};  ///< [rad]
   double joint_limit_margin = 0.035;                       ///< allowed beyond the URDF limits [rad]
-  double encoder_jump_factor = 3.0;   ///< jump = factor x velocity limit x dt [-]
-  double encoder_jump_floor = 0.005;  ///< ... but at least this [rad]
+  /// A jump is a change of a joint angle between two fresh states above factor x velocity
+  /// limit x dt x the ticks between the two samples [-] ...
+  double encoder_jump_factor = 3.0;
+  double encoder_jump_floor = 0.005;  ///< ... and above this [rad]
   double contact_force_limit = 40.0;  ///< [N]
   int board_timeout_ticks = 10;       ///< [ticks]
   int master_timeout_ticks = 300;     ///< [ticks]
@@ -70,6 +72,10 @@ struct MonitoringInputs {
   double contact_force = 0.0;    ///< |f_s| [N]
   bool master_required = false;  ///< teleoperation coupled: the master link matters
   bool master_fresh = true;      ///< a master message arrived this tick
+  /// The board's period counter when q_s was sampled (JointsState::board_tick) [ticks];
+  /// 0 = unknown. Between two fresh states the encoder jump check allows the motion of
+  /// max(board ticks, PC ticks) elapsed between them.
+  std::uint64_t board_tick = 0;
 };
 
 class Monitoring {
@@ -86,12 +92,16 @@ class Monitoring {
 
  private:
   Fault firstFault(const MonitoringInputs& in);
+  /// Ticks between last_q_ and this tick's sample, for the encoder jump check.
+  double jumpTicks(std::uint64_t board_tick) const;
 
   const RobotModel& model_;
   MonitoringParams params_;
   Fault latched_, current_;
   Vector7d last_q_ = Vector7d::Zero();
   bool have_last_q_ = false;
+  std::uint64_t last_board_tick_ = 0;  // board_tick of last_q_
+  int ticks_since_last_q_ = 0;         // check() calls since last_q_ was taken
   std::uint16_t last_homed_mask_ = 0;
   int board_silent_ = 0;
   int master_silent_ = 0;

@@ -12,6 +12,7 @@ namespace remedi::hal {
 inline void toArmFeedback(const JointsState& s, HalStatus status, ArmFeedback& fb) {
   fb.fresh = status == HalStatus::kOk;
   fb.link_error = status == HalStatus::kError;
+  fb.board_tick = s.board_tick;
   fb.q_s = s.q_s;
   fb.dq_s = s.dq_s;
   fb.joint_flags = s.joint_flags;

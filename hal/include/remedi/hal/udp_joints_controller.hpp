@@ -27,9 +27,15 @@ struct UdpJointsControllerConfig {
   /// read() returns kError once this many consecutive read() calls (1 ms ticks) found no
   /// valid new state [ticks = ms]; then it stays kError until activate().
   int state_timeout_ms = 10;
-  /// In read(): wait up to this long for the state echoing the last command sent [us].
-  /// 0 = purely non-blocking. Lockstep runs on loopback use a few ms.
+  /// In read(): wait up to this long for the state echoing the last command sent [us];
+  /// when it does not come, read() returns what arrived (kNoNewData if nothing). 0 = purely
+  /// non-blocking (real time). Ignored in lockstep (lockstep_timeout_ms > 0).
   int receive_wait_us = 0;
+  /// Lockstep against `remedi emulate --lockstep`: read() waits as long as the board needs
+  /// for the state echoing the last command sent, but at most this long [ms]; when it has
+  /// not come by then the lockstep is broken: read() returns kError, latched until
+  /// activate(), and lastError() says so. 0 = not lockstep.
+  int lockstep_timeout_ms = 0;
   /// activate(): how long to wait for the board's answer to the link start [ms].
   int activate_timeout_ms = 1000;
   /// activate(): the link start is repeated at this period until answered [ms].
@@ -98,6 +104,9 @@ class UdpJointsController : public JointsController {
   bool echo_of_last_sent_ = false;  // the state echoing last_sent_ has arrived
   bool pending_ = false;            // newest_ not yet returned by read()
   int ticks_without_state_ = 0;     // consecutive read() calls without a new state
+  // Waits (ppoll) until the state echoing last_sent_ is in or `deadline_ns` passes; false
+  // on a receive error.
+  bool waitForEcho(std::int64_t deadline_ns);
   bool configured_ = false, active_ = false, timed_out_ = false;
 };
 

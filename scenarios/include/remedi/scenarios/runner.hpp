@@ -67,6 +67,13 @@ struct RunOptions {
   /// A UDP board's link statistics, copied into the result and summary.json ("link") at
   /// the end; null for the simulated board.
   const hal::UdpLinkStats* link_stats = nullptr;
+  /// The board runs in lockstep with this loop (`remedi emulate --lockstep`), so the log
+  /// must equal the in-process run's: a tick whose read() or write() is not ok breaks that,
+  /// and the run fails (RunResult::lockstep_broken, summary.json "hal_lockstep_broken").
+  bool lockstep = false;
+  /// With `lockstep`: why the board failed (e.g. UdpJointsController::lastError()), asked
+  /// once at the end for summary.json "hal_lockstep_error".
+  std::function<std::string()> hal_error_text;
   /// Record an MP4 of the run (simulated plant only): the path, camera, size, fps. The
   /// overlay's orientation method comes from the scenario.
   std::optional<VideoRecordOptions> video;
@@ -99,6 +106,9 @@ struct RunResult {
   std::uint64_t log_rows = 0;
   std::vector<ExpectationResult> expectations;
   RunMetrics metrics;
+  /// RunOptions::lockstep and a tick with a JointsController error: not passed.
+  bool lockstep_broken = false;
+  std::string lockstep_error;  ///< RunOptions::hal_error_text() when broken
   bool has_link = false;
   hal::UdpLinkStats link;  ///< with has_link: RunOptions::link_stats at the end
   bool has_teleop = false;

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "remedi/hal/udp_board_endpoint.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
@@ -24,6 +25,15 @@ struct EmulatorOptions {
   double hold_after_ms = hal::BoardWatchdog::kDefaultHoldAfterMs;    ///< N1 [ms]
   double brake_after_ms = hal::BoardWatchdog::kDefaultBrakeAfterMs;  ///< N2 [ms]
   double duration_s = 0.0;  ///< stop after this much wall time; 0 = until `stop`
+  /// A stall on the link, for tests: the board keeps running (applies commands, steps the
+  /// plant, runs its watchdog) but does not send the states of the session's periods
+  /// `at` ... `at` + `count` - 1, counted from 1 = the first period after the link start
+  /// (lockstep: the first command) [periods = ms]. Link-start answers are always sent.
+  struct Withhold {
+    std::uint64_t at = 0;
+    std::uint64_t count = 0;
+  };
+  std::vector<Withhold> withhold_states;
   const std::atomic<bool>* stop = nullptr;
   /// Called once the socket is bound, with its port (tests use an ephemeral port).
   void (*on_listening)(std::uint16_t port, void* user) = nullptr;
@@ -41,9 +51,10 @@ struct EmulatorReport {
   std::uint64_t watchdog_holds = 0;   ///< periods run in watchdog Hold
   std::uint64_t watchdog_brakes = 0;  ///< times the watchdog braked and ended the session
   std::uint64_t deadline_misses = 0;  ///< realtime: periods that ended after their deadline
+  std::uint64_t withheld_states = 0;  ///< states not sent (EmulatorOptions::withhold_states)
   TimingFigures jitter_us;            ///< realtime: period start lateness
   hal::BoardLinkStats link;
-  std::string error;                  ///< non-empty when the emulator stopped on an error
+  std::string error;  ///< non-empty when the emulator stopped on an error
 };
 
 class BoardEmulator {
@@ -56,6 +67,7 @@ class BoardEmulator {
  private:
   void applyCommand(const hal::JointsCommand& cmd);
   void answer(bool link_start);
+  bool withheld(std::uint64_t session_period) const;
   EmulatorReport runLockstep();
   EmulatorReport runRealtime();
 
@@ -66,6 +78,7 @@ class BoardEmulator {
   hal::JointsState state_;
   hal::JointsCommand last_;
   EmulatorReport report_;
+  std::uint64_t session_period_ = 0;  // periods since the last link start
 };
 
 /// The emulator report as JSON (printed by `remedi emulate` when it ends).
