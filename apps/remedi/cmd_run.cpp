@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
+#include <charconv>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -24,7 +26,7 @@ namespace {
 struct RunCliOptions {
   std::string scenario;
   std::string out;
-  std::uint64_t seed = 0;
+  std::string seed;  // parsed by parseSeed(): CLI11 would wrap -1 and saturate 2^64
   std::vector<std::string> sets;
   bool realtime = false;
   bool quiet = false;
@@ -117,6 +119,18 @@ void parseSize(const std::string& text, int& width, int& height) {
   height = h;
 }
 
+std::uint64_t parseSeed(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, v);
+  if (text.empty() || !std::isdigit(static_cast<unsigned char>(text[0])) || r.ec != std::errc() ||
+      r.ptr != end) {
+    throw scenarios::InputError("--seed: expected a decimal whole number in [0, " +
+                                std::to_string(UINT64_MAX) + "], got '" + text + "'");
+  }
+  return v;
+}
+
 namespace {
 
 void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const std::string& dir,
@@ -175,7 +189,8 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       ->required();
   cmd->add_option("--out", opt->out, "output folder (default: <root>/renders/<scenario name>/)");
   opt->seed_option =
-      cmd->add_option("--seed", opt->seed, "seed of the sensor noise (overrides the file's)");
+      cmd->add_option("--seed", opt->seed,
+                      "seed of the sensor noise, a decimal in [0, 2^64-1] (overrides the file's)");
   cmd->add_option("--set", opt->sets,
                   "override KEY=VALUE in the scenario (e.g. duration=2, firmware.kp_position=20); "
                   "repeatable")
@@ -208,7 +223,9 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       scenarios::LoadOptions load;
       load.root = global.root;
       load.sets = opt->sets;
-      if (opt->seed_option->count()) load.seed = opt->seed;
+      if (opt->seed_option->count()) load.seed = parseSeed(opt->seed);
+      int width = 0, height = 0;
+      parseSize(opt->size, width, height);  // checked even without --video
       if (opt->decimate_option->count()) load.decimate = opt->decimate;
       const scenarios::Scenario sc = scenarios::loadScenario(opt->scenario, load);
       const std::string dir = opt->out.empty() ? global.root + "/renders/" + sc.name : opt->out;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -29,6 +30,8 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
 void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 /// "WxH" for --size; throws scenarios::InputError.
 void parseSize(const std::string& text, int& width, int& height);
+/// "--seed N": a decimal in [0, 2^64 - 1], no sign, no wrap; throws scenarios::InputError.
+std::uint64_t parseSeed(const std::string& text);
 /// `remedi emulate`: the simulated board over the UDP protocol.
 void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 

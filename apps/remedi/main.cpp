@@ -1,9 +1,45 @@
 // remedi: the ReMeDi digital twin's command line.
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <regex>
+#include <string>
 
 #include "commands.hpp"
+
+namespace {
+
+// CLI11's own messages in the "--option: expected ..., got ..." form of every other rejection.
+std::string optionMessage(const CLI::ParseError& e) {
+  const std::string m = e.what();
+  std::smatch s;
+  if (std::regex_match(m, s,
+                       std::regex(R"((--[A-Za-z0-9_-]+): Value (.*) not in range (.*) to (.*))"))) {
+    const std::string hi = s[4].str();
+    return s[1].str() + ": expected " +
+           (hi.size() > 20 ? std::string("a positive whole number")
+                           : "a whole number in [" + s[3].str() + ", " + hi + "]") +
+           ", got '" + s[2].str() + "'";
+  }
+  if (std::regex_match(m, s, std::regex(R"(Could not convert: (--[A-Za-z0-9_-]+) = (.*))"))) {
+    return s[1].str() + ": expected a value of its type (see --help), got '" + s[2].str() + "'";
+  }
+  if (std::regex_match(m, s, std::regex(R"((--[A-Za-z0-9_-]+): [0-9]+ required .* missing)"))) {
+    return s[1].str() + ": expected a value after it, got none";
+  }
+  if (std::regex_match(
+          m, s, std::regex(R"(The following arguments? (?:was|were) not expected: (\S+).*)"))) {
+    const std::string a = s[1].str();
+    if (a.rfind("-", 0) == 0) {
+      return a + ": expected one of the options of the command (see --help), got an unknown option";
+    }
+    return "(arguments): expected the command's arguments (see --help), got an extra '" + a + "'";
+  }
+  return m;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace remedi::app;
@@ -33,11 +69,16 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    std::cerr << "remedi: " << optionMessage(e) << "\n";
     return kExitInvalidInput;
   }
   try {
     return selected ? selected() : kExitInvalidInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // Only the output folder is created or written through std::filesystem.
+    std::cerr << "remedi: --out: expected a folder that can be created and written, got "
+              << e.path1().string() << " (" << e.code().message() << ")\n";
+    return kExitInvalidInput;
   } catch (const std::exception& e) {
     std::cerr << "remedi: " << e.what() << "\n";
     return kExitInvalidInput;

@@ -3,7 +3,9 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -30,6 +32,67 @@ class CapturingHandler : public console_bridge::OutputHandler {
   }
   std::string messages;
 };
+
+// "FILE:LINE" of the first `needle` in the XML text (line 1 when it is not found), and the
+// raw value of the attribute `attr` of the first `element` after it ("" when absent).
+std::string lineOf(const std::string& xml, const std::string& source, const std::string& needle,
+                   std::size_t& at) {
+  at = xml.find(needle);
+  const std::size_t upto = at == std::string::npos ? 0 : at;
+  return source + ":" +
+         std::to_string(1 + std::count(xml.begin(), xml.begin() + static_cast<long>(upto), '\n'));
+}
+std::string rawAttribute(const std::string& xml, std::size_t from, const std::string& element,
+                         const std::string& attr) {
+  if (from == std::string::npos) return "";
+  const std::size_t e = xml.find("<" + element, from);
+  if (e == std::string::npos) return "";
+  const std::size_t a = xml.find(attr + "=\"", e);
+  const std::size_t close = xml.find('>', e);
+  if (a == std::string::npos || a > close) return "";
+  const std::size_t v = a + attr.size() + 2;
+  return xml.substr(v, xml.find('"', v) - v);
+}
+
+// Every <inertial> is physical: a finite mass > 0 and a finite, positive definite inertia
+// whose principal moments satisfy the triangle inequality. urdfdom reads "abc" as 0 and
+// "nan" as NaN without a word; the raw text is quoted back.
+void checkInertials(const urdf::ModelInterface& urdf, const std::string& xml,
+                    const std::string& source) {
+  for (const auto& [name, link] : urdf.links_) {
+    if (!link || !link->inertial) continue;
+    const urdf::Inertial& in = *link->inertial;
+    std::size_t at = 0;
+    const std::string loc = lineOf(xml, source, "<link name=\"" + name + "\"", at);
+    if (!std::isfinite(in.mass) || !(in.mass > 0.0)) {
+      const std::string raw = rawAttribute(xml, at, "mass", "value");
+      throw ModelError(loc + ": link '" + name +
+                       "' inertial.mass: expected a finite mass > 0 kg, got '" +
+                       (raw.empty() ? std::to_string(in.mass) : raw) + "'");
+    }
+    Matrix3d I;
+    I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    auto got = [&] {
+      std::string s;
+      for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) {
+        s += (s.empty() ? "" : " ") + std::string(a) + "=" + rawAttribute(xml, at, "inertia", a);
+      }
+      return s;
+    };
+    if (!I.allFinite()) {
+      throw ModelError(loc + ": link '" + name +
+                       "' inertial.inertia: expected finite numbers, got " + got());
+    }
+    const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(I);
+    const Vector3d m = eig.eigenvalues();  // ascending
+    if (!(m[0] > 0.0) || m[2] > m[0] + m[1] * (1.0 + 1e-9)) {
+      throw ModelError(loc + ": link '" + name +
+                       "' inertial.inertia: expected a positive definite inertia whose principal "
+                       "moments satisfy the triangle inequality, got " +
+                       got());
+    }
+  }
+}
 
 Isometry3d toIsometry(const urdf::Pose& pose) {
   Isometry3d X = Isometry3d::Identity();
@@ -122,6 +185,8 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_xml, const std::st
                        (handler.messages.empty() ? "a parse failure" : handler.messages));
     }
   }
+
+  checkInertials(*urdf, urdf_xml, source);
 
   auto need_link = [&](const std::string& name) {
     auto link = urdf->getLink(name);

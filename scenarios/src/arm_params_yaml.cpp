@@ -25,4 +25,23 @@ ArmParams loadArmParams(const std::string& path) {
   return params;
 }
 
+ArmParams loadArmParams(const std::string& path, const RobotModel& model) {
+  const ArmParams params = loadArmParams(path);
+  const YAML::Node root = loadYamlFile(path);
+  for (const char* key : {"q_init_deg", "q_park_deg"}) {
+    const Vector7d& q = std::string(key) == "q_init_deg" ? params.q_init : params.q_park;
+    for (int i = 0; i < kNumJoints; ++i) {
+      const auto& lim = model.limits()[i];
+      if (q[i] < lim.lower || q[i] > lim.upper) {
+        const double deg = 180.0 / std::numbers::pi;
+        fail(path, root[key][i], std::string(key) + "[" + std::to_string(i) + "]",
+             "an angle within joint " + std::to_string(i + 1) + "'s limits [" +
+                 std::to_string(lim.lower * deg) + ", " + std::to_string(lim.upper * deg) + "] deg",
+             describe(root[key][i]));
+      }
+    }
+  }
+  return params;
+}
+
 }  // namespace remedi::scenarios

@@ -12,6 +12,8 @@ namespace remedi::scenarios {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The contact force the patient may ever see [N] (paper 2.2): the ceiling of the limit.
+constexpr double kMaxContactForceLimit = 40.0;
 
 std::string list(const std::set<std::string>& keys) {
   std::string out;
@@ -52,7 +54,7 @@ std::string rangeText(double lo, double hi, bool lo_open, bool hi_open) {
 double number(const std::string& source, const YAML::Node& node, const std::string& key, double lo,
               double hi, bool lo_open = false, bool hi_open = false, bool allow_inf = false) {
   double v = 0.0;
-  if (allow_inf && node.IsScalar() &&
+  if (allow_inf && node.IsScalar() && isUntagged(node) &&
       (node.Scalar() == ".inf" || node.Scalar() == "inf" || node.Scalar() == ".Inf")) {
     v = kInf;
   } else {
@@ -164,8 +166,16 @@ ArmControllerParams loadControllerParams(const YAML::Node& tree, const std::stri
       positive(source, m["encoder_jump_factor"], "monitoring.encoder_jump_factor");
   p.monitoring.encoder_jump_floor =
       number(source, m["encoder_jump_floor"], "monitoring.encoder_jump_floor", 0.0, kInf);
+  // A safety limit (paper 2.2: 40 N on the patient): it may be lowered, never raised.
   p.monitoring.contact_force_limit =
-      positive(source, m["contact_force_limit"], "monitoring.contact_force_limit");
+      number(source, m["contact_force_limit"], "monitoring.contact_force_limit", 0.0,
+             kMaxContactForceLimit, true);
+  if (!(p.force_cap.force_cap < p.monitoring.contact_force_limit)) {
+    fail(source, cap["force_cap"], "force_cap.force_cap",
+         "a number below monitoring.contact_force_limit (" +
+             std::to_string(p.monitoring.contact_force_limit) + " N)",
+         describe(cap["force_cap"]));
+  }
   p.monitoring.board_timeout_ticks =
       wholeNumber(source, m["board_timeout_ticks"], "monitoring.board_timeout_ticks", 1, 100000);
   p.monitoring.master_timeout_ticks =

@@ -68,6 +68,11 @@ FirmwareParams loadFirmwareParams(const YAML::Node& tree, const std::string& sou
       perJoint(source, tree["following_error_limit_deg"], "following_error_limit_deg", 0.0, kDeg);
   FirmwareParams p;
   p.velocity_filter_hz = positive(source, tree["velocity_filter_hz"], "velocity_filter_hz");
+  if (!(p.velocity_filter_hz < 500.0)) {  // the Nyquist frequency of the 1 kHz loop
+    fail(source, tree["velocity_filter_hz"], "velocity_filter_hz",
+         "a number in (0, 500) Hz (below the Nyquist frequency of the 1 kHz loop)",
+         describe(tree["velocity_filter_hz"]));
+  }
   p.homing_velocity_limit =
       positive(source, tree["homing_velocity_limit"], "homing_velocity_limit");
   for (int i = 0; i < kNumJoints; ++i) {
@@ -128,8 +133,7 @@ sim::PatientParams loadPatientParams(const YAML::Node& tree, const std::string& 
   rejectUnknownKeys(tree, source, {"abdomen", "chest", "breathing", "slip_velocity"}, "");
   auto tissue = [&](const std::string& region) {
     const YAML::Node node = tree[region];
-    rejectUnknownKeys(node, source, {"stiffness", "exponent", "damping", "friction"},
-                      region + ".");
+    rejectUnknownKeys(node, source, {"stiffness", "exponent", "damping", "friction"}, region + ".");
     sim::TissueParams t;
     t.stiffness = positive(source, node["stiffness"], region + ".stiffness");
     t.exponent = positive(source, node["exponent"], region + ".exponent");
@@ -139,8 +143,9 @@ sim::PatientParams loadPatientParams(const YAML::Node& tree, const std::string& 
     }
     t.damping = readNumber(source, node["damping"], region + ".damping");
     t.friction = readNumber(source, node["friction"], region + ".friction");
-    if (t.damping < 0.0) fail(source, node["damping"], region + ".damping", "a number >= 0",
-                              describe(node["damping"]));
+    if (t.damping < 0.0)
+      fail(source, node["damping"], region + ".damping", "a number >= 0",
+           describe(node["damping"]));
     if (t.friction < 0.0 || t.friction > 1.0) {
       fail(source, node["friction"], region + ".friction", "a number in [0, 1]",
            describe(node["friction"]));

@@ -274,7 +274,7 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options) {
   sc.urdf_path = options.root + "/models/remedi_arm.urdf";
   sc.scene_path = options.root + "/models/remedi_scene.xml";
   sc.model = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(sc.urdf_path));
-  const ArmParams arm = loadArmParams(options.root + "/models/arm_params.yaml");
+  const ArmParams arm = loadArmParams(options.root + "/models/arm_params.yaml", *sc.model);
   sc.q_init = arm.q_init;
   sc.q_park = arm.q_park;
   if (top.has("pc_side")) {

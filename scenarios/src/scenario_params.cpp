@@ -26,7 +26,11 @@ constexpr SectionDef kSections[] = {
 
 // A node with the same content and no marks (so messages name the --set, not a line).
 YAML::Node withoutMarks(const YAML::Node& n) {
-  if (n.IsScalar()) return YAML::Node(n.Scalar());
+  if (n.IsScalar()) {
+    YAML::Node out(n.Scalar());
+    out.SetTag(n.Tag());  // a quoted value stays a string
+    return out;
+  }
   if (n.IsSequence()) {
     YAML::Node out(YAML::NodeType::Sequence);
     for (const auto& e : n) out.push_back(withoutMarks(e));
@@ -115,7 +119,10 @@ void merge(const Source& src, YAML::Node target, const YAML::Node& over, const s
 
 void applySet(YAML::Node& doc, const std::string& assignment, Source& src,
               const std::string& origin_in) {
-  const std::string origin = origin_in.empty() ? "--set " + assignment : origin_in;
+  std::string origin = origin_in.empty() ? "--set " + assignment : origin_in;
+  for (std::size_t i = 0; (i = origin.find('\n', i)) != std::string::npos;) {
+    origin.replace(i, 1, "\\n");  // one line per message
+  }
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw InputError(origin +
@@ -139,11 +146,8 @@ void applySet(YAML::Node& doc, const std::string& assignment, Source& src,
   if (text.empty()) {
     value = YAML::Node(std::string());
   } else {
-    try {
-      value = withoutMarks(YAML::Load(text));
-    } catch (const YAML::Exception& e) {
-      throw InputError(origin + ": expected a YAML value, got a syntax error: " + e.msg);
-    }
+    // Checked like a file (syntax, one document, the alias budget) before it is copied.
+    value = withoutMarks(loadYamlValue(text, origin));
   }
   YAML::Node cur;
   cur.reset(doc);

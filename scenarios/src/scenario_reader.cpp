@@ -125,11 +125,10 @@ double readScalarNumber(const Source& src, const YAML::Node& node, const std::st
   if (!node.IsDefined() || !node.IsScalar()) {
     src.fail(node, key, rangeText(min, max, unit), describe(node));
   }
-  const std::string& s = node.Scalar();
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) {
-    src.fail(node, key, rangeText(min, max, unit), describe(node));
+  double v = 0.0;
+  if (!isUntagged(node) || !parseDecimal(node.Scalar(), v)) {
+    src.fail(node, key, rangeText(min, max, unit) + " (a decimal number, unquoted)",
+             describeNumber(node));
   }
   const double si = v * unit.to_si;
   if (si < min || si > max) src.fail(node, key, rangeText(min, max, unit), describe(node));
@@ -267,7 +266,7 @@ std::uint64_t MapReader::unsignedInt(const std::string& key, std::uint64_t max) 
   const YAML::Node n = get(key);
   const std::string expected = "a whole number in [0, " + std::to_string(max) + "]";
   if (!n.IsDefined()) failMissing(key, expected);
-  if (!n.IsScalar()) src_.fail(n, keyPath(key), expected, describe(n));
+  if (!n.IsScalar() || !isUntagged(n)) src_.fail(n, keyPath(key), expected, describeNumber(n));
   const std::string& s = n.Scalar();
   std::uint64_t v = 0;
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
@@ -280,8 +279,8 @@ std::uint64_t MapReader::unsignedInt(const std::string& key, std::uint64_t max) 
 bool MapReader::boolean(const std::string& key) const {
   const YAML::Node n = get(key);
   if (!n.IsDefined()) failMissing(key, "true or false");
-  if (n.IsScalar() && n.Scalar() == "true") return true;
-  if (n.IsScalar() && n.Scalar() == "false") return false;
+  if (n.IsScalar() && isUntagged(n) && n.Scalar() == "true") return true;
+  if (n.IsScalar() && isUntagged(n) && n.Scalar() == "false") return false;
   src_.fail(n, keyPath(key), "true or false", describe(n));
 }
 

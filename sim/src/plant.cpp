@@ -3,8 +3,10 @@
 #include <atomic>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 namespace remedi::sim {
@@ -23,9 +25,9 @@ void warningHandler(const char* msg) {
   std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
 }
 
-const char* kWarningNames[mjNWARNING] = {
-    "inertia", "contact-full", "constraint-full", "vgeom-full",
-    "bad-qpos", "bad-qvel",    "bad-qacc",        "bad-ctrl"};
+const char* kWarningNames[mjNWARNING] = {"inertia",    "contact-full", "constraint-full",
+                                         "vgeom-full", "bad-qpos",     "bad-qvel",
+                                         "bad-qacc",   "bad-ctrl"};
 
 }  // namespace
 
@@ -34,7 +36,9 @@ void installMujocoWarningHandler() {
   std::call_once(once, [] { mju_user_warning = warningHandler; });
 }
 
-int mujocoWarningsSeen() { return g_warnings.load(); }
+int mujocoWarningsSeen() {
+  return g_warnings.load();
+}
 
 std::string lastMujocoWarning() {
   std::lock_guard<std::mutex> lock(g_last_mutex);
@@ -97,6 +101,19 @@ Plant::Plant(mjModel* model, const std::string& source) : model_(model), source_
     site_tip_ = id(mjOBJ_SITE, "tip");
     sensor_force_adr_ = model_->sensor_adr[id(mjOBJ_SENSOR, "ft_force")];
     sensor_torque_adr_ = model_->sensor_adr[id(mjOBJ_SENSOR, "ft_torque")];
+    if (model_->opt.timestep != 0.001) {  // the twin is a 1 kHz twin: one step per tick
+      int line = 1;
+      std::ifstream in(source_);
+      for (std::string l; std::getline(in, l); ++line) {
+        if (l.find("timestep") != std::string::npos) break;
+      }
+      if (!in) line = 1;
+      char got[32];
+      std::snprintf(got, sizeof got, "%g", model_->opt.timestep);
+      throw PlantError(
+          source_ + ":" + std::to_string(line) +
+          ": option.timestep: expected 0.001 s (one MuJoCo step per 1 kHz tick), got " + got);
+    }
   } catch (...) {
     mj_deleteData(scratch_);
     mj_deleteData(data_);
@@ -188,8 +205,8 @@ Isometry3d Plant::sitePose(int site) const {
   Isometry3d X = Isometry3d::Identity();
   X.translation() = Eigen::Map<const Vector3d>(data_->site_xpos + 3 * site);
   // site_xmat is row-major 3x3.
-  X.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
-      data_->site_xmat + 9 * site);
+  X.linear() =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->site_xmat + 9 * site);
   return X;
 }
 
