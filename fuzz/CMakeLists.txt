@@ -10,3 +10,15 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   target_link_options(remedi_fuzz_wire PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+# The sequence filter: a sequence of datagram sequence numbers against serial arithmetic.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(remedi_fuzz_wire_filter fuzz_wire_filter.cpp
+    ${PROJECT_SOURCE_DIR}/hal/src/wire_filter.cpp ${PROJECT_SOURCE_DIR}/hal/src/wire.cpp)
+  target_include_directories(remedi_fuzz_wire_filter PRIVATE
+    ${PROJECT_SOURCE_DIR}/hal/include ${PROJECT_SOURCE_DIR}/controller/include)
+  target_link_libraries(remedi_fuzz_wire_filter PRIVATE Eigen3::Eigen remedi_warnings)
+  target_compile_options(remedi_fuzz_wire_filter PRIVATE -fsanitize=fuzzer,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  target_link_options(remedi_fuzz_wire_filter PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer target of the wire format with clang in build-fuzz/ and runs it for a
-# bounded time. Usage: scripts/fuzz.sh [SECONDS] (default 30). Exits non-zero on a crash
+# Builds the libFuzzer targets (the wire format, the sequence filter) with clang in
+# build-fuzz/ and runs each for a bounded time: SECONDS in total, split evenly among the
+# targets (at least 1 s each). Usage: scripts/fuzz.sh [SECONDS] (default 30). Exits non-zero on a crash
 # (the crashing input is left in build-fuzz/fuzz-artifacts/).
 # Needs clang and libFuzzer: Debian packages clang-14 and libclang-rt-14-dev.
 set -euo pipefail
@@ -13,13 +14,22 @@ fi
 build="$root/build-fuzz"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DBUILD_TESTING=OFF >/dev/null
-cmake --build "$build" --target remedi_fuzz_wire -j1 -- --no-print-directory
+cmake --build "$build" --target remedi_fuzz_wire remedi_fuzz_wire_filter -j1 -- --no-print-directory
+targets=2
+each=$(( seconds / targets )); [ "$each" -ge 1 ] || each=1
 
 corpus="$build/fuzz-corpus"
 artifacts="$build/fuzz-artifacts"
 mkdir -p "$corpus" "$artifacts"
 # libFuzzer exits non-zero on a crash, a leak or a sanitizer report; set -e passes it on.
 # fuzz/seeds/ holds one valid command and one valid state (mode byte 0x01 in front).
-"$build/fuzz/remedi_fuzz_wire" "$corpus" "$root/fuzz/seeds" -max_total_time="$seconds" \
+"$build/fuzz/remedi_fuzz_wire" "$corpus" "$root/fuzz/seeds" -max_total_time="$each" \
   -dict="$root/fuzz/wire.dict" -max_len=600 -print_final_stats=1 \
   -artifact_prefix="$artifacts/"
+
+# The sequence filter: committed corpus in fuzz/corpus/wire_filter/ (sequences with a
+# duplicate, a stale one, a wrap and a reset); new finds go to build-fuzz/.
+corpus_filter="$build/fuzz-corpus-wire_filter"
+mkdir -p "$corpus_filter"
+"$build/fuzz/remedi_fuzz_wire_filter" "$corpus_filter" "$root/fuzz/corpus/wire_filter" \
+  -max_total_time="$each" -max_len=256 -print_final_stats=1 -artifact_prefix="$artifacts/"
