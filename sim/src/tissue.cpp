@@ -118,8 +118,10 @@ void TissueContact::beforeStep(Plant& plant) {
 Vector3d TissueContact::contactForce(const mjModel* m, mjData* d, int region, double depth,
                                      const Vector3d& normal) {
   const double dt = m->opt.timestep;
-  const double prev = (last_region_ == region) ? last_indentation_ : 0.0;
-  const double depth_rate = (depth - prev) / dt;
+  // The indentation is the depth under the union of the skin ellipsoids (the deepest one),
+  // continuous where the tip passes from one to the other, so its rate is too: restarting
+  // from 0 when the region changed made the damping term a one-tick spike of 10-250 N.
+  const double depth_rate = (depth - last_indentation_) / dt;
   last_indentation_ = depth;
   last_region_ = region;
 

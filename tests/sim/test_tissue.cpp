@@ -161,3 +161,84 @@ TEST_CASE("models/patient.yaml loads - bad tissue values are rejected with the k
   CHECK_THROWS_WITH(scenarios::loadPatientParams(unknown, "p.yaml"),
                     Catch::Matchers::Contains("liver") && Catch::Matchers::Contains("unknown key"));
 }
+
+// Where the abdomen and chest ellipsoids meet, the deepest one changes as the tip slides
+// across: the indentation (depth under their union) is continuous there, and so must be the
+// force. Oracle: the tissue law at the deepest indentation the geometry allows along the
+// path, with room for the Hunt-Crossley damping of a slow slide; restarting the
+// indentation rate at the switch gave a one-tick spike of hundreds of N.
+TEST_CASE_METHOD(test::MujocoTest, "Sliding across the abdomen-chest crease: no force spike") {
+  Rig rig;
+  sim::PatientParams patient;
+  patient.breathing_amplitude = 0.0;
+  sim::TissueContact tissue(rig.plant, patient);
+  sim::SimJointsController board(rig.plant, rig.model, rig.firmware, rig.plant_params, 1);
+  REQUIRE(board.configure() == hal::HalStatus::kOk);
+  REQUIRE(board.activate() == hal::HalStatus::kOk);
+
+  // Skin height over the centre line x = 0.62 m, from the MJCF: patient at z = -0.17 m,
+  // abdomen centred at y = 0.2 (semi-axes y 0.2, z 0.2), chest at y = -0.15 (0.2, 0.22).
+  auto skin_z = [](double y) {
+    auto top = [](double yc, double ay, double az, double yy) {
+      const double u = (yy - yc) / ay;
+      return u * u >= 1.0 ? -1.0 : -0.17 + az * std::sqrt(1.0 - u * u);
+    };
+    return std::max(top(0.2, 0.2, 0.2, y), top(-0.15, 0.2, 0.22, y));
+  };
+  const double depth = 0.006;  // below the union's top, along z [m]
+  auto target = [&](double y) { return Vector3d(0.62, y, skin_z(y) - depth); };
+  bool ok = false;
+  const double y0 = 0.08, y1 = -0.03;  // the crease is near y = 0.03 m
+  Vector7d q = test::solveTipPose(rig.model, rig.q_init, target(y0) + Vector3d(0, 0, 0.02),
+                                  probeDown(), &ok);
+  REQUIRE(ok);
+  board.reset(q, true);
+  hal::JointsState state;
+  hal::JointsCommand cmd;
+  cmd.c_js = JointSpaceCommand::kTrack;
+  cmd.q_sd = q;
+  auto run = [&](const Vector7d& q_to, int ticks) {
+    const Vector7d q_from = cmd.q_sd;
+    for (int k = 1; k <= ticks; ++k) {
+      const double s = static_cast<double>(k) / ticks;
+      cmd.q_sd = q_from + (q_to - q_from) * (3 * s * s - 2 * s * s * s);
+      board.read(state);
+      ++cmd.sequence;
+      board.write(cmd);
+    }
+  };
+  run(test::solveTipPose(rig.model, q, target(y0), probeDown(), &ok), 1500);
+  REQUIRE(ok);
+  double f_max = 0.0, indent_max = 0.0;
+  int regions_seen = 0;
+  int last_region = -1;
+  const int steps = 110;  // 1 mm a step, 20 ms each: a 5 cm/s slide
+  for (int i = 1; i <= steps; ++i) {
+    const double y = y0 + (y1 - y0) * i / steps;
+    q = test::solveTipPose(rig.model, cmd.q_sd, target(y), probeDown(), &ok);
+    REQUIRE(ok);
+    const Vector7d q_from = cmd.q_sd;
+    for (int k = 1; k <= 20; ++k) {
+      cmd.q_sd = q_from + (q - q_from) * (k / 20.0);
+      board.read(state);
+      ++cmd.sequence;
+      board.write(cmd);
+      const sim::ContactTruth& c = tissue.truth();
+      if (c.in_contact && c.region != last_region) {
+        ++regions_seen;
+        last_region = c.region;
+      }
+      f_max = std::max(f_max, c.f_S0.norm());
+      indent_max = std::max(indent_max, c.indentation);
+    }
+  }
+  const double law =
+      std::max(patient.abdomen.stiffness * std::pow(indent_max, patient.abdomen.exponent),
+               patient.chest.stiffness * std::pow(indent_max, patient.chest.exponent));
+  INFO("max force " << f_max << " N, max indentation " << indent_max << " m, law " << law
+                    << " N, regions entered " << regions_seen);
+  CHECK(regions_seen >= 2);     // the slide did cross from one ellipsoid to the other
+  CHECK(indent_max < 0.015);    // and stayed shallow
+  CHECK(f_max < 1.5 * law + 1.0);
+  requireNoWarnings(rig.plant);
+}
