@@ -1,5 +1,6 @@
 #include "remedi/scenarios/log.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -97,11 +98,7 @@ std::string csvHeader() {
 }
 
 CsvLogWriter::CsvLogWriter(const std::string& path, std::size_t buffer_bytes)
-    : buffer_(std::max(buffer_bytes, 2 * kMaxRowBytes)) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (!file_)
-    throw std::runtime_error(path + ": expected a writable file, got an error opening it");
-  std::setvbuf(file_, nullptr, _IONBF, 0);  // our buffer is the only one
+    : file_(path), buffer_(std::max(buffer_bytes, 2 * kMaxRowBytes)) {
   const std::string header = csvHeader() + "\n";
   std::memcpy(buffer_.data(), header.data(), header.size());
   used_ = header.size();
@@ -109,10 +106,11 @@ CsvLogWriter::CsvLogWriter(const std::string& path, std::size_t buffer_bytes)
 
 CsvLogWriter::~CsvLogWriter() {
   flush();
-  if (file_) std::fclose(file_);
 }
 
 void CsvLogWriter::write(const LogRow& row) {
+  ++rows_;
+  if (!file_.ok()) return;  // lost: rows() - rowsWritten() says how many
   if (buffer_.size() - used_ < kMaxRowBytes) flush();
   char* p = buffer_.data() + used_;
   char* const end = buffer_.data() + buffer_.size();
@@ -127,12 +125,22 @@ void CsvLogWriter::write(const LogRow& row) {
   p = appendText(p, row.fault.data());
   *p++ = '\n';
   used_ = static_cast<std::size_t>(p - buffer_.data());
-  ++rows_;
+  ++buffered_rows_;
 }
 
 void CsvLogWriter::flush() {
-  if (!file_ || used_ == 0) return;
-  if (std::fwrite(buffer_.data(), 1, used_, file_) != used_) ok_ = false;
+  if (used_ == 0) return;
+  const std::size_t kept = file_.append(buffer_.data(), used_);
+  if (kept == used_) {
+    rows_written_ += buffered_rows_;
+  } else {
+    // Whole lines that reached the file before the failure, the header among them.
+    const auto lines =
+        static_cast<std::uint64_t>(std::count(buffer_.data(), buffer_.data() + kept, '\n'));
+    rows_written_ += header_buffered_ && lines > 0 ? lines - 1 : lines;
+  }
+  header_buffered_ = false;
+  buffered_rows_ = 0;
   used_ = 0;
 }
 

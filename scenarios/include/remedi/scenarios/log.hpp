@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "remedi/scenarios/output_files.hpp"
 #include "remedi/scenarios/scenario_reader.hpp"
 
 namespace remedi::scenarios {
@@ -63,10 +64,13 @@ struct LogRow {
 };
 
 /// Buffered writer of log.csv. Numbers are printed like printf's %.9g (std::to_chars,
-/// locale-free), so the same run gives the same bytes.
+/// locale-free), so the same run gives the same bytes. The buffer only ever holds whole
+/// rows and goes to the file through a LineFile (output_files.hpp): a failed write (disk
+/// full) leaves the file ending at its last whole row, and the rows after it are counted as
+/// lost instead of written.
 class CsvLogWriter {
  public:
-  /// Opens `path` and writes the header; throws std::runtime_error when it cannot.
+  /// Opens `path` and writes the header; throws OutputError when it cannot open it.
   explicit CsvLogWriter(const std::string& path, std::size_t buffer_bytes = std::size_t{1} << 20);
   ~CsvLogWriter();  ///< flushes and closes
   CsvLogWriter(const CsvLogWriter&) = delete;
@@ -76,15 +80,24 @@ class CsvLogWriter {
   void write(const LogRow& row);
   /// Writes out the buffer (also done when it fills and on destruction).
   void flush();
-  bool ok() const { return ok_; }
+  bool ok() const { return file_.ok(); }
+  /// Rows given to write().
   std::uint64_t rows() const { return rows_; }
+  /// Whole rows in the file after the last flush (the header not counted).
+  std::uint64_t rowsWritten() const { return rows_written_; }
+  /// The file's error: errno of the failed write (0 while ok), and of the failed cut back
+  /// to the last whole row (then the file ends in a partial row).
+  int error() const { return file_.error(); }
+  int truncateError() const { return file_.truncateError(); }
 
  private:
-  std::FILE* file_ = nullptr;
+  LineFile file_;
   std::vector<char> buffer_;
   std::size_t used_ = 0;
   std::uint64_t rows_ = 0;
-  bool ok_ = true;
+  std::uint64_t buffered_rows_ = 0;
+  std::uint64_t rows_written_ = 0;
+  bool header_buffered_ = true;
 };
 
 }  // namespace remedi::scenarios
