@@ -10,22 +10,40 @@
 namespace remedi::sim {
 namespace {
 
+// The handler's record: a count, and the texts of the last kKeptWarnings warnings in fixed
+// buffers (the handler runs inside mj_step: it must not allocate), slot number % kKept.
+constexpr int kKeptWarnings = 8;
+constexpr std::size_t kWarningTextSize = 256;
+struct KeptWarning {
+  int number = 0;  // 1 for the process's first warning; 0: empty slot
+  char text[kWarningTextSize] = "";
+};
 std::atomic<int> g_warnings{0};
-std::mutex g_last_mutex;
-std::string g_last_warning;
+std::mutex g_kept_mutex;
+KeptWarning g_kept[kKeptWarnings];
+
+void copyText(const char* from, char* to, std::size_t size) {
+  if (size == 0) return;
+  std::size_t n = 0;
+  for (; from[n] != '\0' && n + 1 < size; ++n) to[n] = from[n];
+  to[n] = '\0';
+}
 
 void warningHandler(const char* msg) {
-  g_warnings.fetch_add(1);
   {
-    std::lock_guard<std::mutex> lock(g_last_mutex);
-    g_last_warning = msg;
+    std::lock_guard<std::mutex> lock(g_kept_mutex);
+    const int number = g_warnings.load() + 1;
+    KeptWarning& k = g_kept[number % kKeptWarnings];
+    k.number = number;
+    copyText(msg, k.text, sizeof k.text);
+    g_warnings.store(number);
   }
   std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
 }
 
-const char* kWarningNames[mjNWARNING] = {
-    "inertia", "contact-full", "constraint-full", "vgeom-full",
-    "bad-qpos", "bad-qvel",    "bad-qacc",        "bad-ctrl"};
+const char* kWarningNames[mjNWARNING] = {"inertia",    "contact-full", "constraint-full",
+                                         "vgeom-full", "bad-qpos",     "bad-qvel",
+                                         "bad-qacc",   "bad-ctrl"};
 
 }  // namespace
 
@@ -34,11 +52,23 @@ void installMujocoWarningHandler() {
   std::call_once(once, [] { mju_user_warning = warningHandler; });
 }
 
-int mujocoWarningsSeen() { return g_warnings.load(); }
+int mujocoWarningsSeen() {
+  return g_warnings.load();
+}
 
 std::string lastMujocoWarning() {
-  std::lock_guard<std::mutex> lock(g_last_mutex);
-  return g_last_warning;
+  char text[kWarningTextSize] = "";
+  copyMujocoWarning(mujocoWarningsSeen(), text, sizeof text);
+  return text;
+}
+
+bool copyMujocoWarning(int number, char* out, std::size_t size) {
+  std::lock_guard<std::mutex> lock(g_kept_mutex);
+  if (number <= 0) return false;
+  const KeptWarning& k = g_kept[number % kKeptWarnings];
+  if (k.number != number) return false;
+  copyText(k.text, out, size);
+  return true;
 }
 
 namespace {
@@ -188,8 +218,8 @@ Isometry3d Plant::sitePose(int site) const {
   Isometry3d X = Isometry3d::Identity();
   X.translation() = Eigen::Map<const Vector3d>(data_->site_xpos + 3 * site);
   // site_xmat is row-major 3x3.
-  X.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
-      data_->site_xmat + 9 * site);
+  X.linear() =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->site_xmat + 9 * site);
   return X;
 }
 

@@ -202,7 +202,12 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   sigaddset(&pipe_only, SIGPIPE);
   posix_spawnattr_setsigmask(&attr, &none);
   posix_spawnattr_setsigdefault(&attr, &pipe_only);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  // Its own process group: a Ctrl-C at the terminal (SIGINT to the foreground group) goes
+  // to this process alone, which ends the stream so that ffmpeg finishes the MP4, instead
+  // of killing the encoder mid-file while the run goes on.
+  posix_spawnattr_setpgroup(&attr, 0);
+  posix_spawnattr_setflags(&attr,
+                           POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETPGROUP);
 
   std::vector<char*> args;
   args.reserve(argv_.size() + 1);

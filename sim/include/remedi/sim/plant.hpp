@@ -66,10 +66,10 @@ class Plant {
   /// stops creep; released restores the MJCF's harmonic-gear friction and damping.
   void setBrake(int joint, bool engaged, double holding_torque);
 
-  double time() const { return data_->time; }         ///< [s]
+  double time() const { return data_->time; }               ///< [s]
   double timestep() const { return model_->opt.timestep; }  ///< [s]
-  Vector7d q() const;                                   ///< [rad]
-  Vector7d dq() const;                                  ///< [rad/s]
+  Vector7d q() const;                                       ///< [rad]
+  Vector7d dq() const;                                      ///< [rad/s]
 
   /// Poses in S0 (= MuJoCo's world frame) of the flange, the F/T frame and the tip P.
   Isometry3d X_S0_flange() const { return sitePose(site_flange_); }
@@ -119,5 +119,10 @@ void installMujocoWarningHandler();
 int mujocoWarningsSeen();
 /// The last message seen by the handler.
 std::string lastMujocoWarning();
+/// Copies the text of warning `number` (1 = the process's first; mujocoWarningsSeen() the
+/// latest) into `out`, NUL-terminated and truncated to `size`; false when that warning is no
+/// longer kept (only the last few are). Allocation-free: a run calls it inside its tick to
+/// report a divergence.
+bool copyMujocoWarning(int number, char* out, std::size_t size);
 
 }  // namespace remedi::sim

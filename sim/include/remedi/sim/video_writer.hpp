@@ -1,6 +1,8 @@
 // H.264 MP4 output: raw RGB frames piped to an ffmpeg child process. ffmpeg is started
 // with an argument vector (never through a shell), so user paths need no quoting; its
-// stderr goes to an unlinked temporary file whose last lines end up in error messages.
+// stderr goes to an unlinked temporary file whose last lines end up in error messages. It
+// runs in a process group of its own, so that a terminal's Ctrl-C reaches only the caller,
+// who then ends the stream (close()) and gets a finished file.
 #pragma once
 
 #include <sys/types.h>
