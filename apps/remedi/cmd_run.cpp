@@ -1,8 +1,10 @@
 // remedi run: runs a scenario (docs/scenarios.md) on the simulated arm, or with
 // --hal udp://HOST:PORT against a JointsController board over UDP (a real one, or
 // `remedi emulate`), and writes log.csv, summary.json and the resolved scenario.yaml.
-// Exit 0 when every expectation holds, 1 when one fails (or the run is interrupted), 2 on
-// invalid input (a bad --hal, or a board that does not answer: nothing is run).
+// Exit 0 when every expectation holds, 1 when one fails (or the run is interrupted, or the
+// simulation diverged), 2 on invalid input (a bad --hal, a board that does not answer, an
+// output folder another run holds: nothing is run), 3 when an output could not be written
+// whole (disk full, ffmpeg died: the message says what was lost).
 #include <unistd.h>
 
 #include <atomic>
@@ -14,6 +16,7 @@
 #include "commands.hpp"
 #include "remedi/hal/udp_joints_controller.hpp"
 #include "remedi/hal/udp_socket.hpp"
+#include "remedi/scenarios/output_files.hpp"
 #include "remedi/scenarios/runner.hpp"
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
@@ -42,6 +45,30 @@ std::atomic<bool> g_stop{false};
 extern "C" void onInterrupt(int) {
   g_stop.store(true);
 }
+
+// SIGINT and SIGTERM end the run cleanly (the loop sees g_stop, the outputs are finished);
+// SIGPIPE is ignored, so that a closed stdout or stderr cannot kill the run before its
+// summary is written (the write fails with EPIPE instead).
+class RunSignals {
+ public:
+  RunSignals() {
+    int_ = std::signal(SIGINT, onInterrupt);
+    term_ = std::signal(SIGTERM, onInterrupt);
+    pipe_ = std::signal(SIGPIPE, SIG_IGN);
+  }
+  ~RunSignals() {
+    std::signal(SIGINT, int_);
+    std::signal(SIGTERM, term_);
+    std::signal(SIGPIPE, pipe_);
+  }
+  RunSignals(const RunSignals&) = delete;
+  RunSignals& operator=(const RunSignals&) = delete;
+
+ private:
+  void (*int_)(int) = SIG_DFL;
+  void (*term_)(int) = SIG_DFL;
+  void (*pipe_)(int) = SIG_DFL;
+};
 
 // A one-line progress bar on a terminal, redrawn at most every 100 ms of wall time. It
 // formats into a stack buffer: it runs inside the loop, between ticks.
@@ -144,6 +171,12 @@ void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const 
   if (r.interrupted) {
     std::cerr << "remedi: interrupted at t = " << r.sim_time_s << " s; expectations not judged\n";
   }
+  if (r.divergence.kind != scenarios::PlantSide::Divergence::kNone) {
+    std::cerr << "remedi: the simulation diverged at t = " << valueText(r.divergence.t_s, "s")
+              << " (" << scenarios::toString(r.divergence.kind) << "): " << r.divergence.message
+              << "; the run fails (summary.json divergence)\n";
+  }
+  for (const std::string& e : r.output_errors) std::cerr << "remedi: output lost: " << e << "\n";
   if (quiet) return;
   char head[256];
   std::snprintf(head, sizeof head,
@@ -233,9 +266,8 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       if (!opt->quiet && ::isatty(STDERR_FILENO)) {
         run.progress = [bar](double t, double d, double w) { (*bar)(t, d, w); };
       }
-      std::signal(SIGINT, onInterrupt);
-      std::signal(SIGTERM, onInterrupt);
       scenarios::RunResult r;
+      auto signals = std::make_unique<RunSignals>();
       if (opt->hal.empty()) {
         r = scenarios::runScenario(sc, run);
       } else {
@@ -245,6 +277,12 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         scenarios::ScenarioRun srun(sc, board, nullptr, run);
         try {
           srun.start();
+        } catch (const scenarios::InputError&) {
+          board.deactivate();  // the output folder is another run's
+          throw;
+        } catch (const scenarios::OutputError&) {
+          board.deactivate();
+          throw;
         } catch (const std::runtime_error& e) {
           // configure()/activate() failed: the board is not there (nothing was written).
           throw scenarios::InputError("--hal " + opt->hal + ": " + e.what() + ": " +
@@ -255,10 +293,10 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         r = srun.finish();
         board.deactivate();  // one drives-off command; the board's watchdog covers its loss
       }
-      std::signal(SIGINT, SIG_DFL);
-      std::signal(SIGTERM, SIG_DFL);
+      signals.reset();
       bar->clear();
       report(sc, r, dir, opt->quiet);
+      if (!r.output_errors.empty()) return kExitIoError;
       return r.passed ? kExitOk : kExitFailed;
     };
   });

@@ -1,5 +1,6 @@
 // The `remedi` subcommands. Each registers itself on the CLI11 app and returns the process
-// exit status from its run function: 0 success, 1 a failed expectation, 2 invalid input.
+// exit status from its run function: 0 success, 1 a failed expectation (or a failed or
+// interrupted run), 2 invalid input, 3 an output that could not be written (I/O error).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -11,6 +12,7 @@ namespace remedi::app {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailed = 1;
 inline constexpr int kExitInvalidInput = 2;
+inline constexpr int kExitIoError = 3;  ///< disk full, file too large, ffmpeg died: output lost
 
 /// Options every subcommand shares.
 struct GlobalOptions {

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "remedi/scenarios/output_files.hpp"
 
 int main(int argc, char** argv) {
   using namespace remedi::app;
@@ -38,6 +39,9 @@ int main(int argc, char** argv) {
   }
   try {
     return selected ? selected() : kExitInvalidInput;
+  } catch (const remedi::scenarios::OutputError& e) {  // an output that cannot be written
+    std::cerr << "remedi: " << e.what() << "\n";
+    return kExitIoError;
   } catch (const std::exception& e) {
     std::cerr << "remedi: " << e.what() << "\n";
     return kExitInvalidInput;

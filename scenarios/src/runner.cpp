@@ -1,8 +1,8 @@
 #include "remedi/scenarios/runner.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <thread>
 
 #include <time.h>
@@ -48,9 +48,14 @@ class SilenceableBoard : public hal::JointsController {
 // The simulated world's plant-side signals and the patient's ground truth.
 class SimPlantSide : public PlantSide {
  public:
-  SimPlantSide(sim::SimJointsController& board, SilenceableBoard& link, sim::TissueContact& tissue)
-      : board_(board), link_(link), tissue_(tissue) {
+  /// `warnings_before`: sim::mujocoWarningsSeen() before the plant was loaded, so that the
+  /// scene's own warnings (a NaN in the MJCF) count as the run's.
+  SimPlantSide(sim::SimJointsController& board, SilenceableBoard& link, sim::TissueContact& tissue,
+               int warnings_before)
+      : board_(board), link_(link), tissue_(tissue), warnings_before_(warnings_before) {
     sim::Plant& plant = board_.plant();
+    plant_warnings_before_ = plant.warningCount();
+    last_time_ = plant.time();
     probe_body_ = plant.id(mjOBJ_BODY, "probe");
     const mjModel* m = plant.model();
     mass0_ = m->body_mass[probe_body_];
@@ -109,11 +114,54 @@ class SimPlantSide : public PlantSide {
     out.brakes = link_.hidden().anyBrakeEngaged() ? 1.0 : 0.0;
   }
   int warningCount() const override { return board_.plant().warningCount(); }
+  Divergence checkDivergence(char* message, std::size_t size) override {
+    const sim::Plant& plant = board_.plant();
+    const int seen = sim::mujocoWarningsSeen();
+    if (seen > warnings_before_) {
+      // The first warning since the run began (MuJoCo's own text, with its time).
+      if (!sim::copyMujocoWarning(warnings_before_ + 1, message, size)) {
+        std::snprintf(message, size, "%d MuJoCo warnings (the first no longer kept)",
+                      seen - warnings_before_);
+      }
+      return Divergence::kPhysicsWarning;
+    }
+    if (plant.warningCount() > plant_warnings_before_) {  // a handler other than ours
+      std::snprintf(message, size, "%d MuJoCo warnings counted in mjData",
+                    plant.warningCount() - plant_warnings_before_);
+      return Divergence::kPhysicsWarning;
+    }
+    const mjModel* m = plant.model();
+    const mjData* d = plant.data();
+    for (int i = 0; i < m->nq; ++i) {
+      if (!std::isfinite(d->qpos[i])) {
+        std::snprintf(message, size, "qpos[%d] = %g", i, d->qpos[i]);
+        return Divergence::kNonFiniteState;
+      }
+    }
+    for (int i = 0; i < m->nv; ++i) {
+      if (!std::isfinite(d->qvel[i])) {
+        std::snprintf(message, size, "qvel[%d] = %g", i, d->qvel[i]);
+        return Divergence::kNonFiniteState;
+      }
+    }
+    // MuJoCo resets mjData (time 0, the model's qpos0) when it meets a bad acceleration.
+    if (d->time < last_time_) {
+      std::snprintf(message, size,
+                    "the plant's time went back from %.4f s to %.4f s (mjData reset)", last_time_,
+                    d->time);
+      return Divergence::kPlantReset;
+    }
+    last_time_ = d->time;
+    return Divergence::kNone;
+  }
 
  private:
   sim::SimJointsController& board_;
   SilenceableBoard& link_;
   sim::TissueContact& tissue_;
+  int warnings_before_ = 0;
+  int plant_warnings_before_ = 0;
+  double last_time_ = 0.0;  // [s]
   int probe_body_ = -1;
   double mass0_ = 1.0;
   std::array<double, 3> inertia0_{};
@@ -138,14 +186,25 @@ double threadCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-void writeTextFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error(path.string() + ": expected a writable file, got an error");
-}
+// Room kept for summary.json's final text on a disk that fills up during the run (its text
+// is a few kB, more with the teleoperation and link blocks).
+constexpr std::size_t kSummaryReserveBytes = 64 * 1024;
 
 }  // namespace
+
+const char* toString(PlantSide::Divergence d) {
+  switch (d) {
+    case PlantSide::Divergence::kNone:
+      return "";
+    case PlantSide::Divergence::kPhysicsWarning:
+      return "physics_warning";
+    case PlantSide::Divergence::kNonFiniteState:
+      return "non_finite_state";
+    case PlantSide::Divergence::kPlantReset:
+      return "plant_reset";
+  }
+  return "";
+}
 
 ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
                          const RunOptions& options)
@@ -177,10 +236,21 @@ void ScenarioRun::start() {
     throw std::runtime_error("the JointsController could not be configured and activated");
   }
   // The outputs once the board is up (nothing is written for a board that cannot be
-  // reached), the resolved scenario first: whatever happens later, the run can be replayed.
-  std::filesystem::create_directories(options_.out_dir);
+  // reached). The folder is locked for the run and cleared of a previous run's outputs;
+  // then the resolved scenario (whatever happens later, the run can be replayed), a
+  // placeholder summary that says the run has not finished (left as it is if the process is
+  // killed), the room for the final one, and the log.
   const std::filesystem::path dir(options_.out_dir);
-  writeTextFile(dir / "scenario.yaml", resolvedScenarioYaml(sc_));
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    throw OutputError(options_.out_dir + ": expected an output folder, got " + ec.message());
+  }
+  lock_ = std::make_unique<FolderLock>(options_.out_dir);
+  removeStaleRunOutputs(options_.out_dir);
+  writeFileAtomically((dir / "scenario.yaml").string(), resolvedScenarioYaml(sc_));
+  writeFileAtomically((dir / "summary.json").string(), unfinishedSummaryJson(sc_));
+  summary_ = std::make_unique<AtomicFile>((dir / "summary.json").string(), kSummaryReserveBytes);
   csv_ = std::make_unique<CsvLogWriter>((dir / "log.csv").string());
   wall_start_ = std::chrono::steady_clock::now();
   cpu_start_ = threadCpuSeconds();
@@ -258,6 +328,10 @@ bool ScenarioRun::tick() {
   ++cmd_.sequence;
 
   fillRow();
+  if (plant_ && divergence_ == PlantSide::Divergence::kNone) {
+    divergence_ = plant_->checkDivergence(divergence_text_.data(), divergence_text_.size());
+    if (divergence_ != PlantSide::Divergence::kNone) divergence_tick_ = k_;
+  }
   checker_.update(k_, row_);
   accumulateMetrics();
   if (k_ % sc_.decimate == 0) csv_->write(row_);
@@ -347,10 +421,25 @@ RunResult ScenarioRun::finish() {
   r.realtime_factor = r.wall_time_s > 0.0 ? r.sim_time_s / r.wall_time_s : 0.0;
   r.cpu_time_s = threadCpuSeconds() - cpu_start_;
   r.realtime_factor_cpu = r.cpu_time_s > 0.0 ? r.sim_time_s / r.cpu_time_s : 0.0;
-  r.log_rows = csv_->rows();
+  r.log_rows = csv_->rowsWritten();
   r.interrupted = interrupted_;
   r.expectations = checker_.results();
-  r.passed = !interrupted_ && csv_->ok();
+  if (divergence_ != PlantSide::Divergence::kNone) {
+    r.divergence.kind = divergence_;
+    r.divergence.t_s = static_cast<double>(divergence_tick_) * kTickSeconds;
+    r.divergence.message = divergence_text_.data();
+  }
+  if (!csv_->ok()) r.output_errors.push_back(logLostText());
+  if (video_) {
+    r.has_video = true;
+    r.video = *video_;
+    if (!video_->complete) {
+      r.output_errors.push_back("video " + video_->path + ": incomplete, " +
+                                std::to_string(video_->frames) + " frames: " + video_->error);
+    }
+  }
+  r.passed =
+      !interrupted_ && r.divergence.kind == PlantSide::Divergence::kNone && r.output_errors.empty();
   for (const auto& e : r.expectations) r.passed = r.passed && e.passed;
   metrics_.following_error_rms =
       (fe_sum_sq_ / static_cast<double>(std::max<std::int64_t>(k_, 1))).cwiseSqrt();
@@ -365,13 +454,38 @@ RunResult ScenarioRun::finish() {
     r.has_link = true;
     r.link = *options_.link_stats;
   }
-  writeTextFile(std::filesystem::path(options_.out_dir) / "summary.json", summaryJson(sc_, r));
-  if (!csv_->ok()) {
-    throw std::runtime_error(options_.out_dir +
-                             "/log.csv: expected to write the log, got an "
-                             "I/O error (disk full?)");
+  try {
+    summary_->commit(summaryJson(sc_, r));
+  } catch (const OutputError& e) {
+    r.passed = false;
+    r.output_errors.push_back(std::string(e.what()) +
+                              "; the verdict is lost (a \"finished\": false placeholder "
+                              "may be left there)");
   }
   return r;
+}
+
+void ScenarioRun::setVideoResult(const VideoResult& video) {
+  video_ = video;
+}
+
+std::string ScenarioRun::logLostText() const {
+  const std::uint64_t kept = csv_->rowsWritten(), all = csv_->rows();
+  std::string text = options_.out_dir + "/log.csv: " + errnoText(csv_->error()) + ": " +
+                     std::to_string(kept) + " of " + std::to_string(all) + " rows written";
+  if (kept > 0) {
+    const double last =
+        static_cast<double>((kept - 1) * static_cast<std::uint64_t>(sc_.decimate)) * kTickSeconds;
+    text += " (t = 0 .. " + formatNumber(last) + " s)";
+  }
+  text += ", the " + std::to_string(all - kept) + " rows after them are lost";
+  if (csv_->truncateError() != 0) {
+    text += "; cutting the torn last row off failed too (" + errnoText(csv_->truncateError()) +
+            "): the file ends in a partial row";
+  } else {
+    text += "; the file ends at a whole row";
+  }
+  return text;
 }
 
 RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
@@ -385,12 +499,13 @@ RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSid
 
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   sim::installMujocoWarningHandler();  // no MUJOCO_LOG.TXT in the working directory
+  const int warnings_before = sim::mujocoWarningsSeen();
   sim::Plant plant(sc.scene_path);
   sim::TissueContact tissue(plant, sc.patient);  // the probe on the patient's skin
   sim::SimJointsController board(plant, *sc.model, sc.firmware, sc.plant, sc.seed);
   board.reset(sc.q0, sc.initial != InitialCondition::kPowerOff);
   SilenceableBoard link(board);
-  SimPlantSide side(board, link, tissue);
+  SimPlantSide side(board, link, tissue, warnings_before);
   if (!options.video && !options.snapshot) return runScenario(sc, link, &side, options);
 
   // With pictures: they only read the plant, after each tick (the log does not change).
@@ -398,21 +513,21 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   std::unique_ptr<VideoRecorder> video;
   std::unique_ptr<sim::Renderer> still;
   if (options.video) video = std::make_unique<VideoRecorder>(plant, *options.video, method);
-  std::atomic<bool> stop{false};
-  RunOptions run_options = options;
   if (options.snapshot) {
     still = std::make_unique<sim::Renderer>(plant.model(), options.snapshot->width,
                                             options.snapshot->height);
     still->setCamera(options.snapshot->camera);
-    run_options.stop = &stop;
   }
-  ScenarioRun run(sc, link, &side, run_options);
+  // The run sees the caller's stop flag itself (RunOptions::stop): an interrupted run with
+  // pictures is marked interrupted like one without.
+  ScenarioRun run(sc, link, &side, options);
   run.start();
   sim::OverlayInfo overlay;
   overlay.orientation_method = method;
   bool more = true;
-  while (more && !(options.stop && options.stop->load())) {
+  while (more) {
     more = run.tick();
+    if (run.interrupted()) break;
     const LogRow& row = run.lastRow();
     VideoTick vt;
     vt.t = row.v[col::kT];
@@ -421,16 +536,19 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     vt.pedal = row.v[col::kPedal] == 1.0;
     vt.coupled = row.v[col::kCoupled] == 1.0;
     vt.fault = row.fault.data();
-    if (video) video->onTick(vt);
+    if (video) video->onTick(vt);  // a dead ffmpeg stops the video, not the run
     if (still && vt.t + 1e-9 >= options.snapshot->at) {
       fillOverlay(vt, overlay);
       still->render(plant.model(), plant.data(), &overlay);
       sim::writePng(options.snapshot->path, still->rgb(), still->width(), still->height());
       still.reset();
-      stop = true;
+      break;  // the snapshot's instant: the run ends here
     }
   }
-  if (video) video->close();
+  if (video) {
+    video->close();
+    run.setVideoResult(video->result());
+  }
   return run.finish();
 }
 

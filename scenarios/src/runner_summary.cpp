@@ -124,8 +124,36 @@ std::string summaryJson(const Scenario& sc, const RunResult& r) {
       {"metrics", metrics},
   };
   out["pc_side"] = toString(sc.pc_side);
+  out["finished"] = true;
+  out["divergence"] = nullptr;
+  if (r.divergence.kind != PlantSide::Divergence::kNone) {
+    out["divergence"] = {{"kind", toString(r.divergence.kind)},
+                         {"t_s", r.divergence.t_s},
+                         {"message", r.divergence.message}};
+  }
+  out["output_errors"] = r.output_errors;
+  if (r.has_video) {
+    out["video"] = {{"path", r.video.path},
+                    {"frames", r.video.frames},
+                    {"complete", r.video.complete},
+                    {"error", r.video.error}};
+  }
   if (r.has_link) out["link"] = linkJson(r.link);
   if (r.has_teleop) out["teleop"] = teleopJson(sc, r.teleop);
+  return out.dump(2) + "\n";
+}
+
+std::string unfinishedSummaryJson(const Scenario& sc) {
+  const nlohmann::json out = {
+      {"scenario", sc.name},
+      {"source", sc.source},
+      {"seed", sc.seed},
+      {"passed", false},
+      {"finished", false},
+      {"note",
+       "the run has not finished: it is still running, or it was killed before it could write "
+       "its summary"},
+  };
   return out.dump(2) + "\n";
 }
 

@@ -1,6 +1,7 @@
 #include "remedi/scenarios/video_recorder.hpp"
 
 #include <cmath>
+#include <exception>
 
 namespace remedi::scenarios {
 
@@ -35,17 +36,38 @@ VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& option
 }
 
 void VideoRecorder::onTick(const VideoTick& tick) {
+  if (!error_.empty() || closed_) return;
   // Frame n shows time n / fps: the first at t = 0, then whenever t reaches the next one.
   const double next = static_cast<double>(frames_) / options_.fps;
   if (tick.t + 1e-9 < next) return;
-  fillOverlay(tick, overlay_);
-  renderer_->render(plant_.model(), plant_.data(), &overlay_);
-  writer_->write(renderer_->rgb());
+  try {
+    fillOverlay(tick, overlay_);
+    renderer_->render(plant_.model(), plant_.data(), &overlay_);
+    writer_->write(renderer_->rgb());
+  } catch (const std::exception& e) {
+    error_ = std::string("stopped at t = ") + std::to_string(tick.t) + " s: " + e.what();
+    return;
+  }
   ++frames_;
 }
 
 void VideoRecorder::close() {
-  if (writer_) writer_->close();
+  if (closed_) return;
+  closed_ = true;
+  try {
+    if (writer_) writer_->close();
+  } catch (const std::exception& e) {
+    if (error_.empty()) error_ = e.what();
+  }
+}
+
+VideoResult VideoRecorder::result() const {
+  VideoResult r;
+  r.path = options_.path;
+  r.frames = frames_;
+  r.complete = closed_ && error_.empty();
+  r.error = !error_.empty() ? error_ : closed_ ? "" : "the recording was not closed";
+  return r;
 }
 
 }  // namespace remedi::scenarios

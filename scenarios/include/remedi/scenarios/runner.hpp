@@ -5,8 +5,12 @@
 // PlantSide. The PC side is the ArmController (pc_side: arm_manager, runner_arm.hpp) or the
 // joint-level bench driver (pc_side: joint_level, runner_joint_level.hpp).
 //
-// Outputs in RunOptions::out_dir: scenario.yaml (written first), log.csv (buffered, flushed
-// on every exit path), summary.json (at the end).
+// Outputs in RunOptions::out_dir, which is locked for the run (DIR/.remedi.lock; a second
+// run into it is refused) and cleared of a previous run's outputs first: scenario.yaml
+// (written first), summary.json (a "finished": false placeholder at the start, replaced at
+// the end through a temporary file and a rename), log.csv (buffered whole rows, flushed on
+// every exit path, never a torn last row). What could not be written is listed in
+// RunResult::output_errors instead of thrown.
 #pragma once
 
 #include <atomic>
@@ -21,6 +25,7 @@
 #include "remedi/hal/udp_link_stats.hpp"
 #include "remedi/scenarios/expectation.hpp"
 #include "remedi/scenarios/log.hpp"
+#include "remedi/scenarios/output_files.hpp"
 #include "remedi/scenarios/runner_arm.hpp"
 #include "remedi/scenarios/runner_joint_level.hpp"
 #include "remedi/scenarios/scenario.hpp"
@@ -56,7 +61,18 @@ class PlantSide {
   virtual void groundTruth(GroundTruth& out) const = 0;
   /// Physics warnings so far (MuJoCo's instabilities), for the summary.
   virtual int warningCount() const { return 0; }
+  /// Whether the simulation has diverged since the run began: a physics warning, a
+  /// non-finite state, or a reset of the plant behind the run's back. Called after every
+  /// tick; allocation-free. On anything but kNone, `message` gets a NUL-terminated text
+  /// (MuJoCo's warning, the offending value).
+  enum class Divergence { kNone, kPhysicsWarning, kNonFiniteState, kPlantReset };
+  virtual Divergence checkDivergence(char* /*message*/, std::size_t /*size*/) {
+    return Divergence::kNone;
+  }
 };
+
+/// "physics_warning", "non_finite_state", "plant_reset" ("" for kNone).
+const char* toString(PlantSide::Divergence d);
 
 struct RunOptions {
   std::string out_dir;
@@ -89,9 +105,23 @@ struct RunMetrics {
   int physics_warnings = 0;                             ///< PlantSide::warningCount()
 };
 
+/// The first sign that the simulation diverged (PlantSide::checkDivergence).
+struct DivergenceResult {
+  PlantSide::Divergence kind = PlantSide::Divergence::kNone;
+  double t_s = 0.0;  ///< the tick's time [s]
+  std::string message;
+};
+
 struct RunResult {
   bool passed = false;
   bool interrupted = false;
+  /// The simulation diverged (kind != kNone): the run fails whatever the expectations say.
+  DivergenceResult divergence;
+  /// Outputs that could not be written whole, one message each naming the file and what
+  /// was lost (log rows, the summary, the video). Not empty: `remedi run` exits 3.
+  std::vector<std::string> output_errors;
+  bool has_video = false;
+  VideoResult video;  ///< with has_video
   double sim_time_s = 0.0, wall_time_s = 0.0, realtime_factor = 0.0;
   double cpu_time_s = 0.0;           ///< CPU time of the loop's thread [s]
   double realtime_factor_cpu = 0.0;  ///< sim time / CPU time: the speed on an idle core
@@ -115,12 +145,19 @@ class ScenarioRun {
   ScenarioRun(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
               const RunOptions& options);
   /// configure() and activate() the board (std::runtime_error when it fails, nothing
-  /// written), write scenario.yaml, open log.csv, start the clock.
+  /// written), lock out_dir (InputError when another run holds it), remove a previous run's
+  /// outputs, write scenario.yaml and the placeholder summary.json, open log.csv (an
+  /// OutputError when any of that cannot be written), start the clock.
   void start();
   /// One 1 ms tick; false once the scenario's last tick (t = duration) is done.
   bool tick();
-  /// Flushes the log, judges the expectations, writes summary.json.
+  /// Flushes the log, judges the expectations, writes summary.json. Output errors go into
+  /// the result (RunResult::output_errors), not out as exceptions.
   RunResult finish();
+  /// The video's outcome, for the result and summary.json; before finish().
+  void setVideoResult(const VideoResult& video);
+  /// tick() returned false because RunOptions::stop was set.
+  bool interrupted() const { return interrupted_; }
 
   const LogRow& lastRow() const { return row_; }
   /// The arm manager (pc_side: arm_manager), else null.
@@ -131,6 +168,7 @@ class ScenarioRun {
   void fillRow();
   void accumulateMetrics();
   void halError();
+  std::string logLostText() const;
 
   const Scenario& sc_;
   hal::JointsController& board_;
@@ -150,6 +188,12 @@ class ScenarioRun {
   std::size_t next_event_ = 0;
   std::int64_t push_end_ = -1;  // tick at which the assistant lets go, -1 none
   bool interrupted_ = false;
+  PlantSide::Divergence divergence_ = PlantSide::Divergence::kNone;
+  std::int64_t divergence_tick_ = -1;
+  std::array<char, 512> divergence_text_{};
+  std::optional<VideoResult> video_;
+  std::unique_ptr<FolderLock> lock_;
+  std::unique_ptr<AtomicFile> summary_;
   Vector7d fe_sum_sq_ = Vector7d::Zero();
   RunMetrics metrics_;
   TeleopMetrics teleop_metrics_;
@@ -167,5 +211,8 @@ RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSid
 
 /// summary.json's text.
 std::string summaryJson(const Scenario& sc, const RunResult& r);
+/// summary.json's placeholder while the run has not finished: "passed": false,
+/// "finished": false (what a killed run leaves).
+std::string unfinishedSummaryJson(const Scenario& sc);
 
 }  // namespace remedi::scenarios

@@ -25,6 +25,14 @@ struct VideoRecordOptions {
   bool shadows = false;
 };
 
+/// The MP4 of a run, as it ended.
+struct VideoResult {
+  std::string path;
+  int frames = 0;         ///< frames ffmpeg accepted
+  bool complete = false;  ///< every frame taken and ffmpeg exited with 0: a finished MP4
+  std::string error;      ///< why not, when not complete (ffmpeg's last words included)
+};
+
 /// What the overlay shows at one tick.
 struct VideoTick {
   double t = 0.0;  ///< [s]
@@ -41,14 +49,19 @@ class VideoRecorder {
  public:
   /// Checks camera, size and output path and starts ffmpeg. Throws sim::RenderError or
   /// sim::VideoError with a clear message (invalid input). `orientation_method` is shown in
-  /// the overlay ("" hides it).
+  /// the overlay ("" hides it). ffmpeg runs in its own process group: a Ctrl-C at the
+  /// terminal reaches the run, which then ends the stream, and ffmpeg finishes the file.
   VideoRecorder(sim::Plant& plant, const VideoRecordOptions& options,
                 const std::string& orientation_method);
-  /// Renders and writes a frame if `tick.t` has reached the next frame time.
+  /// Renders and writes a frame if `tick.t` has reached the next frame time. Never throws:
+  /// when ffmpeg dies (or rendering fails) the recording stops and result() says why, while
+  /// the run goes on.
   void onTick(const VideoTick& tick);
-  /// Finishes the file; throws sim::VideoError when ffmpeg failed.
+  /// Finishes the file (ends the stream and waits for ffmpeg). Never throws; see result().
   void close();
   int frames() const { return frames_; }
+  /// The outcome; complete only after close().
+  VideoResult result() const;
 
  private:
   sim::Plant& plant_;
@@ -57,6 +70,8 @@ class VideoRecorder {
   std::unique_ptr<sim::VideoWriter> writer_;
   sim::OverlayInfo overlay_;
   int frames_ = 0;
+  bool closed_ = false;
+  std::string error_;  // the first failure, empty while none
 };
 
 }  // namespace remedi::scenarios
