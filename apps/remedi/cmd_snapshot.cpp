@@ -1,5 +1,7 @@
 // remedi snapshot S.yaml --at T --out FILE.png: runs the scenario to time T and writes that
 // instant as a PNG with the video's overlay. The run's log goes to a scratch folder.
+#include <unistd.h>
+
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -46,8 +48,12 @@ void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& sele
                                     " (no folder " + folder.string() + ")");
       }
       scenarios::RunOptions run;
-      run.out_dir =
-          (std::filesystem::temp_directory_path() / ("remedi_snapshot_" + sc.name)).string();
+      // A scratch folder of this process's own: run folders are locked for their run, and
+      // two snapshots of one scenario must not refuse each other.
+      const std::filesystem::path scratch =
+          std::filesystem::temp_directory_path() /
+          ("remedi_snapshot_" + sc.name + "_" + std::to_string(::getpid()));
+      run.out_dir = scratch.string();
       scenarios::RunOptions::Snapshot snapshot;
       snapshot.at = o->at;
       snapshot.path = o->out;
@@ -55,6 +61,8 @@ void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& sele
       parseSize(o->size, snapshot.width, snapshot.height);
       run.snapshot = snapshot;
       scenarios::runScenario(sc, run);
+      std::error_code ignored;
+      std::filesystem::remove_all(scratch, ignored);
       if (!std::filesystem::exists(png)) {
         std::cerr << "remedi snapshot: the run ended before t = " << o->at << " s\n";
         return kExitFailed;
