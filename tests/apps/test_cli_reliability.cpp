@@ -178,7 +178,7 @@ TEST_CASE("Ctrl-C to the process group during a video leaves a summary and a fin
   }
 }
 
-TEST_CASE("An encoder that dies mid-run: the run goes on, the video is reported incomplete") {
+TEST_CASE("An encoder that dies mid-run leaves the run going and the video reported incomplete") {
   // A stand-in for ffmpeg that takes about four 320x240 frames, then quits with a message.
   const fs::path bin = tmpDir() / "fake_ffmpeg_bin";
   fs::create_directories(bin);
@@ -228,7 +228,7 @@ void checkLostLog(const Shell& r, const fs::path& out, const std::string& error_
 
 }  // namespace
 
-TEST_CASE("A full disk: whole rows, a summary, exit 3 and what was lost") {
+TEST_CASE("A full disk leaves whole rows and a summary and exits 3 naming what was lost") {
   // A 1 MB tmpfs as --out (needs root and mount; skipped with a warning otherwise).
   const fs::path out = tmpDir() / "full_disk";
   fs::create_directories(out);
@@ -247,7 +247,7 @@ TEST_CASE("A full disk: whole rows, a summary, exit 3 and what was lost") {
   checkLostLog(r, out, "No space left on device");
 }
 
-TEST_CASE("A file size limit (EFBIG): whole rows, a summary, exit 3 and what was lost") {
+TEST_CASE("A file size limit (EFBIG) leaves whole rows and a summary and exits 3 naming what was lost") {
   // RLIMIT_FSIZE of 1 MB on the remedi process (prlimit; SIGXFSZ ignored, so that the write
   // fails with EFBIG instead of killing it): the same as a full disk for the log, no root.
   if (!haveProgram("prlimit")) {
@@ -260,7 +260,7 @@ TEST_CASE("A file size limit (EFBIG): whole rows, a summary, exit 3 and what was
   checkLostLog(r, out, "File too large");
 }
 
-TEST_CASE("A second run into a folder in use is refused; the first one's log stays its own") {
+TEST_CASE("A second run into a folder in use is refused and the first one keeps its log") {
   const fs::path out = tmpDir() / "two_runs";
   const std::string first = "\"$REMEDI\" run " + kHold + " --out " + out.string() +
                             " --set duration=4 --realtime --quiet >/dev/null 2>\"$ERR\" &\n"
