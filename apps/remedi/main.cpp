@@ -7,6 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "remedi/scenarios/output_files.hpp"
 
 namespace {
 
@@ -74,6 +75,9 @@ int main(int argc, char** argv) {
   }
   try {
     return selected ? selected() : kExitInvalidInput;
+  } catch (const remedi::scenarios::OutputError& e) {  // an output that cannot be written
+    std::cerr << "remedi: " << e.what() << "\n";
+    return kExitIoError;
   } catch (const std::filesystem::filesystem_error& e) {
     // Only the output folder is created or written through std::filesystem.
     std::cerr << "remedi: --out: expected a folder that can be created and written, got "

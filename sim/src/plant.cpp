@@ -12,15 +12,33 @@
 namespace remedi::sim {
 namespace {
 
+// The handler's record: a count, and the texts of the last kKeptWarnings warnings in fixed
+// buffers (the handler runs inside mj_step: it must not allocate), slot number % kKept.
+constexpr int kKeptWarnings = 8;
+constexpr std::size_t kWarningTextSize = 256;
+struct KeptWarning {
+  int number = 0;  // 1 for the process's first warning; 0: empty slot
+  char text[kWarningTextSize] = "";
+};
 std::atomic<int> g_warnings{0};
-std::mutex g_last_mutex;
-std::string g_last_warning;
+std::mutex g_kept_mutex;
+KeptWarning g_kept[kKeptWarnings];
+
+void copyText(const char* from, char* to, std::size_t size) {
+  if (size == 0) return;
+  std::size_t n = 0;
+  for (; from[n] != '\0' && n + 1 < size; ++n) to[n] = from[n];
+  to[n] = '\0';
+}
 
 void warningHandler(const char* msg) {
-  g_warnings.fetch_add(1);
   {
-    std::lock_guard<std::mutex> lock(g_last_mutex);
-    g_last_warning = msg;
+    std::lock_guard<std::mutex> lock(g_kept_mutex);
+    const int number = g_warnings.load() + 1;
+    KeptWarning& k = g_kept[number % kKeptWarnings];
+    k.number = number;
+    copyText(msg, k.text, sizeof k.text);
+    g_warnings.store(number);
   }
   std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
 }
@@ -41,8 +59,18 @@ int mujocoWarningsSeen() {
 }
 
 std::string lastMujocoWarning() {
-  std::lock_guard<std::mutex> lock(g_last_mutex);
-  return g_last_warning;
+  char text[kWarningTextSize] = "";
+  copyMujocoWarning(mujocoWarningsSeen(), text, sizeof text);
+  return text;
+}
+
+bool copyMujocoWarning(int number, char* out, std::size_t size) {
+  std::lock_guard<std::mutex> lock(g_kept_mutex);
+  if (number <= 0) return false;
+  const KeptWarning& k = g_kept[number % kKeptWarnings];
+  if (k.number != number) return false;
+  copyText(k.text, out, size);
+  return true;
 }
 
 namespace {
