@@ -3,7 +3,11 @@
 # board reads it in the same 1 ms period and its hard-wired interlock cuts the drives; the
 # PC reads it one tick later). Failure within 2 ms of the button (from the estop column
 # going 1), drives 0 and brakes 1, and never leaves Failure by itself: releasing the
-# button at 4.5 s changes nothing (only RESET leaves Failure, row 27).
+# button at 4.5 s changes nothing (only RESET leaves Failure, row 27). The brakes' jolt is
+# not a contact force: the F/T processing holds h_s while they engage (ft.brake_hold_s,
+# docs/task-space.md), so the processed F/T stays within 0.75 N of the true force: the
+# value before the brakes, while the true friction on the skin shifts by up to 0.5 N as the
+# sliding stops (tests/apps/test_cli_ft.cpp recomputes it from log.csv).
 name: estop_in_contact
 description: Emergency button while pressing the abdomen; Failure, drives off, brakes on within 2 ms.
 seed: 1
@@ -22,6 +26,11 @@ expect:
     from: 3.5
     to: 4
     above_N: 5
+  - name: the processed F/T within 0.75 N of the true force through the brakes' engagement
+    signal: distance(f, fc)
+    stat: max
+    from: 3.9
+    below_N: 0.75
   - name: no Failure before the button
     signal: state
     stat: never

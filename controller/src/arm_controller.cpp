@@ -41,6 +41,14 @@ void ArmController::setReference(const Vector3d& x_d, const Matrix3d& R_d) {
   R_d_ = R_d;
 }
 
+std::uint16_t ArmController::brakeMask(const ArmFeedback& fb) {
+  std::uint16_t mask = 0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (fb.joint_flags[i] & joint_flags::kBrakeEngaged) mask |= static_cast<std::uint16_t>(1u << i);
+  }
+  return mask;
+}
+
 bool ArmController::allHomed(const ArmFeedback& fb) const {
   for (auto f : fb.joint_flags) {
     if (!(f & joint_flags::kHomed)) return false;
@@ -49,6 +57,7 @@ bool ArmController::allHomed(const ArmFeedback& fb) const {
 }
 
 void ArmController::startIn(ArmState state, const ArmFeedback& fb) {
+  brake_mask_ = brakeMask(fb);
   forwardKinematics(model_, fb.q_s, kin_s_);
   ft_.update(fb.ft, kin_s_.X_S0_ft, kin_s_.X_S0_P);
   if (state != ArmState::kStartup && state != ArmState::kWaitForArmUnsecure &&
@@ -116,7 +125,10 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
   // A joint that has just homed has a new zero: what the board tracks moved with it.
   for (int i = 0; i < kNumJoints; ++i) {
     const bool homed_now = fb.joint_flags[i] & joint_flags::kHomed;
-    if (homed_now && !(homed_mask_ & (1u << i))) q_sd_prev_[i] = fb.q_s[i];
+    if (homed_now && !(homed_mask_ & (1u << i))) {
+      q_sd_prev_[i] = fb.q_s[i];
+      ft_.restartMotion();  // the angle jumped to its new zero: not a motion
+    }
     if (homed_now)
       homed_mask_ |= static_cast<std::uint16_t>(1u << i);
     else
@@ -125,8 +137,13 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
   forwardKinematics(model_, fb.q_s, kin_s_);
   out_.X_S0_P = kin_s_.X_S0_P;
   const bool homed = allHomed(fb);
+  // A brake that engages jolts the F/T within one tick (docs/task-space.md): hold it.
+  const std::uint16_t brakes = brakeMask(fb);
+  if ((brakes & ~brake_mask_) != 0) ft_.brakeEngaged();
+  brake_mask_ = brakes;
   const FtStatus& ft = ft_.update(fb.ft, kin_s_.X_S0_ft, kin_s_.X_S0_P);
   out_.h_s = (homed && ft.tared) ? ft_.h_s() : Vector6d::Zero();
+  out_.h_s_valid = homed && ft.tared && ft.valid;
 
   const RccsCommand command = pending_command_;
   pending_command_ = RccsCommand::kNone;
@@ -204,11 +221,13 @@ void ArmController::runMode(double t, const ArmFeedback& fb) {
       break;
     case TaskSpaceMode::kHandLead: {
       const HandLeadParams& hl = params_.hand_lead;
-      Vector6d twist;
-      twist.head<3>() =
-          clampNorm(deadBand(out_.h_s.head<3>(), hl.dead_band_force) / hl.damping, hl.max_speed);
-      twist.tail<3>() = clampNorm(deadBand(out_.h_s.tail<3>(), hl.dead_band_torque) / hl.damping_o,
-                                  hl.max_angular_speed);
+      Vector6d twist = Vector6d::Zero();  // no valid push (F/T held or NaN): stand still
+      if (out_.h_s_valid) {
+        twist.head<3>() =
+            clampNorm(deadBand(out_.h_s.head<3>(), hl.dead_band_force) / hl.damping, hl.max_speed);
+        twist.tail<3>() = clampNorm(
+            deadBand(out_.h_s.tail<3>(), hl.dead_band_torque) / hl.damping_o, hl.max_angular_speed);
+      }
       ik_.step(twist);
       out_.q_sd = ik_.q_sd();
       out_.dq_ff = ik_.dq_sd();

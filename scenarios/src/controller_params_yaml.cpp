@@ -81,6 +81,15 @@ int wholeNumber(const std::string& source, const YAML::Node& node, const std::st
   return static_cast<int>(v);
 }
 
+bool boolean(const std::string& source, const YAML::Node& node, const std::string& key) {
+  if (node.IsScalar()) {
+    const std::string& v = node.Scalar();
+    if (v == "true") return true;
+    if (v == "false") return false;
+  }
+  fail(source, node, key, "true or false", describe(node));
+}
+
 }  // namespace
 
 ArmControllerParams loadControllerParams(const YAML::Node& tree, const std::string& source,
@@ -126,12 +135,20 @@ ArmControllerParams loadControllerParams(const YAML::Node& tree, const std::stri
                                       0.0, kInf, true, false, true);
 
   const YAML::Node ft = tree["ft"];
-  checkKeys(ft, source, "ft.", {"cutoff_hz", "range_force", "range_torque", "frozen_ticks"});
+  checkKeys(ft, source, "ft.",
+            {"cutoff_hz", "range_force", "range_torque", "frozen_ticks", "inertia_compensation",
+             "accel_window", "tare_samples", "brake_hold_s"});
   p.ft.cutoff_hz = number(source, ft["cutoff_hz"], "ft.cutoff_hz", 0.0, 0.5 / p.ft.dt, false, true);
   const double rf = positive(source, ft["range_force"], "ft.range_force");
   const double rt = positive(source, ft["range_torque"], "ft.range_torque");
   p.ft.range << rf, rf, rf, rt, rt, rt;
   p.ft.frozen_ticks = wholeNumber(source, ft["frozen_ticks"], "ft.frozen_ticks", 1, 100000);
+  p.ft.inertia_compensation =
+      boolean(source, ft["inertia_compensation"], "ft.inertia_compensation");
+  p.ft.accel_window =
+      wholeNumber(source, ft["accel_window"], "ft.accel_window", 1, kMaxAccelWindow);
+  p.ft.tare_samples = wholeNumber(source, ft["tare_samples"], "ft.tare_samples", 1, 100000);
+  p.ft.brake_hold_s = number(source, ft["brake_hold_s"], "ft.brake_hold_s", 0.0, 10.0);
 
   const YAML::Node m = tree["monitoring"];
   checkKeys(

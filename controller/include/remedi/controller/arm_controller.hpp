@@ -72,6 +72,9 @@ struct ArmOutputs {
   Vector3d x_sd = Vector3d::Zero();    ///< after admittance [m] (NaN when none)
   Matrix3d R_sd = Matrix3d::Identity();
   Vector6d h_s = Vector6d::Zero();     ///< processed F/T at P in S0 [N, N m]
+  /// h_s is from this tick's sample (false: zero before homing and tare; held at its last
+  /// value on a NaN sample or while a brake engages, FtStatus::held). Hand Lead stands still.
+  bool h_s_valid = false;
   bool reference_valid = false;        ///< x_d/x_sd mean something in this mode
 };
 
@@ -117,6 +120,7 @@ class ArmController {
   void runMode(double t, const ArmFeedback& fb);
   void safetyStage();
   bool allHomed(const ArmFeedback& fb) const;
+  static std::uint16_t brakeMask(const ArmFeedback& fb);
 
   const RobotModel& model_;
   ArmControllerParams params_;
@@ -138,6 +142,7 @@ class ArmController {
   Vector7d q_sd_prev_ = Vector7d::Zero();
   Vector7d v_limit_ = Vector7d::Zero();
   std::uint16_t homed_mask_ = 0;
+  std::uint16_t brake_mask_ = 0x7f;  // brakes seen engaged last tick; power-up: all on
   int at_rest_ticks_ = 0;
 };
 
