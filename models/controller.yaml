@@ -33,7 +33,7 @@ ft:                         # F/T processing
   range_torque: 10.0        # |torque channel| at or above this = saturated [N m]
   frozen_ticks: 20          # identical sample or stuck counter this many ticks = frozen
   inertia_compensation: true  # subtract the tool's m a_c, I alpha + w x I w (encoder FK)
-  accel_window: 10          # accelerations by second difference over 2 x this [ticks], 1-50
+  accel_window: 20          # accelerations by second difference over 2 x this [ticks], 1-50
   tare_samples: 100         # a tare averages this many samples at rest (from the call) [-]
   brake_hold_s: 0.03        # a brake engaging: h_s held, samples kept out of the filter [s]
 

@@ -37,7 +37,7 @@ struct FtParams {
   /// The second difference spans 2 x this many ticks, (p_k - 2 p_(k-n) + p_(k-2n)) / (n dt)^2:
   /// one encoder count in a tick is 1/n^2 of the one-tick difference's spike, at the cost
   /// of n ticks of lag [-], 1 ... kMaxAccelWindow.
-  int accel_window = 10;
+  int accel_window = 20;
   /// tare() averages the weight-compensated, unfiltered samples of this many ticks, from
   /// the one before the call on [-]; 1 = that sample alone.
   int tare_samples = 100;
