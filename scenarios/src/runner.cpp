@@ -248,9 +248,8 @@ void ScenarioRun::start() {
   const std::filesystem::path dir(options_.out_dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    throw OutputError(options_.out_dir + ": expected an output folder, got " + ec.message());
-  }
+  // A folder that cannot be made is a bad --out (exit 2), not a lost output: nothing ran.
+  if (ec) throw std::filesystem::filesystem_error("create_directories", dir, ec);
   lock_ = std::make_unique<FolderLock>(options_.out_dir);
   removeStaleRunOutputs(options_.out_dir);
   writeFileAtomically((dir / "scenario.yaml").string(), resolvedScenarioYaml(sc_));

@@ -183,7 +183,7 @@ const std::vector<BadInput>& table() {
       {"contact_force_limit 40.5 by --set", [] { return good() + " --set controller.monitoring.contact_force_limit=40.5"; }, "contact_force_limit", true},
       {"contact_force_limit 100 in the scenario", [] { return scenario("cfl.yaml", std::string(kGood) + "controller: {monitoring: {contact_force_limit: 100}}\n"); }, "contact_force_limit", false},
       {"force_cap at the limit", [] { return good() + " --set controller.force_cap.force_cap=40"; }, "force_cap", true},
-      {"force_cap above a lowered limit", [] { return good() + " --set controller.monitoring.contact_force_limit=30"; }, "force_cap", false},
+      {"force_cap above a lowered limit", [] { return good() + " --set controller.monitoring.contact_force_limit=20"; }, "force_cap", false},
       {"contact_force_limit 100 in models/controller.yaml", [] { return "--root " + rootWith("cfl", "controller.yaml", "contact_force_limit: 40.0", "contact_force_limit: 100") + " run " + writeFile("good.yaml", kGood) + out(); }, "contact_force_limit", false},
       // --- the model files
       {"URDF mass nan", [] { return "--root " + rootWith("mnan", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"nan\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "mass", false},

@@ -209,7 +209,7 @@ TEST_CASE("Link outages: a short one is held, a long one is master_silent and Fa
   for (std::size_t r = log.at(9.1); r < log.rows(); ++r) REQUIRE(log.norm3(r, "fm") == 0.0);
 }
 
-TEST_CASE("teleop_failure_feedback: nothing on the dummy uncoupled; a refused command counted",
+TEST_CASE("teleop_failure_feedback: nothing on the dummy uncoupled - a refused command counted",
           "[cli][teleop][watchdog]") {
   const Log log = run(scenarioPath("teleop_failure_feedback.yaml"), "teleop_failure_feedback");
   // Wave channel, 50 ms + up to 5 ms each way: the clutch (3.5-4 s) and the Failure (6 s).

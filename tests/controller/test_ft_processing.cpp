@@ -528,7 +528,7 @@ TEST_CASE("The tool's inertial wrench is removed (closed-form Newton-Euler oracl
   }
 }
 
-TEST_CASE("toolWrench at rest is the weight; at constant acceleration it is m (a - g)") {
+TEST_CASE("toolWrench at rest is the weight - at constant acceleration it is m (a - g)") {
   const BodyInertia tool = heavyTool();
   FtProcessor ft(tool, armModel().gravity_S0(), FtParams{});
   const Matrix3d R = Eigen::AngleAxisd(1.1, Vector3d(0.2, 1, 0.3).normalized()).toRotationMatrix();

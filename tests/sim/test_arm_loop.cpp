@@ -91,8 +91,9 @@ TEST_CASE_METHOD(test::MujocoTest, "Power on at the parking support through to H
                                           ArmState::kHoldPose};
   CHECK(loop.visited == expected);
   CHECK((loop.plant.q() - loop.params.arm.q_init).cwiseAbs().maxCoeff() < 0.003);
-  CHECK(loop.arm.ft().status().tared);
   loop.run(1.0);
+  // The tare averages its window of samples at rest after entering Hold Pose.
+  CHECK(loop.arm.ft().status().tared);
   // Tared at the end of GoTo Init Pose: the processed wrench is near zero in free space.
   CHECK(loop.arm.outputs().h_s.head<3>().norm() < 0.5);
   CHECK_FALSE(loop.arm.outputs().fault.active());
