@@ -210,6 +210,7 @@ TEST_CASE_METHOD(test::MujocoTest, "Sliding across the abdomen-chest crease: no 
   run(test::solveTipPose(rig.model, q, target(y0), probeDown(), &ok), 1500);
   REQUIRE(ok);
   double f_max = 0.0, indent_max = 0.0;
+  double excess_max = -1.0;  // normal force beyond law + damping bound [N], < 0 = within
   int regions_seen = 0;
   int last_region = -1;
   const int steps = 110;  // 1 mm a step, 20 ms each: a 5 cm/s slide
@@ -230,15 +231,25 @@ TEST_CASE_METHOD(test::MujocoTest, "Sliding across the abdomen-chest crease: no 
       }
       f_max = std::max(f_max, c.f_S0.norm());
       indent_max = std::max(indent_max, c.indentation);
+      if (c.in_contact) {
+        // The normal force is the region's law plus Hunt-Crossley damping at the rate the
+        // slide can indent: well under 0.2 m/s here (1 mm steps of 20 ms).
+        const sim::TissueParams& tp = c.region == 0 ? patient.abdomen : patient.chest;
+        const double dn = std::pow(c.indentation, tp.exponent);
+        const double excess = std::abs(c.f_S0.dot(c.normal_S0) - tp.stiffness * dn);
+        excess_max = std::max(excess_max, excess - (tp.damping * dn * 0.2 + 0.05));
+      }
     }
   }
   const double law =
       std::max(patient.abdomen.stiffness * std::pow(indent_max, patient.abdomen.exponent),
                patient.chest.stiffness * std::pow(indent_max, patient.chest.exponent));
   INFO("max force " << f_max << " N, max indentation " << indent_max << " m, law " << law
-                    << " N, regions entered " << regions_seen);
+                    << " N, regions entered " << regions_seen << ", excess " << excess_max
+                    << " N");
   CHECK(regions_seen >= 2);     // the slide did cross from one ellipsoid to the other
   CHECK(indent_max < 0.015);    // and stayed shallow
   CHECK(f_max < 1.5 * law + 1.0);
+  CHECK(excess_max < 0.0);
   requireNoWarnings(rig.plant);
 }
