@@ -369,17 +369,9 @@ TEST_CASE("admittance_step_rotation: R_sd follows eq (9) for a 10 deg step") {
 TEST_CASE("press_abdomen: steady contact, the F/T agrees with the ground truth") {
   const Log log = run(scenarioPath("press_abdomen.yaml"), "press_abdomen");
   const double K = 500.0;
-  double ratio = 0.0, ft_error = 0.0, f_min = 1e9, f_max = 0.0;
+  const double ratio = remedi::test::equilibriumRatio(log, K, log.rows() - 500, log.rows());
+  double ft_error = 0.0, f_min = 1e9, f_max = 0.0;
   for (std::size_t r = log.rows() - 500; r < log.rows(); ++r) {
-    double res2 = 0.0, f2 = 0.0;
-    for (const char* c : {"x", "y", "z"}) {
-      const std::string s(c);
-      const double f = log(r, "f_" + s);
-      const double res = f + K * (log(r, "ref_" + s) - log(r, "sd_" + s));
-      res2 += res * res;
-      f2 += f * f;
-    }
-    ratio = std::max(ratio, std::sqrt(res2) / (0.05 * std::sqrt(f2) + 0.2));
     ft_error = std::max(ft_error, log.dist3(r, "f", "fc"));
     f_min = std::min(f_min, log.norm3(r, "fc"));
     f_max = std::max(f_max, log.norm3(r, "fc"));

@@ -111,47 +111,103 @@ std::string laughs(bool flow_only) {
 const std::vector<BadInput>& table() {
   static const std::vector<BadInput> t = {
       // --- the scenario file: syntax and file-level problems
-      {"unterminated double quote", [] { return scenario("q1.yaml", std::string(kGood) + "description: \"abc\n"); }, "description", false},
-      {"unterminated single quote", [] { return scenario("q2.yaml", "name: 'abc\nduration: 0.05\n"); }, "name", false},
-      {"unterminated quote on duration", [] { return scenario("q3.yaml", "pc_side: joint_level\nduration: \"0.05\n"); }, "duration", false},
-      {"unclosed flow list", [] { return scenario("s1.yaml", std::string(kGood) + "timeline: [1, 2\n"); }, "timeline", false},
-      {"bad indentation", [] { return scenario("s2.yaml", "name: x\n  duration: 0.05\n pc_side: joint_level\n"); }, ":", false},
-      {"a tab for indentation", [] { return scenario("s3.yaml", "log:\n\tdecimate: 1\nduration: 0.05\n"); }, ":", false},
-      {"a key without a value separator", [] { return scenario("s4.yaml", "duration 0.05\npc_side: joint_level\n"); }, ":", false},
+      {"unterminated double quote",
+       [] { return scenario("q1.yaml", std::string(kGood) + "description: \"abc\n"); },
+       "description", false},
+      {"unterminated single quote",
+       [] { return scenario("q2.yaml", "name: 'abc\nduration: 0.05\n"); }, "name", false},
+      {"unterminated quote on duration",
+       [] { return scenario("q3.yaml", "pc_side: joint_level\nduration: \"0.05\n"); }, "duration",
+       false},
+      {"unclosed flow list",
+       [] { return scenario("s1.yaml", std::string(kGood) + "timeline: [1, 2\n"); }, "timeline",
+       false},
+      {"bad indentation",
+       [] { return scenario("s2.yaml", "name: x\n  duration: 0.05\n pc_side: joint_level\n"); },
+       ":", false},
+      {"a tab for indentation",
+       [] { return scenario("s3.yaml", "log:\n\tdecimate: 1\nduration: 0.05\n"); }, ":", false},
+      {"a key without a value separator",
+       [] { return scenario("s4.yaml", "duration 0.05\npc_side: joint_level\n"); }, ":", false},
       {"a directory", [] { return tmpDir().string() + out(); }, "(file)", false},
-      {"a FIFO", [] {
+      {"a FIFO",
+       [] {
          const std::string p = (tmpDir() / "fifo.yaml").string();
          ::unlink(p.c_str());
          ::mkfifo(p.c_str(), 0600);
          return p + out();
-       }, "(file)", false},
-      {"no such file", [] { return (tmpDir() / "missing.yaml").string() + out(); }, "(file)", false},
+       },
+       "(file)", false},
+      {"no such file", [] { return (tmpDir() / "missing.yaml").string() + out(); }, "(file)",
+       false},
       {"an empty file", [] { return scenario("empty.yaml", ""); }, "(file)", false},
       {"only a comment", [] { return scenario("comment.yaml", "# nothing\n"); }, "(file)", false},
-      {"a second document", [] { return scenario("docs.yaml", std::string(kGood) + "---\nduration: 5\n"); }, "(document)", false},
-      {"a second, empty document", [] { return scenario("docs2.yaml", std::string(kGood) + "---\n"); }, "(document)", false},
+      {"a second document",
+       [] { return scenario("docs.yaml", std::string(kGood) + "---\nduration: 5\n"); },
+       "(document)", false},
+      {"a second, empty document",
+       [] { return scenario("docs2.yaml", std::string(kGood) + "---\n"); }, "(document)", false},
       {"a file over 1 MB", [] { return scenario("big.yaml", big(2 << 20)); }, "(file)", false},
-      {"alias expansion past the node budget", [] { return scenario("laughs.yaml", std::string(kGood) + laughs(false)); }, "expected at most 100000 values", false},
-      {"nesting 5000 levels deep", [] { return scenario("deep.yaml", std::string(kGood) + "timeline: " + std::string(5000, '[') + std::string(5000, ']') + "\n"); }, ":", false},
-      {"a complex key", [] { return scenario("ckey.yaml", std::string(kGood) + "? [a, b]\n: 1\n"); }, "(top level)", false},
-      {"a list at the top", [] { return scenario("list.yaml", "- 1\n- 2\n"); }, "(top level)", false},
-      {"a duplicate key", [] { return scenario("dup.yaml", std::string(kGood) + "duration: 1\n"); }, "duration", false},
-      {"a duplicate nested key", [] { return scenario("dup2.yaml", std::string(kGood) + "log: {decimate: 1, decimate: 2}\n"); }, "log.decimate", false},
-      {"binary garbage", [] { return scenario("garbage.yaml", std::string("\x01\x02\xff\xfe: \x7f\n", 8)); }, ":", false},
+      {"alias expansion past the node budget",
+       [] { return scenario("laughs.yaml", std::string(kGood) + laughs(false)); },
+       "expected at most 100000 values", false},
+      {"nesting 5000 levels deep",
+       [] {
+         return scenario("deep.yaml", std::string(kGood) + "timeline: " + std::string(5000, '[') +
+                                          std::string(5000, ']') + "\n");
+       },
+       ":", false},
+      {"a complex key",
+       [] { return scenario("ckey.yaml", std::string(kGood) + "? [a, b]\n: 1\n"); }, "(top level)",
+       false},
+      {"a list at the top", [] { return scenario("list.yaml", "- 1\n- 2\n"); }, "(top level)",
+       false},
+      {"a duplicate key", [] { return scenario("dup.yaml", std::string(kGood) + "duration: 1\n"); },
+       "duration", false},
+      {"a duplicate nested key",
+       [] {
+         return scenario("dup2.yaml", std::string(kGood) + "log: {decimate: 1, decimate: 2}\n");
+       },
+       "log.decimate", false},
+      {"binary garbage",
+       [] { return scenario("garbage.yaml", std::string("\x01\x02\xff\xfe: \x7f\n", 8)); }, ":",
+       false},
       // --- numbers: decimal, plain scalars only
-      {"duration quoted", [] { return scenario("n1.yaml", "pc_side: joint_level\nduration: \"0.05\"\n"); }, "duration", false},
-      {"duration single-quoted", [] { return scenario("n2.yaml", "pc_side: joint_level\nduration: '0.05'\n"); }, "duration", false},
-      {"duration a hex float", [] { return scenario("n3.yaml", "pc_side: joint_level\nduration: 0x1p-4\n"); }, "duration", false},
-      {"duration a hex integer", [] { return scenario("n4.yaml", "pc_side: joint_level\nduration: 0x1\n"); }, "duration", false},
-      {"duration inf", [] { return scenario("n5.yaml", "pc_side: joint_level\nduration: inf\n"); }, "duration", false},
-      {"duration nan", [] { return scenario("n6.yaml", "pc_side: joint_level\nduration: nan\n"); }, "duration", false},
-      {"duration !!str", [] { return scenario("n7.yaml", "pc_side: joint_level\nduration: !!str 0.05\n"); }, "duration", false},
-      {"duration a block scalar", [] { return scenario("n8.yaml", "pc_side: joint_level\nduration: |\n  0.05\n"); }, "duration", false},
-      {"duration with a leading space inside quotes", [] { return scenario("n9.yaml", "pc_side: joint_level\nduration: \" 0.05\"\n"); }, "duration", false},
-      {"seed -1 in the file", [] { return scenario("seed1.yaml", std::string(kGood) + "seed: -1\n"); }, "seed", false},
-      {"seed 2^64 in the file", [] { return scenario("seed2.yaml", std::string(kGood) + "seed: 18446744073709551616\n"); }, "seed", false},
-      {"seed quoted in the file", [] { return scenario("seed3.yaml", std::string(kGood) + "seed: \"5\"\n"); }, "seed", false},
-      {"decimate quoted", [] { return scenario("dec.yaml", std::string(kGood) + "log: {decimate: \"2\"}\n"); }, "log.decimate", false},
+      {"duration quoted",
+       [] { return scenario("n1.yaml", "pc_side: joint_level\nduration: \"0.05\"\n"); }, "duration",
+       false},
+      {"duration single-quoted",
+       [] { return scenario("n2.yaml", "pc_side: joint_level\nduration: '0.05'\n"); }, "duration",
+       false},
+      {"duration a hex float",
+       [] { return scenario("n3.yaml", "pc_side: joint_level\nduration: 0x1p-4\n"); }, "duration",
+       false},
+      {"duration a hex integer",
+       [] { return scenario("n4.yaml", "pc_side: joint_level\nduration: 0x1\n"); }, "duration",
+       false},
+      {"duration inf", [] { return scenario("n5.yaml", "pc_side: joint_level\nduration: inf\n"); },
+       "duration", false},
+      {"duration nan", [] { return scenario("n6.yaml", "pc_side: joint_level\nduration: nan\n"); },
+       "duration", false},
+      {"duration !!str",
+       [] { return scenario("n7.yaml", "pc_side: joint_level\nduration: !!str 0.05\n"); },
+       "duration", false},
+      {"duration a block scalar",
+       [] { return scenario("n8.yaml", "pc_side: joint_level\nduration: |\n  0.05\n"); },
+       "duration", false},
+      {"duration with a leading space inside quotes",
+       [] { return scenario("n9.yaml", "pc_side: joint_level\nduration: \" 0.05\"\n"); },
+       "duration", false},
+      {"seed -1 in the file",
+       [] { return scenario("seed1.yaml", std::string(kGood) + "seed: -1\n"); }, "seed", false},
+      {"seed 2^64 in the file",
+       [] { return scenario("seed2.yaml", std::string(kGood) + "seed: 18446744073709551616\n"); },
+       "seed", false},
+      {"seed quoted in the file",
+       [] { return scenario("seed3.yaml", std::string(kGood) + "seed: \"5\"\n"); }, "seed", false},
+      {"decimate quoted",
+       [] { return scenario("dec.yaml", std::string(kGood) + "log: {decimate: \"2\"}\n"); },
+       "log.decimate", false},
       // --- the command line
       {"--seed -1", [] { return good() + " --seed -1"; }, "--seed", true},
       {"--seed 2^64", [] { return good() + " --seed 18446744073709551616"; }, "--seed", true},
@@ -162,47 +218,175 @@ const std::vector<BadInput>& table() {
       {"--set without =", [] { return good() + " --set duration"; }, "--set", true},
       {"--set without a key", [] { return good() + " --set =5"; }, "--set", true},
       {"--set of an unknown key", [] { return good() + " --set nope=1"; }, "--set nope=1", true},
-      {"--set of an unknown nested key", [] { return good() + " --set controller.nope=1"; }, "--set controller.nope=1", true},
-      {"--set of an unknown deep key", [] { return good() + " --set controller.monitoring.nope=1"; }, "--set controller.monitoring.nope=1", true},
-      {"--set duration quoted", [] { return good() + " --set 'duration=\"0.05\"'"; }, "--set", true},
-      {"--set duration a hex float", [] { return good() + " --set duration=0x1p-4"; }, "--set", true},
-      {"--set unterminated quote", [] { return good() + " --set 'duration=\"0.05'"; }, "--set", true},
-      {"--set a second document", [] { return good() + " --set 'duration=1\n---\n2'"; }, "--set", true},
-      {"--set alias bomb", [] { return good() + " --set 'description=" + laughs(true) + "'"; }, "--set", true},
+      {"--set of an unknown nested key", [] { return good() + " --set controller.nope=1"; },
+       "--set controller.nope=1", true},
+      {"--set of an unknown deep key",
+       [] { return good() + " --set controller.monitoring.nope=1"; },
+       "--set controller.monitoring.nope=1", true},
+      {"--set duration quoted", [] { return good() + " --set 'duration=\"0.05\"'"; }, "--set",
+       true},
+      {"--set duration a hex float", [] { return good() + " --set duration=0x1p-4"; }, "--set",
+       true},
+      {"--set unterminated quote", [] { return good() + " --set 'duration=\"0.05'"; }, "--set",
+       true},
+      {"--set a second document", [] { return good() + " --set 'duration=1\n---\n2'"; }, "--set",
+       true},
+      {"--set alias bomb", [] { return good() + " --set 'description=" + laughs(true) + "'"; },
+       "--set", true},
       {"--decimate 0", [] { return good() + " --decimate 0"; }, "--decimate", true},
       {"--decimate abc", [] { return good() + " --decimate abc"; }, "--decimate", true},
       {"--fps 0", [] { return good() + " --fps 0"; }, "--fps", true},
       {"--fps 1e9", [] { return good() + " --fps 1e9"; }, "--fps", true},
       {"an unknown option", [] { return good() + " --bogus"; }, "--bogus", true},
-      {"--out without a value", [] { return writeFile("good.yaml", kGood) + " --out"; }, "--out", true},
-      {"--out under a file", [] { return writeFile("good.yaml", kGood) + " --quiet --out " + writeFile("plain.txt", "x") + "/sub"; }, "--out", true},
+      {"--out without a value", [] { return writeFile("good.yaml", kGood) + " --out"; }, "--out",
+       true},
+      {"--out under a file",
+       [] {
+         return writeFile("good.yaml", kGood) + " --quiet --out " + writeFile("plain.txt", "x") +
+                "/sub";
+       },
+       "--out", true},
       {"--size 0x0", [] { return good() + " --size 0x0"; }, "--size", true},
       {"--hal tcp://x", [] { return good() + " --hal tcp://x"; }, "--hal", true},
       // --- the 40 N safety limit and the caps below it
-      {"contact_force_limit 1e9 by --set", [] { return good() + " --set controller.monitoring.contact_force_limit=1e9"; }, "contact_force_limit", true},
-      {"contact_force_limit 40.5 by --set", [] { return good() + " --set controller.monitoring.contact_force_limit=40.5"; }, "contact_force_limit", true},
-      {"contact_force_limit 100 in the scenario", [] { return scenario("cfl.yaml", std::string(kGood) + "controller: {monitoring: {contact_force_limit: 100}}\n"); }, "contact_force_limit", false},
-      {"force_cap at the limit", [] { return good() + " --set controller.force_cap.force_cap=40"; }, "force_cap", true},
-      {"force_cap above a lowered limit", [] { return good() + " --set controller.monitoring.contact_force_limit=20"; }, "force_cap", false},
-      {"contact_force_limit 100 in models/controller.yaml", [] { return "--root " + rootWith("cfl", "controller.yaml", "contact_force_limit: 40.0", "contact_force_limit: 100") + " run " + writeFile("good.yaml", kGood) + out(); }, "contact_force_limit", false},
+      {"contact_force_limit 1e9 by --set",
+       [] { return good() + " --set controller.monitoring.contact_force_limit=1e9"; },
+       "contact_force_limit", true},
+      {"contact_force_limit 40.5 by --set",
+       [] { return good() + " --set controller.monitoring.contact_force_limit=40.5"; },
+       "contact_force_limit", true},
+      {"contact_force_limit 100 in the scenario",
+       [] {
+         return scenario("cfl.yaml", std::string(kGood) +
+                                         "controller: {monitoring: {contact_force_limit: 100}}\n");
+       },
+       "contact_force_limit", false},
+      {"force_cap at the limit", [] { return good() + " --set controller.force_cap.force_cap=40"; },
+       "force_cap", true},
+      {"force_cap above a lowered limit",
+       [] { return good() + " --set controller.monitoring.contact_force_limit=20"; }, "force_cap",
+       false},
+      {"contact_force_limit 100 in models/controller.yaml",
+       [] {
+         return "--root " +
+                rootWith("cfl", "controller.yaml", "contact_force_limit: 40.0",
+                         "contact_force_limit: 100") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "contact_force_limit", false},
       // --- the model files
-      {"URDF mass nan", [] { return "--root " + rootWith("mnan", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"nan\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "mass", false},
-      {"URDF mass abc", [] { return "--root " + rootWith("mabc", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"abc\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "mass", false},
-      {"URDF mass -25", [] { return "--root " + rootWith("mneg", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"-25\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "mass", false},
-      {"URDF mass 0", [] { return "--root " + rootWith("mzero", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"0\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "mass", false},
-      {"URDF ixx -1", [] { return "--root " + rootWith("ixx", "remedi_arm.urdf", "ixx=\"0.01916875\"", "ixx=\"-1\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "inertia", false},
-      {"URDF inertia breaking the triangle inequality", [] { return "--root " + rootWith("tri", "remedi_arm.urdf", "izz=\"0.0045375\"", "izz=\"1.0\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "inertia", false},
-      {"URDF ixy nan", [] { return "--root " + rootWith("ixy", "remedi_arm.urdf", "ixy=\"0\"", "ixy=\"nan\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "inertia", false},
-      {"q_init 500 deg", [] { return "--root " + rootWith("qinit", "arm_params.yaml", "[-16.0,", "[500.0,") + " run " + writeFile("good.yaml", kGood) + out(); }, "q_init_deg[0]", false},
-      {"q_park 500 deg", [] { return "--root " + rootWith("qpark", "arm_params.yaml", "[-90.0,", "[500.0,") + " run " + writeFile("good.yaml", kGood) + out(); }, "q_park_deg[0]", false},
-      {"q_init a hex float", [] { return "--root " + rootWith("qhex", "arm_params.yaml", "[-16.0,", "[0x1p-3,") + " run " + writeFile("good.yaml", kGood) + out(); }, "q_init_deg[0]", false},
-      {"MJCF timestep 0.002", [] { return "--root " + rootWith("dt", "remedi_scene.xml", "timestep=\"0.001\"", "timestep=\"0.002\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "timestep", false},
-      {"duplicate key in models/controller.yaml", [] { return "--root " + rootWith("dupc", "controller.yaml", "  contact_force_limit: 40.0", "  contact_force_limit: 40.0\n  contact_force_limit: 100") + " run " + writeFile("good.yaml", kGood) + out(); }, "contact_force_limit", false},
-      {"duplicate key in models/firmware.yaml", [] { return "--root " + rootWith("dupf", "firmware.yaml", "velocity_filter_hz: 150", "velocity_filter_hz: 150\nvelocity_filter_hz: 20") + " run " + writeFile("good.yaml", kGood) + out(); }, "velocity_filter_hz", false},
-      {"velocity_filter_hz 1e9 in models/firmware.yaml", [] { return "--root " + rootWith("vf", "firmware.yaml", "velocity_filter_hz: 150", "velocity_filter_hz: 1e9") + " run " + writeFile("good.yaml", kGood) + out(); }, "velocity_filter_hz", false},
-      {"velocity_filter_hz 1e9 by --set", [] { return good() + " --set firmware.velocity_filter_hz=1e9"; }, "velocity_filter_hz", true},
-      {"a second document in models/plant.yaml", [] { return "--root " + rootWith("doc", "plant.yaml", "", "\n---\nencoder_lines: 1000\n") + " run " + writeFile("good.yaml", kGood) + out(); }, "(document)", false},
-      {"a quoted number in models/firmware.yaml", [] { return "--root " + rootWith("quo", "firmware.yaml", "velocity_filter_hz: 150", "velocity_filter_hz: \"150\"") + " run " + writeFile("good.yaml", kGood) + out(); }, "velocity_filter_hz", false},
+      {"URDF mass nan",
+       [] {
+         return "--root " +
+                rootWith("mnan", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"nan\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "mass", false},
+      {"URDF mass abc",
+       [] {
+         return "--root " +
+                rootWith("mabc", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"abc\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "mass", false},
+      {"URDF mass -25",
+       [] {
+         return "--root " +
+                rootWith("mneg", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"-25\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "mass", false},
+      {"URDF mass 0",
+       [] {
+         return "--root " +
+                rootWith("mzero", "remedi_arm.urdf", "mass value=\"3.0\"", "mass value=\"0\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "mass", false},
+      {"URDF ixx -1",
+       [] {
+         return "--root " + rootWith("ixx", "remedi_arm.urdf", "ixx=\"0.01916875\"", "ixx=\"-1\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "inertia", false},
+      {"URDF inertia breaking the triangle inequality",
+       [] {
+         return "--root " + rootWith("tri", "remedi_arm.urdf", "izz=\"0.0045375\"", "izz=\"1.0\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "inertia", false},
+      {"URDF ixy nan",
+       [] {
+         return "--root " + rootWith("ixy", "remedi_arm.urdf", "ixy=\"0\"", "ixy=\"nan\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "inertia", false},
+      {"q_init 500 deg",
+       [] {
+         return "--root " + rootWith("qinit", "arm_params.yaml", "[-16.0,", "[500.0,") + " run " +
+                writeFile("good.yaml", kGood) + out();
+       },
+       "q_init_deg[0]", false},
+      {"q_park 500 deg",
+       [] {
+         return "--root " + rootWith("qpark", "arm_params.yaml", "[-90.0,", "[500.0,") + " run " +
+                writeFile("good.yaml", kGood) + out();
+       },
+       "q_park_deg[0]", false},
+      {"q_init a hex float",
+       [] {
+         return "--root " + rootWith("qhex", "arm_params.yaml", "[-16.0,", "[0x1p-3,") + " run " +
+                writeFile("good.yaml", kGood) + out();
+       },
+       "q_init_deg[0]", false},
+      {"MJCF timestep 0.002",
+       [] {
+         return "--root " +
+                rootWith("dt", "remedi_scene.xml", "timestep=\"0.001\"", "timestep=\"0.002\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "timestep", false},
+      {"duplicate key in models/controller.yaml",
+       [] {
+         return "--root " +
+                rootWith("dupc", "controller.yaml", "  contact_force_limit: 40.0",
+                         "  contact_force_limit: 40.0\n  contact_force_limit: 100") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "contact_force_limit", false},
+      {"duplicate key in models/firmware.yaml",
+       [] {
+         return "--root " +
+                rootWith("dupf", "firmware.yaml", "velocity_filter_hz: 150",
+                         "velocity_filter_hz: 150\nvelocity_filter_hz: 20") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "velocity_filter_hz", false},
+      {"velocity_filter_hz 1e9 in models/firmware.yaml",
+       [] {
+         return "--root " +
+                rootWith("vf", "firmware.yaml", "velocity_filter_hz: 150",
+                         "velocity_filter_hz: 1e9") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "velocity_filter_hz", false},
+      {"velocity_filter_hz 1e9 by --set",
+       [] { return good() + " --set firmware.velocity_filter_hz=1e9"; }, "velocity_filter_hz",
+       true},
+      {"a second document in models/plant.yaml",
+       [] {
+         return "--root " + rootWith("doc", "plant.yaml", "", "\n---\nencoder_lines: 1000\n") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "(document)", false},
+      {"a quoted number in models/firmware.yaml",
+       [] {
+         return "--root " +
+                rootWith("quo", "firmware.yaml", "velocity_filter_hz: 150",
+                         "velocity_filter_hz: \"150\"") +
+                " run " + writeFile("good.yaml", kGood) + out();
+       },
+       "velocity_filter_hz", false},
   };
   return t;
 }
@@ -245,8 +429,7 @@ TEST_CASE("every bad input exits 2 with FILE:LINE: KEY or --option, expected, go
     if (r.status == 2 && form && named) ++rejected_well;
     if (report_path) {
       report << b.what << '\t' << r.status << '\t' << (form ? "form" : "no-form") << '\t'
-             << (named ? "named" : "unnamed") << '\t' << r.err.substr(0, r.err.find('\n'))
-             << '\n';
+             << (named ? "named" : "unnamed") << '\t' << r.err.substr(0, r.err.find('\n')) << '\n';
     }
   }
   WARN(rejected_well << " of " << total << " bad inputs rejected with the full format");

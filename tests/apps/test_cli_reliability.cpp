@@ -247,7 +247,8 @@ TEST_CASE("A full disk leaves whole rows and a summary and exits 3 naming what w
   checkLostLog(r, out, "No space left on device");
 }
 
-TEST_CASE("A file size limit (EFBIG) leaves whole rows and a summary and exits 3 naming what was lost") {
+TEST_CASE(
+    "A file size limit (EFBIG) leaves whole rows and a summary and exits 3 naming what was lost") {
   // RLIMIT_FSIZE of 1 MB on the remedi process (prlimit; SIGXFSZ ignored, so that the write
   // fails with EFBIG instead of killing it): the same as a full disk for the log, no root.
   if (!haveProgram("prlimit")) {

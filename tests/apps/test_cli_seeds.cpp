@@ -21,23 +21,6 @@ namespace {
 
 constexpr int kSeeds = 20;
 
-// The worst |f_s + K (x_d - x_sd)| / (5 % |f_s| + 0.2 N) over the last 0.5 s.
-double equilibriumRatio(const Log& log, double K) {
-  double ratio = 0.0;
-  for (std::size_t r = log.rows() - 500; r < log.rows(); ++r) {
-    double res2 = 0.0, f2 = 0.0;
-    for (const char* c : {"x", "y", "z"}) {
-      const std::string s(c);
-      const double f = log(r, "f_" + s);
-      const double res = f + K * (log(r, "ref_" + s) - log(r, "sd_" + s));
-      res2 += res * res;
-      f2 += f * f;
-    }
-    ratio = std::max(ratio, std::sqrt(res2) / (0.05 * std::sqrt(f2) + 0.2));
-  }
-  return ratio;
-}
-
 }  // namespace
 
 TEST_CASE("admittance_step: the tip within 0.2 mm of x_sd from 1 s after the step, seeds 1-20") {
@@ -67,7 +50,8 @@ TEST_CASE("press_abdomen: the equilibrium f_s = -K (x_d - x_sd) within 5 % + 0.2
     const Log log =
         runScenarioOk(dir, scenarioPath("press_abdomen.yaml"),
                       "press_abdomen_" + std::to_string(seed), "--seed " + std::to_string(seed));
-    const double ratio = equilibriumRatio(log, 500.0);
+    const double ratio =  // over the last 0.5 s
+        remedi::test::equilibriumRatio(log, 500.0, log.rows() - 500, log.rows());
     double ft_error = 0.0;
     for (std::size_t r = log.rows() - 500; r < log.rows(); ++r) {
       ft_error = std::max(ft_error, log.dist3(r, "f", "fc"));

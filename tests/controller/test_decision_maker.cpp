@@ -29,13 +29,26 @@ DecisionMaker reach(S target) {
     step(in);
   };
   switch (target) {
-    case S::kStartup: break;
-    case S::kWaitForArmUnsecure: cmd(C::kStartup, false, true); break;
-    case S::kHoming: cmd(C::kStartup, false, false); break;
-    case S::kRestMode: cmd(C::kStartup, true, true); break;
-    case S::kGoToInitPose: cmd(C::kStartup, true, false); break;
-    case S::kShutdown: cmd(C::kShutdown, false, false); break;
-    case S::kFailure: cmd(C::kFailure, false, false); break;
+    case S::kStartup:
+      break;
+    case S::kWaitForArmUnsecure:
+      cmd(C::kStartup, false, true);
+      break;
+    case S::kHoming:
+      cmd(C::kStartup, false, false);
+      break;
+    case S::kRestMode:
+      cmd(C::kStartup, true, true);
+      break;
+    case S::kGoToInitPose:
+      cmd(C::kStartup, true, false);
+      break;
+    case S::kShutdown:
+      cmd(C::kShutdown, false, false);
+      break;
+    case S::kFailure:
+      cmd(C::kFailure, false, false);
+      break;
     default: {
       cmd(C::kStartup, true, false);
       DecisionInputs done = healthy();

@@ -56,7 +56,11 @@ TEST_CASE("Each fault is detected and isolated to its joint") {
       {"drive_fault:j3", [](Rig& r) { r.flags[2] |= joint_flags::kFaultDrive; }},
       {"over_current:j2", [](Rig& r) { r.flags[1] |= joint_flags::kFaultOverCurrent; }},
       {"encoder_fault:j6", [](Rig& r) { r.flags[5] |= joint_flags::kFaultEncoder; }},
-      {"encoder_jump:j4", [](Rig& r) { r.q[3] += 0.1; r.q_sd[3] += 0.1; }},
+      {"encoder_jump:j4",
+       [](Rig& r) {
+         r.q[3] += 0.1;
+         r.q_sd[3] += 0.1;
+       }},
       {"following_error:j5", [](Rig& r) { r.q_sd[4] += 0.06; }},
       {"ft_saturated", [](Rig& r) { r.in.ft_faults = ft_fault::kSaturated; }},
       {"ft_not_finite", [](Rig& r) { r.in.ft_faults = ft_fault::kNotFinite; }},
@@ -96,14 +100,16 @@ TEST_CASE("Watchdogs: a silent board or master is a fault after the timeout only
   Rig rig;
   Monitoring mon(rig.model, rig.params);
   rig.in.board_fresh = false;
-  for (int k = 0; k < rig.params.board_timeout_ticks; ++k) REQUIRE_FALSE(mon.check(rig.in).active());
+  for (int k = 0; k < rig.params.board_timeout_ticks; ++k)
+    REQUIRE_FALSE(mon.check(rig.in).active());
   CHECK(name(mon.check(rig.in)) == "board_silent");
 
   Monitoring mon2(rig.model, rig.params);
   rig.in.board_fresh = true;
   rig.in.master_required = true;
   rig.in.master_fresh = false;
-  for (int k = 0; k < rig.params.master_timeout_ticks; ++k) REQUIRE_FALSE(mon2.check(rig.in).active());
+  for (int k = 0; k < rig.params.master_timeout_ticks; ++k)
+    REQUIRE_FALSE(mon2.check(rig.in).active());
   CHECK(name(mon2.check(rig.in)) == "master_silent");
   // Not coupled: a silent master does not matter.
   Monitoring mon3(rig.model, rig.params);

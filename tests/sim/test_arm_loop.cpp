@@ -100,7 +100,8 @@ TEST_CASE_METHOD(test::MujocoTest, "Power on at the parking support through to H
   requireNoWarnings(loop.plant);
 }
 
-TEST_CASE_METHOD(test::MujocoTest, "The emergency button: Failure, drives off and brakes on within 2 ms") {
+TEST_CASE_METHOD(test::MujocoTest,
+                 "The emergency button: Failure, drives off and brakes on within 2 ms") {
   Loop loop;
   loop.board.reset(loop.params.arm.q_init, true);
   loop.tick();

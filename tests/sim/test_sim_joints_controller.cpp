@@ -26,8 +26,7 @@ struct Rig {
   FirmwareParams firmware = scenarios::loadFirmwareParams(
       scenarios::loadYamlFile(test::projectPath("models/firmware.yaml")), "firmware.yaml", model,
       plant_params);
-  Vector7d q_init =
-      scenarios::loadArmParams(test::projectPath("models/arm_params.yaml")).q_init;
+  Vector7d q_init = scenarios::loadArmParams(test::projectPath("models/arm_params.yaml")).q_init;
   sim::SimJointsController board{plant, model, firmware, plant_params, 42};
   JointsState state;
   JointsCommand command;
@@ -44,7 +43,9 @@ struct Rig {
   }
 };
 
-double maxAbs(const Vector7d& v) { return v.cwiseAbs().maxCoeff(); }
+double maxAbs(const Vector7d& v) {
+  return v.cwiseAbs().maxCoeff();
+}
 
 // Holds q_init for `seconds` and returns the worst |q_sd - q_s| after the first second.
 double holdError(Rig& rig, double seconds, std::uint8_t features) {
@@ -164,7 +165,8 @@ TEST_CASE_METHOD(test::MujocoTest, "Brakes hold the arm against gravity - releas
   CHECK_FALSE(rig.state.anyBrakeEngaged());
 }
 
-TEST_CASE_METHOD(test::MujocoTest, "Encoders are quantised, offset until homed, latched at the switch") {
+TEST_CASE_METHOD(test::MujocoTest,
+                 "Encoders are quantised, offset until homed, latched at the switch") {
   Rig rig;
   rig.board.reset(rig.q_init, false);
   rig.command.c_js = JointSpaceCommand::kDrivesOff;

@@ -84,8 +84,8 @@ TEST_CASE_METHOD(test::MujocoTest, "Quasi-static pressing follows the tissue law
   REQUIRE(board.activate() == hal::HalStatus::kOk);
 
   bool ok = false;
-  const Vector7d q_above =
-      test::solveTipPose(rig.model, rig.q_init, kAbdomenTop + Vector3d(0, 0, 0.01), probeDown(), &ok);
+  const Vector7d q_above = test::solveTipPose(rig.model, rig.q_init,
+                                              kAbdomenTop + Vector3d(0, 0, 0.01), probeDown(), &ok);
   REQUIRE(ok);
   board.reset(q_above, true);
   hal::JointsState state;
@@ -153,9 +153,9 @@ TEST_CASE("models/patient.yaml loads - bad tissue values are rejected with the k
   CHECK(p.breathing_rate == 0.25);
   YAML::Node bad = YAML::Clone(tree);
   bad["abdomen"]["exponent"] = 7;
-  CHECK_THROWS_WITH(scenarios::loadPatientParams(bad, "p.yaml"),
-                    Catch::Matchers::Contains("abdomen.exponent") &&
-                        Catch::Matchers::Contains("[1, 3]"));
+  CHECK_THROWS_WITH(
+      scenarios::loadPatientParams(bad, "p.yaml"),
+      Catch::Matchers::Contains("abdomen.exponent") && Catch::Matchers::Contains("[1, 3]"));
   YAML::Node unknown = YAML::Clone(tree);
   unknown["liver"] = 1;
   CHECK_THROWS_WITH(scenarios::loadPatientParams(unknown, "p.yaml"),
@@ -245,10 +245,9 @@ TEST_CASE_METHOD(test::MujocoTest, "Sliding across the abdomen-chest crease: no 
       std::max(patient.abdomen.stiffness * std::pow(indent_max, patient.abdomen.exponent),
                patient.chest.stiffness * std::pow(indent_max, patient.chest.exponent));
   INFO("max force " << f_max << " N, max indentation " << indent_max << " m, law " << law
-                    << " N, regions entered " << regions_seen << ", excess " << excess_max
-                    << " N");
-  CHECK(regions_seen >= 2);     // the slide did cross from one ellipsoid to the other
-  CHECK(indent_max < 0.015);    // and stayed shallow
+                    << " N, regions entered " << regions_seen << ", excess " << excess_max << " N");
+  CHECK(regions_seen >= 2);   // the slide did cross from one ellipsoid to the other
+  CHECK(indent_max < 0.015);  // and stayed shallow
   CHECK(f_max < 1.5 * law + 1.0);
   CHECK(excess_max < 0.0);
   requireNoWarnings(rig.plant);

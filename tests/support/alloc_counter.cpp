@@ -27,11 +27,14 @@ inline void note() {
 
 #ifdef REMEDI_ALLOC_COUNTER_ASAN
 
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
-void onMalloc(const volatile void*, std::size_t) { note(); }
+void onMalloc(const volatile void*, std::size_t) {
+  note();
+}
 void onFree(const volatile void*) {}
 // Installed before main(): the hook is process-wide, like the interposition below.
 const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(onMalloc, onFree);
@@ -84,6 +87,10 @@ AllocationCounter::AllocationCounter() {
   g_count = 0;
   g_counting = true;
 }
-AllocationCounter::~AllocationCounter() { g_counting = false; }
-std::size_t AllocationCounter::count() const { return g_count.load(); }
+AllocationCounter::~AllocationCounter() {
+  g_counting = false;
+}
+std::size_t AllocationCounter::count() const {
+  return g_count.load();
+}
 }  // namespace remedi::test

@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -82,6 +83,24 @@ inline Log readLog(const std::filesystem::path& p) {
     log.num.push_back(std::move(v));
   }
   return log;
+}
+
+/// The press equilibrium of eq (8) at rest, f_s = -K (x_d - x_sd): the worst
+/// |f_s + K (x_d - x_sd)| / (5 % |f_s| + 0.2 N) over the log's rows [from, to).
+inline double equilibriumRatio(const Log& log, double K, std::size_t from, std::size_t to) {
+  double ratio = 0.0;
+  for (std::size_t r = from; r < to; ++r) {
+    double res2 = 0.0, f2 = 0.0;
+    for (const char* c : {"x", "y", "z"}) {
+      const std::string s(c);
+      const double f = log(r, "f_" + s);
+      const double res = f + K * (log(r, "ref_" + s) - log(r, "sd_" + s));
+      res2 += res * res;
+      f2 += f * f;
+    }
+    ratio = std::max(ratio, std::sqrt(res2) / (0.05 * std::sqrt(f2) + 0.2));
+  }
+  return ratio;
 }
 
 }  // namespace remedi::test

@@ -22,8 +22,8 @@ namespace remedi {
 /// Hand Lead (paper 3.4): the assistant's push on the probe becomes a demanded velocity,
 /// an admittance without spring: v = f / D outside a dead band, with speed limits.
 struct HandLeadParams {
-  double damping = 40.0;        ///< D [N s/m]: 8 N push -> 0.2 m/s before the limit
-  double damping_o = 2.0;       ///< D_o [N m s/rad]
+  double damping = 40.0;           ///< D [N s/m]: 8 N push -> 0.2 m/s before the limit
+  double damping_o = 2.0;          ///< D_o [N m s/rad]
   double dead_band_force = 2.0;    ///< [N]
   double dead_band_torque = 0.15;  ///< [N m]
   double max_speed = 0.1;          ///< [m/s]
@@ -38,18 +38,18 @@ struct ArmControllerParams {
   ForceCapParams force_cap;
   FtParams ft;
   HandLeadParams hand_lead;
-  double homing_speed = 0.05;        ///< joint speed while searching home switches [rad/s]
+  double homing_speed = 0.05;                 ///< joint speed while searching home switches [rad/s]
   double trajectory_velocity_fraction = 0.4;  ///< of the URDF velocity limits [-]
   double trajectory_acceleration = 0.8;       ///< [rad/s^2]
-  double settle_tolerance = 0.002;   ///< trajectory done when |q_s - goal| below [rad]
-  double rest_velocity = 0.002;      ///< Shutdown: the arm is at rest below this [rad/s]
-  double dt = 0.001;                 ///< [s]
+  double settle_tolerance = 0.002;            ///< trajectory done when |q_s - goal| below [rad]
+  double rest_velocity = 0.002;               ///< Shutdown: the arm is at rest below this [rad/s]
+  double dt = 0.001;                          ///< [s]
 };
 
 /// What the PC knows of the arm this tick (the JointsController's state, plain).
 struct ArmFeedback {
-  bool fresh = false;        ///< a new valid state arrived this tick
-  bool link_error = false;   ///< the link to the board reports an error
+  bool fresh = false;       ///< a new valid state arrived this tick
+  bool link_error = false;  ///< the link to the board reports an error
   /// The board's period counter at the sample (JointsState::board_tick), 0 = unknown: how
   /// many ticks passed between two fresh states, for the encoder jump check.
   std::uint64_t board_tick = 0;
@@ -68,17 +68,17 @@ struct ArmOutputs {
   std::uint8_t features = features::kDefault;
   ArmState state = ArmState::kStartup;
   TaskSpaceMode c_ts = TaskSpaceMode::kNone;
-  Fault fault;                         ///< latched fault (ACS_STAT)
+  Fault fault;                                 ///< latched fault (ACS_STAT)
   Isometry3d X_S0_P = Isometry3d::Identity();  ///< measured tip pose, FK(q_s)
-  Vector3d x_d = Vector3d::Zero();     ///< reference x_d [m] (NaN when none)
+  Vector3d x_d = Vector3d::Zero();             ///< reference x_d [m] (NaN when none)
   Matrix3d R_d = Matrix3d::Identity();
-  Vector3d x_sd = Vector3d::Zero();    ///< after admittance [m] (NaN when none)
+  Vector3d x_sd = Vector3d::Zero();  ///< after admittance [m] (NaN when none)
   Matrix3d R_sd = Matrix3d::Identity();
-  Vector6d h_s = Vector6d::Zero();     ///< processed F/T at P in S0 [N, N m]
+  Vector6d h_s = Vector6d::Zero();  ///< processed F/T at P in S0 [N, N m]
   /// h_s is from this tick's sample (false: zero before homing and tare; held at its last
   /// value on a NaN sample or while a brake engages, FtStatus::held). Hand Lead stands still.
   bool h_s_valid = false;
-  bool reference_valid = false;        ///< x_d/x_sd mean something in this mode
+  bool reference_valid = false;  ///< x_d/x_sd mean something in this mode
 };
 
 class ArmController {

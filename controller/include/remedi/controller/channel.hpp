@@ -135,8 +135,8 @@ struct MasterEnd {
   /// The slave's latest flag, and false once the slave has been silent for longer than the
   /// feedback timeout: render f_s only while it is true.
   bool coupled = false;
-  bool timed_out = false;           ///< silent for longer than the feedback timeout
-  bool fresh = false;               ///< a newer slave message arrived this tick
+  bool timed_out = false;  ///< silent for longer than the feedback timeout
+  bool fresh = false;      ///< a newer slave message arrived this tick
   bool received_any = false;
   std::int64_t silent_ticks = 0;  ///< ticks since the last fresh message (or the start)
   double age = 0.0;               ///< t - t_send of the latest message [s]

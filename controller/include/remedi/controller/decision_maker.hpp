@@ -39,12 +39,12 @@ enum class RccsCommand : std::uint8_t {
   kStartup,
   kShutdown,
   kFailure,
-  kReset,              ///< acknowledge a failure (leaves Failure when it is safe)
-  kHold,               ///< end the current action: back to Hold Pose
+  kReset,  ///< acknowledge a failure (leaves Failure when it is safe)
+  kHold,   ///< end the current action: back to Hold Pose
   kGoToInitPose,
   kHandLead,
   kToolChange,
-  kToolChangeDone,     ///< the assistant has mounted the new tool
+  kToolChangeDone,  ///< the assistant has mounted the new tool
   kRemoteExamination,
   kParking,
 };
@@ -66,19 +66,19 @@ const char* toString(TaskSpaceMode m);
 
 struct DecisionInputs {
   RccsCommand command = RccsCommand::kNone;  ///< this tick's command, if any
-  bool startup_done = false;      ///< low-level components initialised (Startup_Done)
-  bool homing_done = false;       ///< every joint homed (Homing_DONE)
-  bool arm_secured = false;       ///< ArmSecured sensor
-  bool emergency_button = false;  ///< emergency button pressed
-  bool fault = false;             ///< monitoring reports a component failure
-  bool motion_done = false;       ///< the active generator reached its goal / the arm stopped
+  bool startup_done = false;                 ///< low-level components initialised (Startup_Done)
+  bool homing_done = false;                  ///< every joint homed (Homing_DONE)
+  bool arm_secured = false;                  ///< ArmSecured sensor
+  bool emergency_button = false;             ///< emergency button pressed
+  bool fault = false;                        ///< monitoring reports a component failure
+  bool motion_done = false;  ///< the active generator reached its goal / the arm stopped
 };
 
 struct DecisionOutputs {
   ArmState state = ArmState::kStartup;
   TaskSpaceMode c_ts = TaskSpaceMode::kNone;
   JointSpaceCommand c_js = JointSpaceCommand::kDrivesOff;
-  bool entered = false;           ///< the state changed this tick
+  bool entered = false;  ///< the state changed this tick
   ArmState previous = ArmState::kStartup;
   bool command_rejected = false;  ///< this tick's command does not apply in this state
   std::uint8_t row = 0;           ///< transition-table row that fired (0: none)

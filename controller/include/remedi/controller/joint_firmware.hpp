@@ -2,8 +2,9 @@
 // (paper section 3.1, Fig. 7). Per joint, a position loop (P, plus velocity feed-forward)
 // feeds a velocity loop (PI with anti-windup) whose output, plus gravity compensation from
 // the controller's model, plus static-friction compensation (a feed-forward of the
-// identified friction along the PC's planned velocity), is the torque demand sent to the drive, saturated at the joint's
-// effort limit. The same code serves the simulated board and the UDP emulator.
+// identified friction along the PC's planned velocity), is the torque demand sent to the drive,
+// saturated at the joint's effort limit. The same code serves the simulated board and the UDP
+// emulator.
 //
 // Encoder counts come in raw; the firmware turns them into angles with an offset that is
 // unknown until homing latches it at the home-switch edge.
@@ -19,13 +20,13 @@ namespace remedi {
 
 /// Gains and limits of one joint's cascade. Units in brackets.
 struct JointLoopParams {
-  double kp_position = 30.0;            ///< position loop gain [1/s]
-  double kp_velocity = 40.0;            ///< velocity loop proportional gain [N m s/rad]
-  double ki_velocity = 800.0;           ///< velocity loop integral gain [N m/rad]
-  double integral_limit = 10.0;         ///< anti-windup clamp of the integral term [N m]
-  double velocity_limit = 1.5;          ///< clamp of the demanded velocity [rad/s]
-  double torque_limit = 80.0;           ///< torque demand saturation [N m]
-  double static_friction = 0.0;         ///< identified static friction, compensated [N m]
+  double kp_position = 30.0;     ///< position loop gain [1/s]
+  double kp_velocity = 40.0;     ///< velocity loop proportional gain [N m s/rad]
+  double ki_velocity = 800.0;    ///< velocity loop integral gain [N m/rad]
+  double integral_limit = 10.0;  ///< anti-windup clamp of the integral term [N m]
+  double velocity_limit = 1.5;   ///< clamp of the demanded velocity [rad/s]
+  double torque_limit = 80.0;    ///< torque demand saturation [N m]
+  double static_friction = 0.0;  ///< identified static friction, compensated [N m]
   /// |dq_ff| from which the full static_friction is fed forward; linear below [rad/s].
   double friction_threshold = 0.01;
   double following_error_limit = 0.05;  ///< |q_sd - q_s| above this is a fault [rad]
@@ -35,9 +36,9 @@ struct JointLoopParams {
 
 struct FirmwareParams {
   std::array<JointLoopParams, kNumJoints> joints;
-  double dt = 0.001;                  ///< control period [s]
-  double velocity_filter_hz = 150.0;  ///< first-order filter on the count-difference velocity [Hz]
-  double homing_velocity_limit = 0.2; ///< demanded-velocity clamp while not homed [rad/s]
+  double dt = 0.001;                   ///< control period [s]
+  double velocity_filter_hz = 150.0;   ///< first-order filter on the count-difference velocity [Hz]
+  double homing_velocity_limit = 0.2;  ///< demanded-velocity clamp while not homed [rad/s]
 };
 
 /// Inputs the board samples each period.
@@ -62,11 +63,11 @@ struct FirmwareCommand {
 
 /// What the board computed this period.
 struct FirmwareOutput {
-  Vector7d q_s = Vector7d::Zero();     ///< angles from counts and offsets [rad]
-  Vector7d dq_s = Vector7d::Zero();    ///< filtered velocity estimate [rad/s]
-  Vector7d tau_d = Vector7d::Zero();   ///< saturated torque demand [N m]
-  Vector7d tau_g = Vector7d::Zero();   ///< gravity compensation part [N m]
-  Vector7d tau_f = Vector7d::Zero();   ///< static-friction compensation part [N m]
+  Vector7d q_s = Vector7d::Zero();    ///< angles from counts and offsets [rad]
+  Vector7d dq_s = Vector7d::Zero();   ///< filtered velocity estimate [rad/s]
+  Vector7d tau_d = Vector7d::Zero();  ///< saturated torque demand [N m]
+  Vector7d tau_g = Vector7d::Zero();  ///< gravity compensation part [N m]
+  Vector7d tau_f = Vector7d::Zero();  ///< static-friction compensation part [N m]
   bool drives_enabled = false;
   bool brakes_engaged = true;
   std::array<std::uint16_t, kNumJoints> joint_flags{};  ///< homed, limit, following error

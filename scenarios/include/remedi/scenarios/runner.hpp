@@ -149,7 +149,7 @@ struct RunResult {
   bool has_link = false;
   hal::UdpLinkStats link;  ///< with has_link: RunOptions::link_stats at the end
   bool has_teleop = false;
-  TeleopMetrics teleop;  ///< with has_teleop (a master: section): summary.json "teleop"
+  TeleopMetrics teleop;   ///< with has_teleop (a master: section): summary.json "teleop"
   bool has_rccs = false;  ///< the arm manager ran: summary.json "rccs"
   std::uint32_t rccs_refused = 0;
   std::vector<RccsRefusal> rccs_refusals;  ///< every refusal, in time order
