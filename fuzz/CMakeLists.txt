@@ -22,3 +22,37 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   target_link_options(remedi_fuzz_wire_filter PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+# In the fuzz build only (scripts/fuzz.sh sets it): the libraries the targets below link are
+# compiled with coverage instrumentation and the sanitizers too, so that libFuzzer sees their
+# branches and ASan/UBSan check them. Whatever else links them then links the sanitizers.
+option(REMEDI_FUZZ_INSTRUMENT_LIBS "Instrument the project libraries for libFuzzer" OFF)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND REMEDI_FUZZ_INSTRUMENT_LIBS)
+  foreach(lib remedi_controller remedi_hal remedi_scenarios)
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+    target_link_options(${lib} INTERFACE -fsanitize=address,undefined)
+  endforeach()
+endif()
+
+# The scenario reader: YAML text -> loadScenario() (validation, defaults, parameter merge).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(remedi_fuzz_scenario_reader fuzz_scenario_reader.cpp)
+  target_link_libraries(remedi_fuzz_scenario_reader PRIVATE remedi::scenarios remedi_warnings)
+  target_compile_definitions(remedi_fuzz_scenario_reader PRIVATE
+    REMEDI_SOURCE_DIR="${REMEDI_SOURCE_DIR}")
+  target_compile_options(remedi_fuzz_scenario_reader PRIVATE -fsanitize=fuzzer,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  target_link_options(remedi_fuzz_scenario_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
+
+# Both endpoint state machines (board and PC client) fed a sequence of datagrams over
+# loopback UDP sockets.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  find_package(Threads REQUIRED)
+  add_executable(remedi_fuzz_endpoints fuzz_endpoints.cpp)
+  target_link_libraries(remedi_fuzz_endpoints PRIVATE remedi::hal Threads::Threads remedi_warnings)
+  target_compile_options(remedi_fuzz_endpoints PRIVATE -fsanitize=fuzzer,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  target_link_options(remedi_fuzz_endpoints PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (the wire format, the sequence filter) with clang in
+# Builds the libFuzzer targets (the wire format, the sequence filter, the two endpoint state
+# machines, the scenario reader) with clang in
 # build-fuzz/ and runs each for a bounded time: SECONDS in total, split evenly among the
 # targets (at least 1 s each). Usage: scripts/fuzz.sh [SECONDS] (default 30). Exits non-zero on a crash
 # (the crashing input is left in build-fuzz/fuzz-artifacts/).
@@ -13,9 +14,10 @@ if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then
 fi
 build="$root/build-fuzz"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DBUILD_TESTING=OFF >/dev/null
-cmake --build "$build" --target remedi_fuzz_wire remedi_fuzz_wire_filter -j1 -- --no-print-directory
-targets=2
+  -DBUILD_TESTING=OFF -DREMEDI_FUZZ_INSTRUMENT_LIBS=ON >/dev/null
+cmake --build "$build" --target remedi_fuzz_wire remedi_fuzz_wire_filter remedi_fuzz_endpoints \
+  remedi_fuzz_scenario_reader -j2 -- --no-print-directory
+targets=4
 each=$(( seconds / targets )); [ "$each" -ge 1 ] || each=1
 
 corpus="$build/fuzz-corpus"
@@ -33,3 +35,17 @@ corpus_filter="$build/fuzz-corpus-wire_filter"
 mkdir -p "$corpus_filter"
 "$build/fuzz/remedi_fuzz_wire_filter" "$corpus_filter" "$root/fuzz/corpus/wire_filter" \
   -max_total_time="$each" -max_len=256 -print_final_stats=1 -artifact_prefix="$artifacts/"
+
+# The endpoints (board and PC client) over loopback UDP: committed corpus in
+# fuzz/corpus/endpoints/ (link starts, duplicates, stale, a wrap, strangers, re-links).
+corpus_endpoints="$build/fuzz-corpus-endpoints"
+mkdir -p "$corpus_endpoints"
+"$build/fuzz/remedi_fuzz_endpoints" "$corpus_endpoints" "$root/fuzz/corpus/endpoints" \
+  -max_total_time="$each" -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts/"
+
+# The scenario reader: committed corpus in fuzz/corpus/scenario_reader/ (short scenarios of
+# scenarios/). Reads models/ of this checkout; the input goes through a file under /tmp.
+corpus_scenario="$build/fuzz-corpus-scenario_reader"
+mkdir -p "$corpus_scenario"
+"$build/fuzz/remedi_fuzz_scenario_reader" "$corpus_scenario" "$root/fuzz/corpus/scenario_reader" \
+  -max_total_time="$each" -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts/"
