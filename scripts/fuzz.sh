@@ -2,8 +2,12 @@
 # Builds the libFuzzer targets (the wire format, the sequence filter, the two endpoint state
 # machines, the scenario reader) with clang in
 # build-fuzz/ and runs each for a bounded time: SECONDS in total, split evenly among the
-# targets (at least 1 s each). Usage: scripts/fuzz.sh [SECONDS] (default 30). Exits non-zero on a crash
-# (the crashing input is left in build-fuzz/fuzz-artifacts/).
+# targets (at least 1 s each). Usage: scripts/fuzz.sh [SECONDS] (default 30). Exits non-zero on a crash,
+# a leak, a sanitizer report, an input that runs over 10 s or one that needs over 1 GB (the
+# input is left in build-fuzz/fuzz-artifacts/). Each target also runs under timeout(1), so
+# that a fuzzer that cannot stop (it once hung in its own out-of-memory report) still ends
+# the script, with status 124. Runs start from seed 1, so that CI explores the same inputs
+# on the same code, as far as the time allows.
 # Needs clang and libFuzzer: Debian packages clang-14 and libclang-rt-14-dev.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,32 +24,29 @@ cmake --build "$build" --target remedi_fuzz_wire remedi_fuzz_wire_filter remedi_
 targets=4
 each=$(( seconds / targets )); [ "$each" -ge 1 ] || each=1
 
-corpus="$build/fuzz-corpus"
 artifacts="$build/fuzz-artifacts"
-mkdir -p "$corpus" "$artifacts"
+mkdir -p "$artifacts"
+# fuzz NAME COMMITTED_CORPUS [libFuzzer options]: new finds go to build-fuzz/fuzz-corpus-NAME.
+fuzz() {
+  local name="$1" committed="$2"
+  shift 2
+  local corpus="$build/fuzz-corpus-$name"
+  mkdir -p "$corpus"
+  echo "fuzz.sh: $name, ${each} s" >&2
+  timeout --kill-after=10 $((each + 60)) "$build/fuzz/remedi_fuzz_$name" "$corpus" "$committed" \
+    -max_total_time="$each" -seed=1 -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+    -print_final_stats=1 -artifact_prefix="$artifacts/" "$@"
+}
 # libFuzzer exits non-zero on a crash, a leak or a sanitizer report; set -e passes it on.
-# fuzz/seeds/ holds one valid command and one valid state (mode byte 0x01 in front).
-"$build/fuzz/remedi_fuzz_wire" "$corpus" "$root/fuzz/seeds" -max_total_time="$each" \
-  -dict="$root/fuzz/wire.dict" -max_len=600 -print_final_stats=1 \
-  -artifact_prefix="$artifacts/"
-
-# The sequence filter: committed corpus in fuzz/corpus/wire_filter/ (sequences with a
-# duplicate, a stale one, a wrap and a reset); new finds go to build-fuzz/.
-corpus_filter="$build/fuzz-corpus-wire_filter"
-mkdir -p "$corpus_filter"
-"$build/fuzz/remedi_fuzz_wire_filter" "$corpus_filter" "$root/fuzz/corpus/wire_filter" \
-  -max_total_time="$each" -max_len=256 -print_final_stats=1 -artifact_prefix="$artifacts/"
-
-# The endpoints (board and PC client) over loopback UDP: committed corpus in
-# fuzz/corpus/endpoints/ (link starts, duplicates, stale, a wrap, strangers, re-links).
-corpus_endpoints="$build/fuzz-corpus-endpoints"
-mkdir -p "$corpus_endpoints"
-"$build/fuzz/remedi_fuzz_endpoints" "$corpus_endpoints" "$root/fuzz/corpus/endpoints" \
-  -max_total_time="$each" -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts/"
-
-# The scenario reader: committed corpus in fuzz/corpus/scenario_reader/ (short scenarios of
-# scenarios/). Reads models/ of this checkout; the input goes through a file under /tmp.
-corpus_scenario="$build/fuzz-corpus-scenario_reader"
-mkdir -p "$corpus_scenario"
-"$build/fuzz/remedi_fuzz_scenario_reader" "$corpus_scenario" "$root/fuzz/corpus/scenario_reader" \
-  -max_total_time="$each" -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts/"
+# The wire format: fuzz/seeds/ holds one valid command and one valid state (mode byte 0x01
+# in front).
+fuzz wire "$root/fuzz/seeds" -dict="$root/fuzz/wire.dict" -max_len=600
+# The sequence filter: sequences with a duplicate, a stale one, a wrap and a reset.
+fuzz wire_filter "$root/fuzz/corpus/wire_filter" -max_len=256
+# The endpoints (board and PC client) over loopback UDP: link starts, duplicates, stale, a
+# wrap, strangers, re-links.
+fuzz endpoints "$root/fuzz/corpus/endpoints" -max_len=4096
+# The scenario reader: short scenarios of scenarios/ and the texts that once made yaml-cpp
+# loop (stuck-parser-*). Reads models/ of this checkout; the input goes through a file
+# under /tmp.
+fuzz scenario_reader "$root/fuzz/corpus/scenario_reader" -max_len=4096

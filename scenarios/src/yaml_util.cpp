@@ -7,6 +7,9 @@
 #include <set>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 namespace remedi::scenarios {
 namespace {
 
@@ -102,19 +105,63 @@ std::string lineCol(const YAML::Mark& m) {
   return ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
+// Counts the documents of a stream and keeps the start of the last one; the events inside a
+// document are not needed.
+struct DocumentCounter : YAML::EventHandler {
+  int documents = 0;
+  YAML::Mark start = YAML::Mark::null_mark();
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    ++documents;
+    start = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// The first document of the text, and the number of documents counted up to two. Never
+// YAML::LoadAll: yaml-cpp 0.7's parser can stop short of text it cannot read (a line less
+// indented than the document's first key, say) and then report an empty document at the
+// same place for ever, which LoadAll collects until memory runs out. Counting stops at the
+// second document, so such text is rejected as a second document where the reading stopped.
+std::vector<YAML::Node> firstDocuments(const std::string& text, YAML::Mark& second) {
+  std::vector<YAML::Node> docs;
+  const YAML::Node first = YAML::Load(text);
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentCounter counter;
+  while (counter.documents < 2 && parser.HandleNextDocument(counter)) {
+  }
+  if (counter.documents >= 1) docs.push_back(first);
+  if (counter.documents >= 2) {
+    docs.emplace_back(YAML::NodeType::Null);
+    second = counter.start;
+  }
+  return docs;
+}
+
 YAML::Node parseChecked(const std::string& text, const std::string& name, bool file) {
   // Messages: "FILE:LINE:COL: KEY: ..." for a file, "--set k=v: KEY: ..." for an option.
   auto prefix = [&](const YAML::Mark& m) { return file ? name + lineCol(m) : name; };
   std::vector<YAML::Node> docs;
+  YAML::Mark second = YAML::Mark::null_mark();
   try {
-    docs = YAML::LoadAll(text);
+    docs = firstDocuments(text, second);
   } catch (const YAML::ParserException& e) {
     throw InputError(prefix(e.mark) + ": " + keyAtLine(text, e.mark.line) +
                      ": expected valid YAML, got a syntax error: " + e.msg);
   }
   if (docs.size() > 1) {
     // The second document's mark, or the line of the second "---".
-    YAML::Mark m = docs[1].Mark();
+    YAML::Mark m = second;
     if (m.line < 0) {
       std::stringstream ss(text);
       int line = 0, seps = 0;

@@ -155,6 +155,10 @@ TEST_CASE("Invalid scenarios exit 2 naming file and line and key") {
        "duration: 2\nexpect:\n  - signal: q1\n    stat: max\n    to: 3\n    below_rad: 1\n",
        ":5: expect[0].to", "got '3'"},
       {"duplicate_key", "duration: 2\nduration: 3\n", ":2: duration", "a second one"},
+      // yaml-cpp stops reading at the less-indented line and then reports an empty document
+      // there for ever; YAML::LoadAll collected them until memory ran out (fuzzer find).
+      {"stuck_parser", "    duration: 2\n , seed: 1\n", ":2:2: (document)", "got a second one"},
+      {"second_document", "duration: 2\n---\nseed: 1\n", ":", "got a second one"},
       {"bool_type",
        "duration: 2\ntimeline:\n  - t: 0\n    event: features\n    friction_compensation: yes\n",
        ":5: timeline[0].friction_compensation", "true or false"},
