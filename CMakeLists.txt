@@ -34,6 +34,13 @@ find_package(benchmark QUIET)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
+# remedi_mujoco_free(TARGET): the target's own sources cannot include MuJoCo. Its headers
+# live under /usr/include, visible to everyone, so a folder of same-named headers that stop
+# the build with #error goes first on the target's include path (cmake/mujoco_free/).
+function(remedi_mujoco_free target)
+  target_include_directories(${target} BEFORE PRIVATE ${PROJECT_SOURCE_DIR}/cmake/mujoco_free)
+endfunction()
+
 # Where the binaries look for models/ and scenarios/ unless told otherwise.
 set(REMEDI_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 

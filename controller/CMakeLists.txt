@@ -8,3 +8,4 @@ target_link_libraries(remedi_controller
   PUBLIC Eigen3::Eigen
   PRIVATE urdfdom::urdfdom_model remedi_warnings)
 target_compile_definitions(remedi_controller PUBLIC EIGEN_MPL2_ONLY)
+remedi_mujoco_free(remedi_controller)
