@@ -41,6 +41,23 @@ void ArmController::setReference(const Vector3d& x_d, const Matrix3d& R_d) {
   R_d_ = R_d;
 }
 
+void ArmController::enableTeleoperation(const TeleopSlaveParams& params) {
+  // Eqs (16)-(17) need R_s(0), the tip's orientation with every joint at zero.
+  KinematicsData zero;
+  forwardKinematics(model_, Vector7d::Zero(), zero);
+  teleop_.emplace(zero.X_S0_P.linear(), params, params_.dt);
+}
+
+void ArmController::runTeleoperation(double t, std::span<const MasterMessage> master) {
+  // From what the PC knew at the end of the last tick (docs/teleoperation.md, "One tick,
+  // in order"): the measured tip pose, the processed force and the state.
+  const TeleopSlaveOutputs& o = teleop_->step(t, master, out_.X_S0_P, out_.h_s.head<3>(),
+                                              out_.state == ArmState::kRemoteExamination);
+  if (o.remote) setReference(teleop_->x_d(), teleop_->R_d());
+  master_coupled_ = o.coupled;  // the master-silent watchdog's inputs
+  master_fresh_ = o.fresh;
+}
+
 std::uint16_t ArmController::brakeMask(const ArmFeedback& fb) {
   std::uint16_t mask = 0;
   for (int i = 0; i < kNumJoints; ++i) {
@@ -120,7 +137,9 @@ void ArmController::startTeleoperation() {
   R_d_ = X.linear();
 }
 
-const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
+const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb,
+                                      std::span<const MasterMessage> master) {
+  if (teleop_) runTeleoperation(t, master);
   if (fb.fresh) started_ = true;
   // A joint that has just homed has a new zero: what the board tracks moved with it.
   for (int i = 0; i < kNumJoints; ++i) {

@@ -19,10 +19,8 @@ ArmDriver::ArmDriver(const Scenario& sc)
     : sc_(sc), arm_(*sc.model, sc.controller), admittance_(sc.controller.admittance) {
   arm_.setFeatures(features_);
   if (sc.master.enabled) {
-    // Eqs (16)-(17) need R_s(0), the tip's orientation with every joint at zero.
-    KinematicsData zero;
-    forwardKinematics(*sc.model, Vector7d::Zero(), zero);
-    teleop_ = std::make_unique<TeleopDriver>(sc.master, zero.X_S0_P.linear());
+    teleop_ = std::make_unique<TeleopDriver>(sc.master);     // the doctor's side and the network
+    arm_.enableTeleoperation(teleopSlaveParams(sc.master));  // the PC's
   }
 }
 
@@ -127,13 +125,8 @@ void ArmDriver::command(std::int64_t k, const hal::JointsState& state, hal::HalS
   Matrix3d R_d;
   if (reference(k, x_d, R_d)) arm_.setReference(x_d, R_d);
   const double t = static_cast<double>(k) * kTickSeconds;
-  if (teleop_) {
-    // The doctor's side from what the PC knew at the end of the last tick.
-    const ArmOutputs& last = arm_.outputs();
-    teleop_->step(t, last.X_S0_P, last.h_s.head<3>(), last.state == ArmState::kRemoteExamination,
-                  arm_);
-  }
-  const ArmOutputs& out = arm_.step(t, fb_);
+  // With a master, the doctor's side and the network around the PC's step.
+  const ArmOutputs& out = teleop_ ? teleop_->step(t, fb_, arm_) : arm_.step(t, fb_);
   hal::toJointsCommand(out, cmd.sequence, cmd);
   if (out.fault.code != fault_code_ || out.fault.joint != fault_joint_) {
     fault_code_ = out.fault.code;

@@ -4,6 +4,7 @@
 #include <limits>
 #include <numbers>
 
+#include "remedi/scenarios/master_spec.hpp"
 #include "remedi/scenarios/scenario_parse.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
 

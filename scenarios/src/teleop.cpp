@@ -25,58 +25,54 @@ void TeleopMetrics::accumulate(double t, const MasterSpec& spec, const TeleopDri
 }
 
 void TeleopMetrics::finish(const TeleopDriver& teleop) {
-  const SetpointStatus& st = teleop.setpoint().status();
-  couplings = st.couplings;
-  refusals = st.refusals;
-  last_sync_error_deg = st.sync_error * 180.0 / std::numbers::pi;
+  if (const Setpoint* sp = teleop.setpoint()) {
+    const SetpointStatus& st = sp->status();
+    couplings = st.couplings;
+    refusals = st.refusals;
+    last_sync_error_deg = st.sync_error * 180.0 / std::numbers::pi;
+  }
   const MasterSpec& spec = teleop.spec();
   force_overshoot_N = spec.regulate_force ? window_force_max_N - spec.regulation.target_force : 0.0;
   feedback_saturated_ticks = teleop.feedback().saturatedTicks();
-  forward = teleop.channel().forwardStats();
-  backward = teleop.channel().backwardStats();
+  forward = teleop.network().forwardStats();
+  backward = teleop.network().backwardStats();
 }
 
-TeleopDriver::TeleopDriver(const MasterSpec& spec, const Matrix3d& R_s_zero)
-    : spec_(spec),
-      channel_(spec.channel),
-      setpoint_(R_s_zero, spec.setpoint),
-      feedback_(spec.feedback) {
-  hand_ = std::make_unique<ScriptedHand>(spec.keyframes, HandInterpolation::kQuintic);
+TeleopDriver::TeleopDriver(const MasterSpec& spec)
+    : spec_(spec), network_(spec.channel), feedback_(spec.feedback) {
+  hand_ = std::make_unique<sim::ScriptedHand>(spec.keyframes, sim::HandInterpolation::kQuintic);
   if (spec.regulate_force) {
-    regulated_ = std::make_unique<ForceRegulatingHand>(*hand_, spec.regulation);
+    regulated_ = std::make_unique<sim::ForceRegulatingHand>(*hand_, spec.regulation);
   }
 }
 
-const TeleopTick& TeleopDriver::step(double t, const Isometry3d& X_S0_P, const Vector3d& f_s_S0,
-                                     bool remote_examination, ArmController& arm) {
+std::span<const MasterMessage> TeleopDriver::toArm(double t) {
   // docs/teleoperation.md, "One tick, in order".
-  channel_.setLinkDown(t < outage_until_);
+  network_.setLinkDown(t < outage_until_);
   const MasterSample& m =
       regulated_ ? regulated_->step(t, feedback_.force()) : hand_->step(t, feedback_.force());
-  const MasterEnd& me = channel_.masterStep(t, m);
+  const sim::MasterEnd& me = network_.masterStep(t, m);
   feedback_.update(me.f_s, me.coupled);
-  // The slave is coupled only in Remote Examination: after a Failure, a HOLD or any other
-  // exit the setpoint may still hold its latch, but the arm no longer follows the master, and
-  // the flag that goes back with f_s tells the device to render nothing.
-  const bool slave_coupled = remote_examination && setpoint_.coupled();
-  const SlaveEnd& se = channel_.slaveStep(t, f_s_S0, slave_coupled);
-  if (remote_examination && !was_remote_) {
-    setpoint_.reset(X_S0_P.translation(), X_S0_P.linear());  // a new examination: uncoupled
-  }
-  if (!remote_examination && was_remote_) setpoint_.reset();  // left it: decoupled
-  was_remote_ = remote_examination;
-  if (remote_examination) {
-    setpoint_.update(se.master, X_S0_P.translation(), X_S0_P.linear());
-    arm.setReference(setpoint_.x_d(), setpoint_.R_d());
-  }
-  arm.setMasterStatus(remote_examination && setpoint_.coupled(), se.fresh);
   tick_.pedal = m.pedal;
-  tick_.coupled = remote_examination && setpoint_.coupled();
   tick_.f_feedback_M0 = feedback_.force();
   tick_.x_m = m.x_m;
   tick_.phi_m = m.phi_m;
-  tick_.master_fresh = se.fresh;
+  return network_.toSlave(t);
+}
+
+const TeleopTick& TeleopDriver::fromArm(double t, const TeleopSlave& pc) {
+  pc_ = &pc;
+  network_.fromSlave(t, pc.reply());
+  tick_.coupled = pc.outputs().coupled;
+  tick_.master_fresh = pc.outputs().fresh;
   return tick_;
+}
+
+const ArmOutputs& TeleopDriver::step(double t, const ArmFeedback& fb, ArmController& arm) {
+  const std::span<const MasterMessage> arrived = toArm(t);
+  const ArmOutputs& out = arm.step(t, fb, arrived);
+  if (const TeleopSlave* pc = arm.teleop()) fromArm(t, *pc);
+  return out;
 }
 
 }  // namespace remedi::scenarios

@@ -6,11 +6,14 @@
 
 #include "remedi/controller/kinematics.hpp"
 #include "remedi/controller/setpoint.hpp"
+#include "remedi/sim/doctor_hand.hpp"  // the scripted hand as a test input
 #include "support/alloc_counter.hpp"
 #include "support/mujoco_fixture.hpp"
 
 using namespace remedi;
 using Catch::Matchers::Contains;
+using sim::HandKeyframe;
+using sim::ScriptedHand;
 
 namespace {
 

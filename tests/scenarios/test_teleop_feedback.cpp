@@ -1,5 +1,6 @@
-// The doctor's side of a run (TeleopDriver, scenarios/src/teleop.cpp) against a scripted
-// slave: the force rendered on the dummy once the slave is not coupled (issue 12, item 5).
+// The doctor's side of a run (TeleopDriver, scenarios/src/teleop.cpp) against the PC's
+// TeleopSlave with a scripted arm (its state, tip pose and F/T force): the force rendered on
+// the dummy once the slave is not coupled (issue 12, item 5).
 // The oracle is the channel's own timing, not the code's output: the slave's flag leaves
 // with the next slave message and takes at most latency + jitter to arrive; from then on
 // f_s* must be exactly zero, whatever f_s the slave measures (here a steady 8 N contact, and
@@ -13,7 +14,8 @@
 #include <fstream>
 #include <string>
 
-#include "remedi/controller/arm_controller.hpp"
+#include "remedi/controller/kinematics.hpp"
+#include "remedi/controller/teleop_slave.hpp"
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/scenarios/teleop.hpp"
 
@@ -53,10 +55,10 @@ void run(const Script& s, double t_exit, double t_pedal_up) {
                                               "    - {t: 0, pedal: false}\n"
                                               "    - {t: 0.1, pedal: true}\n" +
                                               pedal_up);
-  ArmController arm(*sc.model, sc.controller);
   KinematicsData zero;
   forwardKinematics(*sc.model, Vector7d::Zero(), zero);
-  TeleopDriver teleop(sc.master, zero.X_S0_P.linear());
+  TeleopDriver teleop(sc.master);
+  TeleopSlave pc(zero.X_S0_P.linear(), teleopSlaveParams(sc.master), 0.001);
   Isometry3d X = Isometry3d::Identity();
   X.translation() = Vector3d(0.6, 0.0, 0.3);
   X.linear() = zero.X_S0_P.linear();
@@ -70,7 +72,8 @@ void run(const Script& s, double t_exit, double t_pedal_up) {
     const bool remote = k <= k_exit;  // the Failure's tick: the driver sees it from the next
     // The slave's F/T: the contact, then the brakes' jolt, pointing away from the patient.
     const Vector3d f_s = k <= k_exit + 1 ? Vector3d(0, 0, 8) : Vector3d(30, -30, -28);
-    const TeleopTick& tk = teleop.step(t, X, f_s, remote, arm);
+    pc.step(t, teleop.toArm(t), X, f_s, remote);  // as ArmController::step runs it
+    const TeleopTick& tk = teleop.fromArm(t, pc);
     if (tk.coupled && tk.f_feedback_M0.norm() > 5.0) felt = true;
     if (k_uncoupled < 0 && felt && !tk.coupled) k_uncoupled = k;
     if (k_uncoupled >= 0) {

@@ -7,6 +7,8 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <span>
 
 #include "remedi/controller/admittance.hpp"
 #include "remedi/controller/arm_params.hpp"
@@ -16,6 +18,7 @@
 #include "remedi/controller/ik.hpp"
 #include "remedi/controller/joint_trajectory.hpp"
 #include "remedi/controller/monitoring.hpp"
+#include "remedi/controller/teleop_slave.hpp"
 
 namespace remedi {
 
@@ -96,17 +99,20 @@ class ArmController {
   void setAdmittanceParams(const AdmittanceParams& p) { admittance_.setParams(p); }
   /// The tool that TOOL_CHANGE_DONE will apply (mass and centre of mass in the F/T frame).
   void setNextTool(const BodyInertia& tool_in_ft) { next_tool_ = tool_in_ft; }
-  /// Whether the master link delivered a message this tick (teleoperation watchdog).
-  void setMasterStatus(bool coupled, bool fresh) {
-    master_coupled_ = coupled;
-    master_fresh_ = fresh;
-  }
+  /// Set-up only: from now on every step() first runs the PC side of teleoperation
+  /// (TeleopSlave: the slave end of the channel, the setpoint) on the master messages it
+  /// is given, and follows its reference in Remote Examination. Throws
+  /// std::invalid_argument on bad parameters.
+  void enableTeleoperation(const TeleopSlaveParams& params);
   /// Scenario set-up only: start in `state` as if the arm had got there, at the measured
   /// pose of `fb` (homed, F/T tared when the state implies it).
   void startIn(ArmState state, const ArmFeedback& fb);
 
-  /// One tick. Allocation-free, never throws.
-  const ArmOutputs& step(double t, const ArmFeedback& fb);
+  /// One tick. `master`: the master messages that arrived since the last tick, in arrival
+  /// order (none: the master is silent), for the PC side of teleoperation; their reply is
+  /// teleop()->reply(). Allocation-free, never throws.
+  const ArmOutputs& step(double t, const ArmFeedback& fb,
+                         std::span<const MasterMessage> master = {});
 
   const ArmOutputs& outputs() const { return out_; }
   const DecisionMaker& decisionMaker() const { return dm_; }
@@ -115,11 +121,14 @@ class ArmController {
   const Admittance& admittance() const { return admittance_; }
   const InverseKinematics& ik() const { return ik_; }
   const ForceCap& forceCap() const { return force_cap_; }
+  /// The PC side of teleoperation, nullptr until enableTeleoperation().
+  const TeleopSlave* teleop() const { return teleop_ ? &*teleop_ : nullptr; }
   const ArmControllerParams& params() const { return params_; }
 
  private:
   void onEnter(ArmState s, ArmState previous, double t);
   void startTeleoperation();
+  void runTeleoperation(double t, std::span<const MasterMessage> master);
   void runMode(double t, const ArmFeedback& fb);
   void safetyStage();
   bool allHomed(const ArmFeedback& fb) const;
@@ -140,6 +149,7 @@ class ArmController {
   Vector3d x_d_ = Vector3d::Zero();
   Matrix3d R_d_ = Matrix3d::Identity();
   BodyInertia next_tool_;
+  std::optional<TeleopSlave> teleop_;
   bool master_coupled_ = false, master_fresh_ = true;
   bool started_ = false;
   Vector7d q_sd_prev_ = Vector7d::Zero();

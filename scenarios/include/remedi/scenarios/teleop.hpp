@@ -1,35 +1,25 @@
-// The doctor's side of a scenario: a scripted hand on the haptic master, the channel to the
-// slave, the clutch-pedal setpoint (paper section 4) and the force shown back on the dummy
-// probe. Read from the scenario's `master:` section (docs/scenarios.md); every tick the
-// runner calls step() before the arm controller's step, in the order of
-// docs/teleoperation.md.
+// The simulated doctor's side of a scenario: a scripted hand on the haptic master, the
+// master end of the channel and the network to the arm's PC (sim/teleop_network.hpp), and
+// the force the haptic device shows back on the dummy probe. Read from the scenario's
+// `master:` section (master_spec.hpp). The PC side (the slave end of the channel and the
+// clutch-pedal setpoint) runs inside ArmController::step (controller/teleop_slave.hpp);
+// every tick the runner calls step(), which steps the doctor's side, the arm and the
+// network back, in the order of docs/teleoperation.md.
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "remedi/controller/arm_controller.hpp"
-#include "remedi/controller/channel.hpp"
-#include "remedi/controller/force_feedback.hpp"
-#include "remedi/controller/master.hpp"
-#include "remedi/controller/setpoint.hpp"
+#include "remedi/controller/teleop_slave.hpp"
+#include "remedi/scenarios/master_spec.hpp"
+#include "remedi/sim/doctor_hand.hpp"
+#include "remedi/sim/force_feedback.hpp"
+#include "remedi/sim/teleop_network.hpp"
 
 namespace remedi::scenarios {
-
-/// The `master:` section, resolved to SI.
-struct MasterSpec {
-  bool enabled = false;
-  SetpointParams setpoint;
-  ChannelParams channel;
-  ForceFeedbackParams feedback;
-  std::vector<HandKeyframe> keyframes;  ///< the doctor's hand, in M0
-  bool regulate_force = false;          ///< a hand that regulates its push from the felt force
-  ForceRegulatingHandParams regulation;
-  /// The window of the stability metrics [s]: `metrics_window_s`, else regulate_force's
-  /// [from_s, until_s], else the whole run (until clipped to the duration by the runner).
-  double metrics_from = 0.0, metrics_until = 1e9;
-};
 
 /// Per-tick teleoperation state for the log and the video overlay.
 struct TeleopTick {
@@ -71,31 +61,38 @@ struct TeleopMetrics {
 
 class TeleopDriver {
  public:
-  /// `R_s_zero`: the tip's orientation at q = 0 (FK), which eqs (16)-(17) need.
-  TeleopDriver(const MasterSpec& spec, const Matrix3d& R_s_zero);
-  /// Before ArmController::step at time t: moves the hand, runs the channel both ways,
-  /// updates the setpoint against the measured tip pose and hands x_d, R_d and the master
-  /// link's status to the arm. `f_s_S0` is the processed F/T force of the last tick.
-  /// Allocation-free.
-  const TeleopTick& step(double t, const Isometry3d& X_S0_P, const Vector3d& f_s_S0,
-                         bool remote_examination, ArmController& arm);
+  /// Throws std::invalid_argument on bad parameters. The arm it drives needs
+  /// ArmController::enableTeleoperation(teleopSlaveParams(spec)).
+  explicit TeleopDriver(const MasterSpec& spec);
+
+  /// One tick at time t: toArm(), ArmController::step with the master messages that
+  /// arrived, fromArm() with its reply. Allocation-free.
+  const ArmOutputs& step(double t, const ArmFeedback& fb, ArmController& arm);
+
+  /// The doctor's half before the PC's step: the hand moves (feeling last tick's f_s*), the
+  /// master end delivers the PC's replies and sends, the device's force is updated; returns
+  /// what reaches the PC this tick (valid until the next call). Allocation-free.
+  std::span<const MasterMessage> toArm(double t);
+  /// After the PC's step: its reply onto the backward link, and the tick's record.
+  const TeleopTick& fromArm(double t, const TeleopSlave& pc);
+
   const TeleopTick& tick() const { return tick_; }
-  const Setpoint& setpoint() const { return setpoint_; }
-  const Channel& channel() const { return channel_; }
+  /// The setpoint of the PC side this driver talks to (its last fromArm()).
+  const Setpoint* setpoint() const { return pc_ ? &pc_->setpoint() : nullptr; }
+  const sim::TeleopNetwork& network() const { return network_; }
   const MasterSpec& spec() const { return spec_; }
-  const ForceFeedback& feedback() const { return feedback_; }
+  const sim::ForceFeedback& feedback() const { return feedback_; }
   /// Both directions of the channel lose every message until time `until` [s].
   void linkOutage(double until) { outage_until_ = until; }
 
  private:
   MasterSpec spec_;
-  std::unique_ptr<ScriptedHand> hand_;
-  std::unique_ptr<ForceRegulatingHand> regulated_;
-  Channel channel_;
-  Setpoint setpoint_;
-  ForceFeedback feedback_;
+  sim::TeleopNetwork network_;
+  sim::ForceFeedback feedback_;
+  std::unique_ptr<sim::ScriptedHand> hand_;
+  std::unique_ptr<sim::ForceRegulatingHand> regulated_;
+  const TeleopSlave* pc_ = nullptr;
   TeleopTick tick_;
-  bool was_remote_ = false;
   double outage_until_ = -1.0;  // [s]
 };
 

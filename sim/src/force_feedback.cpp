@@ -1,11 +1,11 @@
-#include "remedi/controller/force_feedback.hpp"
+#include "remedi/sim/force_feedback.hpp"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
-namespace remedi {
+namespace remedi::sim {
 
 namespace {
 
@@ -46,4 +46,4 @@ const Vector3d& ForceFeedback::update(const Vector3d& f_M0, bool coupled) {
   return f_;
 }
 
-}  // namespace remedi
+}  // namespace remedi::sim

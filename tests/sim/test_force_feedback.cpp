@@ -2,10 +2,11 @@
 
 #include <cmath>
 
-#include "remedi/controller/force_feedback.hpp"
+#include "remedi/sim/force_feedback.hpp"
 #include "support/alloc_counter.hpp"
 
 using namespace remedi;
+using namespace remedi::sim;
 using Catch::Matchers::Contains;
 
 TEST_CASE("Force feedback: scaled, clamped to the device's maximum, zero while decoupled") {

@@ -1,3 +1,7 @@
+// The simulated network (sim/network.hpp, sim/teleop_network.hpp) with the two ends of
+// the channel: the doctor's (sim/master_end.hpp) and the PC's (controller/teleop_slave.hpp),
+// wired as a run wires them. The oracles: the links' timing on the grid, binomial loss,
+// the wave relations in closed form and the energy balance.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -7,11 +11,14 @@
 #include <utility>
 #include <vector>
 
-#include "remedi/controller/channel.hpp"
-#include "remedi/controller/force_feedback.hpp"
+#include "remedi/controller/teleop_slave.hpp"
+#include "remedi/sim/force_feedback.hpp"
+#include "remedi/sim/network.hpp"
+#include "remedi/sim/teleop_network.hpp"
 #include "support/alloc_counter.hpp"
 
 using namespace remedi;
+using namespace remedi::sim;
 using Catch::Matchers::Contains;
 
 namespace {
@@ -29,6 +36,14 @@ LinkProfile profile(double latency, double jitter = 0.0, double loss = 0.0,
   return p;
 }
 
+/// The message a sender stamps at tick k: seq k + 1, t_send k dt.
+MasterMessage stamped(std::int64_t k) {
+  MasterMessage m;
+  m.seq = static_cast<std::uint32_t>(k + 1);
+  m.t_send = static_cast<double>(k) * kDt;
+  return m;
+}
+
 /// Sends one message per tick for `ticks` ticks and returns (seq, delivery tick) in the
 /// order of delivery, then flushes.
 std::vector<std::pair<std::uint32_t, std::int64_t>> run(DelayLine<MasterMessage>& line, int ticks) {
@@ -37,10 +52,46 @@ std::vector<std::pair<std::uint32_t, std::int64_t>> run(DelayLine<MasterMessage>
   for (std::int64_t k = 0; k < ticks + 10000; ++k) {
     line.deliver(k,
                  [&](const MasterMessage& m, bool, std::int64_t) { out.emplace_back(m.seq, k); });
-    if (k < ticks) line.send(MasterMessage{}, k, static_cast<double>(k) * kDt);
+    if (k < ticks) line.send(stamped(k), k);
   }
   return out;
 }
+
+/// Both ends' wave bookkeeping.
+struct WaveState {
+  Vector3d u_m, v_m, u_s, v_s;
+  double master_port, slave_port, forward_sent, forward_out, backward_sent, backward_out;
+  /// Energy the channel holds: master_port - slave_port >= 0 when passive.
+  double stored() const { return master_port - slave_port; }
+};
+
+/// The whole channel: the doctor's end and the network (TeleopNetwork), and the PC's end,
+/// stepped as a run steps them: the master end first in a tick, then the slave end.
+class Channel {
+ public:
+  explicit Channel(const ChannelParams& p = {}) : net_(p), slave_(p, p.dt) {}
+  const MasterEnd& masterStep(double t, const MasterSample& m) { return net_.masterStep(t, m); }
+  const SlaveEnd& slaveStep(double t, const Vector3d& f_s_S0, bool coupled) {
+    const SlaveEnd& se = slave_.step(t, net_.toSlave(t), f_s_S0, coupled);
+    net_.fromSlave(t, slave_.reply());
+    return se;
+  }
+  const MasterEnd& master() const { return net_.master(); }
+  const SlaveEnd& slave() const { return slave_.state(); }
+  WaveState wave() const {
+    const MasterWave& m = net_.masterEnd().wave();
+    const SlaveWave& s = slave_.wave();
+    return {m.u_m,        m.v_m,          s.u_s,         s.v_s,           m.master_port,
+            s.slave_port, m.forward_sent, s.forward_out, s.backward_sent, m.backward_out};
+  }
+  const LinkStats& forwardStats() const { return net_.forwardStats(); }
+  const LinkStats& backwardStats() const { return net_.backwardStats(); }
+  void setLinkDown(bool down) { net_.setLinkDown(down); }
+
+ private:
+  TeleopNetwork net_;
+  SlaveChannelEnd slave_;
+};
 
 /// A master hand whose position is the sum of its velocities (x[k+1] = x[k] + dt v[k]), so
 /// that reconstruction from velocity can be exact.
@@ -134,7 +185,7 @@ TEST_CASE("Reordering happens only with jitter - delays stay within latency + ji
       sum += static_cast<double>(k - sent);
       ++count;
     });
-    if (k < 20000) jittery.send(MasterMessage{}, k, static_cast<double>(k) * kDt);
+    if (k < 20000) jittery.send(stamped(k), k);
   }
   CHECK(jittery.stats().stale > 1000);  // 20 ms of jitter against 1 ms sends
   CHECK(lo >= 50);                      // 50 only for a jitter draw of exactly 0
@@ -178,8 +229,8 @@ TEST_CASE("Outage: a link that is down loses everything - afterwards the same pa
       if (send >= 200 && send < 500) ++delivered_late;
     });
     cut.setDown(k >= 200 && k < 500);
-    plain.send(MasterMessage{}, k, static_cast<double>(k) * kDt);
-    cut.send(MasterMessage{}, k, static_cast<double>(k) * kDt);
+    plain.send(stamped(k), k);
+    cut.send(stamped(k), k);
   }
   CHECK(delivered_late == 0);  // nothing sent while down arrives
   CHECK(cut.stats().sent == plain.stats().sent);
@@ -340,7 +391,7 @@ TEST_CASE("Wave passivity under loss, jitter and reordering: stored energy never
     ch.masterStep(k * kDt, hand.m);
     const SlaveEnd& se = ch.slaveStep(k * kDt, f_s, true);
     f_s = skin(se.master.x_m);
-    const WaveState& w = ch.wave();
+    const WaveState w = ch.wave();
     lowest = std::min(lowest, w.stored());
     REQUIRE(w.forward_out <= w.forward_sent);
     REQUIRE(w.backward_out <= w.backward_sent);

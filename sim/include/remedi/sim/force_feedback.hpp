@@ -1,19 +1,17 @@
-// Force feedback to the doctor (paper sections 2 and 2.1): the force the haptic interface
-// renders on the dummy probe, f_s* = scale * f_s, clamped in magnitude to what the device
-// can produce (direction kept), and zero while master and slave are decoupled. The input
-// is already in M0: the channel delivers f_s (or its wave-variable counterpart) there.
+// Force feedback to the doctor (paper sections 2 and 2.1): the force the haptic interface's
+// force controller renders on the dummy probe, f_s* = scale * f_s, clamped in magnitude to
+// what the device can produce (direction kept), and zero while master and slave are
+// decoupled. It runs on the doctor's side, after the channel: the input is what the master
+// end delivers in M0 (f_s, or its wave-variable counterpart -F_m), so the device's clamp
+// bounds what the hand feels whatever the channel adds. Parameters: sim/doctor_params.hpp.
 #pragma once
 
 #include <cstdint>
 
 #include "remedi/controller/types.hpp"
+#include "remedi/sim/doctor_params.hpp"
 
-namespace remedi {
-
-struct ForceFeedbackParams {
-  double scale = 1.0;       ///< f_s* / f_s [-]
-  double max_force = 10.0;  ///< the haptic device's maximum force [N]
-};
+namespace remedi::sim {
 
 class ForceFeedback {
  public:
@@ -38,4 +36,4 @@ class ForceFeedback {
   std::uint32_t rejected_ = 0;
 };
 
-}  // namespace remedi
+}  // namespace remedi::sim
