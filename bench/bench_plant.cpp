@@ -1,5 +1,6 @@
 #include <benchmark/benchmark.h>
 
+#include "remedi/controller/tick.hpp"
 #include "remedi/sim/plant.hpp"
 
 using namespace remedi;
@@ -15,6 +16,6 @@ static void BM_PlantStep(benchmark::State& state) {
     plant.step();
   }
   state.counters["sim_s_per_wall_s"] =
-      benchmark::Counter(0.001 * double(state.iterations()), benchmark::Counter::kIsRate);
+      benchmark::Counter(kTickPeriod_s * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PlantStep);

@@ -11,12 +11,14 @@
 #include <atomic>
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "remedi/controller/tick.hpp"
 #include "remedi/hal/udp_joints_controller.hpp"
 #include "remedi/hal/udp_socket.hpp"
 #include "remedi/scenarios/output_files.hpp"
@@ -273,7 +275,9 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       const std::string dir = opt->out.empty() ? global.root + "/renders/" + sc.name : opt->out;
       // The link's state timeout is the monitoring's board timeout (10 ticks by default): a
       // scenario that allows the board a longer silence allows it on the link too.
-      udp.state_timeout_ms = sc.controller.monitoring.board_timeout_ticks;
+      const auto board_timeout = kTickPeriod * sc.controller.monitoring.board_timeout_ticks;
+      udp.state_timeout_ms =
+          static_cast<int>(std::chrono::ceil<std::chrono::milliseconds>(board_timeout).count());
 
       scenarios::RunOptions run;
       run.out_dir = dir;

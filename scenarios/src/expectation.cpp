@@ -3,11 +3,13 @@
 #include <cmath>
 #include <cstring>
 
+#include "remedi/controller/tick.hpp"
+
 namespace remedi::scenarios {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kTick = 0.001;  // [s]
+constexpr double kTick = kTickPeriod_s;  // [s]
 
 bool compareHolds(Compare c, double value, double limit, double tolerance) {
   switch (c) {

@@ -318,7 +318,7 @@ bool ScenarioRun::tick() {
     interrupted_ = true;
     return false;
   }
-  if (options_.realtime) std::this_thread::sleep_until(wall_start_ + std::chrono::milliseconds(k_));
+  if (options_.realtime) std::this_thread::sleep_until(wall_start_ + kTickPeriod * k_);
 
   read_status_ = board_.read(state_);
   if (read_status_ != hal::HalStatus::kOk) halError();

@@ -7,6 +7,8 @@
 #include <thread>
 #include <vector>
 
+#include "remedi/controller/tick.hpp"
+
 namespace remedi::sim {
 namespace {
 
@@ -97,7 +99,7 @@ EmulatorReport BoardEmulator::runRealtime() {
   bool brake_applied = false;
   Clock::time_point deadline = start;
   for (std::uint64_t k = 0; !stopRequested(options_, start); ++k) {
-    deadline = start + std::chrono::microseconds(1000 * k);
+    deadline = start + kTickPeriod * static_cast<std::int64_t>(k);
     std::this_thread::sleep_until(deadline);
     const double late = std::chrono::duration<double, std::micro>(Clock::now() - deadline).count();
     if (lateness_us.size() < lateness_us.capacity()) lateness_us.push_back(late);
@@ -139,7 +141,7 @@ EmulatorReport BoardEmulator::runRealtime() {
     }
     applyCommand(cmd);
     answer(link_start);
-    if (Clock::now() > deadline + std::chrono::microseconds(1000)) ++report_.deadline_misses;
+    if (Clock::now() > deadline + kTickPeriod) ++report_.deadline_misses;
   }
   if (!lateness_us.empty()) {
     std::sort(lateness_us.begin(), lateness_us.end());

@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "remedi/controller/param_check.hpp"
+#include "remedi/controller/tick.hpp"
+
 namespace remedi::sim {
 namespace {
 
@@ -129,18 +132,18 @@ Plant::Plant(mjModel* model, const std::string& source) : model_(model), source_
     site_tip_ = id(mjOBJ_SITE, "tip");
     sensor_force_adr_ = model_->sensor_adr[id(mjOBJ_SENSOR, "ft_force")];
     sensor_torque_adr_ = model_->sensor_adr[id(mjOBJ_SENSOR, "ft_torque")];
-    if (model_->opt.timestep != 0.001) {  // the twin is a 1 kHz twin: one step per tick
+    if (model_->opt.timestep != kTickPeriod_s) {  // the twin is a 1 kHz twin: one step per tick
       int line = 1;
       std::ifstream in(source_);
       for (std::string l; std::getline(in, l); ++line) {
         if (l.find("timestep") != std::string::npos) break;
       }
       if (!in) line = 1;
-      char got[32];
+      char expected[32], got[32];
+      std::snprintf(expected, sizeof expected, "%g", kTickPeriod_s);
       std::snprintf(got, sizeof got, "%g", model_->opt.timestep);
-      throw PlantError(
-          source_ + ":" + std::to_string(line) +
-          ": option.timestep: expected 0.001 s (one MuJoCo step per 1 kHz tick), got " + got);
+      throw PlantError(source_ + ":" + std::to_string(line) + ": option.timestep: expected " +
+                       expected + " s (one MuJoCo step per 1 kHz tick), got " + got);
     }
   } catch (...) {
     mj_deleteData(scratch_);

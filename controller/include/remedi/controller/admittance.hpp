@@ -12,6 +12,7 @@
 // phi = -e_o, which is exact for rotation about a fixed axis. docs/task-space.md has more.
 #pragma once
 
+#include "remedi/controller/tick.hpp"
 #include "remedi/controller/types.hpp"
 
 namespace remedi {
@@ -23,7 +24,7 @@ struct AdmittanceParams {
   double inertia_o = 0.04;    ///< M_o [kg m^2]
   double damping_o = 1.3;     ///< D_o [N m s/rad]
   double stiffness_o = 10.0;  ///< K_o [N m/rad]
-  double dt = 0.001;          ///< tick period [s]
+  double dt = kTickPeriod_s;  ///< tick period [s]
 };
 
 /// e_o = Log(R_d R_sd^T) [rad], the shortest rotation from R_sd to R_d as a vector in S0.

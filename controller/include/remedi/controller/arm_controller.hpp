@@ -16,6 +16,7 @@
 #include "remedi/controller/ik.hpp"
 #include "remedi/controller/joint_trajectory.hpp"
 #include "remedi/controller/monitoring.hpp"
+#include "remedi/controller/tick.hpp"
 
 namespace remedi {
 
@@ -43,7 +44,7 @@ struct ArmControllerParams {
   double trajectory_acceleration = 0.8;       ///< [rad/s^2]
   double settle_tolerance = 0.002;            ///< trajectory done when |q_s - goal| below [rad]
   double rest_velocity = 0.002;               ///< Shutdown: the arm is at rest below this [rad/s]
-  double dt = 0.001;                          ///< [s]
+  double dt = kTickPeriod_s;                  ///< [s]
 };
 
 /// What the PC knows of the arm this tick (the JointsController's state, plain).

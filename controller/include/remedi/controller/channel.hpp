@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "remedi/controller/master.hpp"
+#include "remedi/controller/tick.hpp"
 
 namespace remedi {
 
@@ -126,7 +127,7 @@ struct ChannelParams {
   int feedback_timeout_ticks = 20;
   Matrix3d R_S0_M0 = Matrix3d::Identity();  ///< the slave's f_s goes to M0 with it
   double max_delay = 5.0;                   ///< latency + jitter at most [s] (bounds the queues)
-  double dt = 0.001;                        ///< tick period [s]
+  double dt = kTickPeriod_s;                ///< tick period [s]
 };
 
 /// What the master end knows after masterStep().

@@ -18,6 +18,7 @@
 
 #include <cstdint>
 
+#include "remedi/controller/tick.hpp"
 #include "remedi/controller/types.hpp"
 
 namespace remedi {
@@ -26,7 +27,7 @@ struct ForceCapParams {
   double force_cap = 22.0;         ///< F_cap: bound on K |x_d - x_sd| [N] (breathing budget)
   double contact_threshold = 1.0;  ///< |f_s| above which the push is along -f_s [N]
   double approach_speed = 0.1;     ///< max speed of x_d but straight back [m/s]; inf = off
-  double dt = 0.001;               ///< tick period [s]
+  double dt = kTickPeriod_s;       ///< tick period [s]
 };
 
 /// What limit() did this tick.

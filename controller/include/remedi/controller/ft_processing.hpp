@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "remedi/controller/robot_model.hpp"
+#include "remedi/controller/tick.hpp"
 
 namespace remedi {
 
@@ -26,8 +27,8 @@ struct FtRaw {
 inline constexpr int kMaxAccelWindow = 50;  ///< FtParams::accel_window's upper bound [-]
 
 struct FtParams {
-  double dt = 0.001;        ///< tick period [s]
-  double cutoff_hz = 30.0;  ///< first-order low-pass cut-off [Hz]; 0 turns the filter off
+  double dt = kTickPeriod_s;  ///< tick period [s]
+  double cutoff_hz = 30.0;    ///< first-order low-pass cut-off [Hz]; 0 turns the filter off
   /// |channel| at or above this is saturation: [N] x3, [N m] x3.
   Vector6d range = (Vector6d() << 200.0, 200.0, 200.0, 10.0, 10.0, 10.0).finished();
   int frozen_ticks = 20;  ///< identical sample or stuck counter this many ticks = frozen [-]

@@ -15,11 +15,12 @@
 #include <Eigen/Eigenvalues>
 
 #include "remedi/controller/kinematics.hpp"
+#include "remedi/controller/tick.hpp"
 
 namespace remedi {
 
 struct IkParams {
-  double dt = 0.001;                ///< tick period [s]
+  double dt = kTickPeriod_s;        ///< tick period [s]
   double sigma_threshold = 0.05;    ///< sigma_min below which damping starts [m/rad, mixed]
   double lambda_max = 0.05;         ///< damping lambda at sigma_min = 0 [same unit]
   double velocity_fraction = 1.0;   ///< of the URDF joint velocity limits used, (0, 1] [-]

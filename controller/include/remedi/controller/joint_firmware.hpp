@@ -15,6 +15,7 @@
 
 #include "remedi/controller/joint_command.hpp"
 #include "remedi/controller/kinematics.hpp"
+#include "remedi/controller/tick.hpp"
 
 namespace remedi {
 
@@ -36,7 +37,7 @@ struct JointLoopParams {
 
 struct FirmwareParams {
   std::array<JointLoopParams, kNumJoints> joints;
-  double dt = 0.001;                   ///< control period [s]
+  double dt = kTickPeriod_s;           ///< control period [s]
   double velocity_filter_hz = 150.0;   ///< first-order filter on the count-difference velocity [Hz]
   double homing_velocity_limit = 0.2;  ///< demanded-velocity clamp while not homed [rad/s]
 };

@@ -8,6 +8,7 @@
 
 #include <vector>
 
+#include "remedi/controller/tick.hpp"
 #include "remedi/controller/types.hpp"
 
 namespace remedi {
@@ -116,7 +117,7 @@ struct ForceRegulatingHandParams {
   /// millisecond: without a lag, the P term meets a wave channel's damper b at 1 kHz with a
   /// loop gain b k_p / dt (4 with the defaults) and rings at the Nyquist frequency.
   double motor_lag = 0.0;
-  double dt = 0.001;  ///< tick period [s]
+  double dt = kTickPeriod_s;  ///< tick period [s]
 };
 
 class ForceRegulatingHand {

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "remedi/controller/robot_model.hpp"
+#include "remedi/controller/tick.hpp"
 
 namespace remedi {
 
@@ -53,7 +54,7 @@ struct MonitoringParams {
   double contact_force_limit = 40.0;  ///< [N]
   int board_timeout_ticks = 10;       ///< [ticks]
   int master_timeout_ticks = 300;     ///< [ticks]
-  double dt = 0.001;                  ///< [s]
+  double dt = kTickPeriod_s;          ///< [s]
   /// Task-space following error: |p_tip - x_sd| above task_space_error_limit, or the angle
   /// between R_tip and R_sd above task_space_orientation_limit, on every tick for longer
   /// than task_space_error_time (more than time / dt consecutive ticks) is a fault.

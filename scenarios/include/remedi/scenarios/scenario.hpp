@@ -22,6 +22,7 @@
 #include "remedi/controller/joint_command.hpp"
 #include "remedi/controller/joint_firmware.hpp"
 #include "remedi/controller/robot_model.hpp"
+#include "remedi/controller/tick.hpp"
 #include "remedi/scenarios/expectation.hpp"
 #include "remedi/scenarios/teleop.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
@@ -29,7 +30,8 @@
 
 namespace remedi::scenarios {
 
-inline constexpr double kTickSeconds = 0.001;  ///< the board's period [s]
+/// The tick period under the format's name [s]: remedi::kTickPeriod_s (controller/tick.hpp).
+inline constexpr double kTickSeconds = kTickPeriod_s;
 
 /// Named starting points, so that focused scenarios need not start from power-off.
 enum class InitialCondition : std::uint8_t {
