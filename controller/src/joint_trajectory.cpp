@@ -21,10 +21,13 @@ void JointTrajectory::plan(const Vector7d& q0, const Vector7d& q1, double t0, co
 
 void JointTrajectory::sample(double t, Vector7d& q, Vector7d& dq) const {
   const double s = std::clamp((t - t0_) / duration_, 0.0, 1.0);
-  // s(t) = 10 s^3 - 15 s^4 + 6 s^5: zero velocity and acceleration at both ends.
+  // quintic(s), evaluated as s^3 (10 - 15 s + 6 s^2) as this generator always has: the
+  // Horner order of quintic() differs from it in the last bit, and keeping this order keeps
+  // the logs of every run through GoTo Init Pose or Parking byte-identical (the unit test
+  // holds the two orders within 4e-15).
   const double s3 = s * s * s;
   const double pos = s3 * (10.0 - 15.0 * s + 6.0 * s * s);
-  const double vel = 30.0 * s * s * (1.0 - s) * (1.0 - s) / duration_;
+  const double vel = quinticRate(s) / duration_;
   q = q0_ + (q1_ - q0_) * pos;
   dq = (q1_ - q0_) * vel;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "remedi/controller/admittance.hpp"
+#include "remedi/controller/joint_trajectory.hpp"
 #include "remedi/hal/arm_bridge.hpp"
 
 namespace remedi::scenarios {
@@ -32,7 +33,7 @@ bool ArmDriver::reference(std::int64_t k, Vector3d& x_d, Matrix3d& R_d) const {
   if (ref_ticks_ > 0) {
     const double tau =
         std::clamp(static_cast<double>(k - ref_k0_) / static_cast<double>(ref_ticks_), 0.0, 1.0);
-    s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));  // rest to rest
+    s = quintic(tau);  // rest to rest
   }
   x_d = x0_ + (x1_ - x0_) * s;
   R_d = rotationFromVector(phi_S0_ * s) * R0_;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "remedi/controller/joint_trajectory.hpp"
+
 namespace remedi::scenarios {
 
 void JointLevelDriver::Segment::eval(std::int64_t k, double& q, double& dq) const {
@@ -17,8 +19,8 @@ void JointLevelDriver::Segment::eval(std::int64_t k, double& q, double& dq) cons
     case Kind::kMove: {
       // Quintic: rest to rest, zero acceleration at both ends.
       const double tau = std::clamp(t / duration, 0.0, 1.0);
-      const double s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
-      const double ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / duration;
+      const double s = quintic(tau);
+      const double ds = quinticRate(tau) / duration;
       q = q0 + (q1 - q0) * s;
       dq = (tau > 0.0 && tau < 1.0) ? (q1 - q0) * ds : 0.0;
       return;

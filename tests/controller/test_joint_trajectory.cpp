@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "remedi/controller/joint_trajectory.hpp"
 #include "support/alloc_counter.hpp"
 
@@ -50,4 +52,43 @@ TEST_CASE("Sampling a trajectory allocates nothing") {
   test::AllocationCounter counter;
   for (int k = 0; k < 1000; ++k) traj.sample(0.001 * k, q, dq);
   CHECK(counter.count() == 0);
+}
+
+TEST_CASE("The quintic blend: its ends, its symmetry and its rate") {
+  // s = 10 t^3 - 15 t^4 + 6 t^5 written out term by term, the oracle for quintic().
+  auto polynomial = [](double t) {
+    return 10.0 * std::pow(t, 3) - 15.0 * std::pow(t, 4) + 6.0 * std::pow(t, 5);
+  };
+  CHECK(quintic(0.0) == 0.0);
+  CHECK(quintic(1.0) == 1.0);
+  CHECK(quinticRate(0.0) == 0.0);
+  CHECK(quinticRate(1.0) == 0.0);
+  const double h = 1e-6;
+  for (double t = 0.0; t <= 1.0; t += 0.01) {
+    INFO("t = " << t);
+    CHECK(quintic(t) == Approx(polynomial(t)).margin(1e-15));
+    CHECK(quintic(t) + quintic(1.0 - t) == Approx(1.0).margin(1e-15));  // point symmetry
+    if (t >= h && t <= 1.0 - h) {
+      const double fd = (quintic(t + h) - quintic(t - h)) / (2.0 * h);
+      CHECK(quinticRate(t) == Approx(fd).margin(1e-8));
+    }
+  }
+  CHECK(quinticRate(0.5) == Approx(JointTrajectory::kPeakVelocity));
+}
+
+TEST_CASE("The trajectory follows the quintic blend") {
+  // Its own evaluation order of the same polynomial (kept for byte-identical logs) stays
+  // within 4e-15 of quintic(); its velocity is quinticRate() / T.
+  JointTrajectory traj;
+  const Vector7d q0 = Vector7d::Zero(), q1 = Vector7d::Ones();
+  traj.plan(q0, q1, 0.0, Vector7d::Ones(), Vector7d::Ones());
+  const double T = traj.duration();
+  Vector7d q, dq;
+  for (int k = 0; k <= 1000; ++k) {
+    const double s = k / 1000.0;
+    traj.sample(s * T, q, dq);
+    INFO("s = " << s);
+    CHECK(std::abs(q[0] - quintic(s)) <= 4e-15);  // measured: at most 1.8e-15
+    CHECK(dq[0] == Approx(quinticRate(s) / T).margin(1e-12));
+  }
 }

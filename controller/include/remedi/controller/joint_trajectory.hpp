@@ -8,6 +8,18 @@
 
 namespace remedi {
 
+/// The rest-to-rest quintic blend s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 of the normalised
+/// time tau in [0, 1] [-]: s goes from 0 to 1 with zero velocity and acceleration at both
+/// ends. Every smooth move of the twin uses it (joint trajectories, scenario references and
+/// joint moves, the scripted master's motions).
+inline double quintic(double tau) {
+  return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+}
+/// Its derivative ds/dtau = 30 tau^2 (1 - tau)^2 [-]; divide by the duration for d/dt [1/s].
+inline double quinticRate(double tau) {
+  return 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau);
+}
+
 class JointTrajectory {
  public:
   /// Plans q0 -> q1 starting at time t0 [s]. v_max [rad/s] and a_max [rad/s^2] per joint;
