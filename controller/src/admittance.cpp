@@ -1,25 +1,19 @@
 #include "remedi/controller/admittance.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi {
 
 namespace {
 
-// Set-up errors print numbers as a person would type them ("got 0", not "0.000000").
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 void requirePositive(double value, const char* name, const char* unit) {
   if (!(std::isfinite(value) && value > 0.0)) {
     throw std::invalid_argument(std::string("AdmittanceParams: ") + name + ": expected > 0 " +
-                                unit + ", got " + number(value));
+                                unit + ", got " + paramNumber(value));
   }
 }
 
@@ -87,9 +81,10 @@ Matrix3d rotationFromVector(const Vector3d& phi) {
 }
 
 SecondOrderZoh SecondOrderZoh::make(double m, double d, double k, double dt) {
-  if (!(m > 0.0)) throw std::invalid_argument("SecondOrderZoh: m: expected > 0, got " + number(m));
+  if (!(m > 0.0))
+    throw std::invalid_argument("SecondOrderZoh: m: expected > 0, got " + paramNumber(m));
   if (!(dt > 0.0))
-    throw std::invalid_argument("SecondOrderZoh: dt: expected > 0 s, got " + number(dt));
+    throw std::invalid_argument("SecondOrderZoh: dt: expected > 0 s, got " + paramNumber(dt));
   // Augmented system [y; y'; u]' = [[0 1 0]; [-k/m -d/m 1/m]; [0 0 0]] [y; y'; u]:
   // its exponential over dt holds Phi (top left) and Gamma (top right).
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();

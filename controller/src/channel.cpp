@@ -1,20 +1,18 @@
 #include "remedi/controller/channel.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi {
 
 namespace {
 
 void check(bool ok, const std::string& what, const char* expected, double got) {
-  if (!ok) {
-    std::ostringstream s;
-    s << what << ": expected " << expected << ", got " << got;
-    throw std::invalid_argument(s.str());
-  }
+  if (!ok)
+    throw std::invalid_argument(what + ": expected " + expected + ", got " + paramNumber(got));
 }
 
 // Ticks on the grid for a delay of d ticks: the first tick at or after the arrival (the

@@ -1,20 +1,17 @@
 #include "remedi/controller/force_feedback.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi {
 
 namespace {
 
 void check(bool ok, const char* what, const char* expected, double got) {
-  if (!ok) {
-    std::ostringstream s;
-    s << "ForceFeedbackParams: " << what << ": expected " << expected << ", got " << got;
-    throw std::invalid_argument(s.str());
-  }
+  requireParam(ok, "ForceFeedbackParams", what, expected, got);
 }
 
 }  // namespace

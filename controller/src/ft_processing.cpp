@@ -3,30 +3,24 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi {
 
 namespace {
 
-// Set-up errors print numbers as a person would type them ("got 0", not "0.000000").
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 [[noreturn]] void badParam(const std::string& what, const std::string& expected, double got) {
   throw std::invalid_argument("FtParams: " + what + ": expected " + expected + ", got " +
-                              number(got));
+                              paramNumber(got));
 }
 
 void checkTool(const BodyInertia& tool) {
   if (!(std::isfinite(tool.mass) && tool.mass >= 0.0)) {
     throw std::invalid_argument("FtProcessor tool: mass: expected a finite value >= 0 kg, got " +
-                                number(tool.mass));
+                                paramNumber(tool.mass));
   }
   if (!tool.com.allFinite()) {
     throw std::invalid_argument("FtProcessor tool: com: expected finite values, got NaN/inf");
@@ -41,7 +35,7 @@ FtProcessor::FtProcessor(const BodyInertia& tool_in_ft, const Vector3d& gravity_
   if (!(params.dt > 0.0)) badParam("dt", "> 0 s", params.dt);
   const double nyquist = 0.5 / params.dt;
   if (!(params.cutoff_hz >= 0.0 && params.cutoff_hz < nyquist)) {
-    badParam("cutoff_hz", "0 (off) or in (0, " + number(nyquist) + ") Hz", params.cutoff_hz);
+    badParam("cutoff_hz", "0 (off) or in (0, " + paramNumber(nyquist) + ") Hz", params.cutoff_hz);
   }
   for (int i = 0; i < 6; ++i) {
     if (!(params.range[i] > 0.0))

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "remedi/controller/joint_trajectory.hpp"
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi {
 
@@ -14,14 +16,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 [[noreturn]] void fail(const std::string& where, const std::string& expected, double got) {
-  throw std::invalid_argument(where + ": expected " + expected + ", got " + number(got));
+  throw std::invalid_argument(where + ": expected " + expected + ", got " + paramNumber(got));
 }
 
 void check(bool ok, const char* where, const char* expected, double got) {
@@ -31,14 +27,6 @@ void check(bool ok, const char* where, const char* expected, double got) {
 bool isRotation(const Matrix3d& R) {
   return R.allFinite() && (R.transpose() * R - Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9 &&
          R.determinant() > 0.0;
-}
-
-// Rest-to-rest quintic and its derivative in s.
-double quintic(double s) {
-  return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
-}
-double quinticRate(double s) {
-  return 30.0 * s * s * (1.0 - s) * (1.0 - s);
 }
 
 }  // namespace
@@ -85,8 +73,8 @@ MasterFrame::MasterFrame(const Matrix3d& R_S0_M0) : R_S0_M0_(R_S0_M0) {
   if (!isRotation(R_S0_M0)) {
     throw std::invalid_argument(
         "MasterFrame: R_S0_M0: expected a rotation (R^T R = I, det = 1), got max|R^T R - I| = " +
-        number((R_S0_M0.transpose() * R_S0_M0 - Matrix3d::Identity()).cwiseAbs().maxCoeff()) +
-        ", det = " + number(R_S0_M0.determinant()));
+        paramNumber((R_S0_M0.transpose() * R_S0_M0 - Matrix3d::Identity()).cwiseAbs().maxCoeff()) +
+        ", det = " + paramNumber(R_S0_M0.determinant()));
   }
   about_z_ = std::abs(R_S0_M0(2, 2) - 1.0) < 1e-12;
   if (about_z_) yaw_ = std::atan2(R_S0_M0(1, 0), R_S0_M0(0, 0));
@@ -112,7 +100,7 @@ ScriptedHand::ScriptedHand(std::vector<HandKeyframe> keyframes, HandInterpolatio
     if (!k.x_m.allFinite()) fail(where + ".x_m", "finite m", k.x_m.sum());
     if (!k.phi_m.allFinite()) fail(where + ".phi_m", "finite rad", k.phi_m.sum());
     if (i > 0 && !(k.t > keyframes_[i - 1].t)) {
-      fail(where + ".t", "> " + number(keyframes_[i - 1].t) + " s", k.t);
+      fail(where + ".t", "> " + paramNumber(keyframes_[i - 1].t) + " s", k.t);
     }
   }
   last_ = sample(keyframes_.front().t);
@@ -174,8 +162,8 @@ ForceRegulatingHand::ForceRegulatingHand(ScriptedHand script,
   check(!std::isnan(p.start_time), "ForceRegulatingHandParams: start_time", "a time in s",
         p.start_time);
   if (!(p.stop_time >= p.start_time)) {
-    fail("ForceRegulatingHandParams: stop_time", ">= start_time = " + number(p.start_time) + " s",
-         p.stop_time);
+    fail("ForceRegulatingHandParams: stop_time",
+         ">= start_time = " + paramNumber(p.start_time) + " s", p.stop_time);
   }
   check(std::isfinite(p.dt) && p.dt > 0.0, "ForceRegulatingHandParams: dt", "> 0 s", p.dt);
   check(std::isfinite(p.motor_lag) && p.motor_lag >= 0.0, "ForceRegulatingHandParams: motor_lag",

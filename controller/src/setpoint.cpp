@@ -1,24 +1,19 @@
 #include "remedi/controller/setpoint.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi {
 
 namespace {
 
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 void check(bool ok, const char* what, const char* expected, double got) {
   if (!ok) {
     throw std::invalid_argument(std::string("SetpointParams: ") + what + ": expected " + expected +
-                                ", got " + number(got));
+                                ", got " + paramNumber(got));
   }
 }
 
@@ -30,7 +25,7 @@ Matrix3d checkedRotation(const Matrix3d& R) {
     throw std::invalid_argument(
         "Setpoint: R_s_zero: expected a rotation (R^T R = I to 1e-9, det = 1), got "
         "max|R^T R - I| = " +
-        number(err) + ", det = " + number(R.determinant()));
+        paramNumber(err) + ", det = " + paramNumber(R.determinant()));
   }
   return R;
 }

@@ -8,13 +8,20 @@
 
 namespace remedi {
 
+/// A number in a set-up message as a person would type it ("got 0", not "0.000000"): the
+/// stream's default format, 6 significant digits ("0.35", "1e-06", "inf", "nan").
+inline std::string paramNumber(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 /// Throws std::invalid_argument("<owner>: <field>: expected <expected>, got <got>") unless ok.
 inline void requireParam(bool ok, const char* owner, const char* field, const char* expected,
                          double got) {
   if (ok) return;
-  std::ostringstream s;
-  s << owner << ": " << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(s.str());
+  throw std::invalid_argument(std::string(owner) + ": " + field + ": expected " + expected +
+                              ", got " + paramNumber(got));
 }
 
 }  // namespace remedi
