@@ -87,7 +87,7 @@ void ArmController::onEnter(ArmState s, ArmState previous, double t) {
       break;
     case ArmState::kHoldPose:
       if (previous == ArmState::kGoToInitPose) ft_.tare();  // paper 3.4: F/T initialised here
-      if (previous == ArmState::kToolChange && dm_.outputs().row == 19) {
+      if (dm_.outputs().tool_changed) {
         ft_.setTool(next_tool_);
         ft_.tare();
       }

@@ -96,6 +96,7 @@ void DecisionMaker::startIn(ArmState s) {
 const DecisionOutputs& DecisionMaker::step(const DecisionInputs& in) {
   out_.entered = false;
   out_.command_rejected = false;
+  out_.tool_changed = false;
   out_.row = 0;
   const ArmState s = out_.state;
   const RccsCommand cmd = in.command;
@@ -182,6 +183,7 @@ const DecisionOutputs& DecisionMaker::step(const DecisionInputs& in) {
       case ArmState::kToolChange:
         if (cmd == RccsCommand::kToolChangeDone) {
           enter(ArmState::kHoldPose, 19);  // the new tool's parameters apply, F/T re-tared
+          out_.tool_changed = true;
           consumed = true;
         } else if (cmd == RccsCommand::kHold) {
           enter(ArmState::kHoldPose, 20);  // aborted: the old tool stays

@@ -1,12 +1,20 @@
 #include "remedi/sim/tissue.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
 namespace remedi::sim {
 namespace {
-constexpr const char* kRegionGeoms[] = {"abdomen", "chest"};
+
+// The scene's skin ellipsoids, by skin_region index.
+constexpr std::array<const char*, skin_region::kCount> kRegionGeoms = {"abdomen", "chest"};
+
+const TissueParams& tissueOf(const PatientParams& p, int region) {
+  return region == skin_region::kAbdomen ? p.abdomen : p.chest;
 }
+
+}  // namespace
 
 TissueContact::TissueContact(Plant& plant, const PatientParams& params)
     : plant_(plant), params_(params) {
@@ -72,7 +80,7 @@ double TissueContact::signedDistance(int region, const Vector3d& p_S0, double t,
 
 double TissueContact::normalForce(int region, double depth, double depth_rate) const {
   if (depth <= 0.0) return 0.0;
-  const TissueParams& tissue = region == 0 ? params_.abdomen : params_.chest;
+  const TissueParams& tissue = tissueOf(params_, region);
   const double dn = std::pow(depth, tissue.exponent);
   // Hunt-Crossley pulls back only as long as the tissue can: never adhesive.
   return std::max(0.0, tissue.stiffness * dn + tissue.damping * dn * depth_rate);
@@ -131,7 +139,7 @@ Vector3d TissueContact::contactForce(const mjModel* m, mjData* d, int region, do
   mj_objectVelocity(m, d, mjOBJ_SITE, tip_site_, velocity, 0);
   const Vector3d v(velocity[3], velocity[4], velocity[5]);
   const Vector3d v_t = v - v.dot(normal) * normal;
-  const TissueParams& tissue = region == 0 ? params_.abdomen : params_.chest;
+  const TissueParams& tissue = tissueOf(params_, region);
   const Vector3d ft = -tissue.friction * fn * v_t / std::max(v_t.norm(), params_.slip_velocity);
   const Vector3d f = fn * normal + ft;
   truth_.in_contact = true;

@@ -130,6 +130,25 @@ TEST_CASE("Every row of the transition table fires as documented") {
   }
 }
 
+TEST_CASE("Only TOOL_CHANGE_DONE completes a tool change (a named output, not a row number)") {
+  // Every row of the table: tool_changed is set by row 19 alone, for that one tick.
+  for (const Row& r : kTable) {
+    DecisionMaker dm = reach(r.from);
+    DecisionInputs in = healthy();
+    in.command = r.command;
+    in.homing_done = r.homed;
+    in.arm_secured = r.secured;
+    in.emergency_button = r.button;
+    in.fault = r.fault;
+    in.motion_done = r.motion_done;
+    INFO("row " << r.row);
+    CHECK(dm.step(in).tool_changed ==
+          (r.from == S::kToolChange && r.command == C::kToolChangeDone));
+    in.command = C::kNone;
+    CHECK_FALSE(dm.step(in).tool_changed);
+  }
+}
+
 TEST_CASE("Row 26: Shutdown holds until the arm is at rest, then drives off for good") {
   DecisionMaker dm = reach(S::kHoldPose);
   DecisionInputs in = healthy();

@@ -145,6 +145,20 @@ TEST_CASE_METHOD(test::MujocoTest, "Default tissue: about 10 N at 10-20 mm on th
   CHECK(tissue.normalForce(0, -0.01, 0.0) == 0.0);
 }
 
+TEST_CASE_METHOD(test::MujocoTest, "Each named skin region has its own tissue law") {
+  // Two regions with tissues of different exponents: F = k d^n for each, by name.
+  sim::PatientParams patient;
+  patient.abdomen = {4000.0, 1.5, 0.0, 0.1};
+  patient.chest = {30000.0, 2.0, 0.0, 0.1};
+  Rig rig;
+  sim::TissueContact tissue(rig.plant, patient);
+  const double d = 0.01;  // [m]
+  CHECK(tissue.normalForce(sim::skin_region::kAbdomen, d, 0.0) ==
+        Approx(4000.0 * std::pow(d, 1.5)));
+  CHECK(tissue.normalForce(sim::skin_region::kChest, d, 0.0) == Approx(30000.0 * d * d));
+  CHECK(sim::skin_region::kCount == 2);
+}
+
 TEST_CASE("models/patient.yaml loads - bad tissue values are rejected with the key") {
   const auto tree = scenarios::loadYamlFile(test::projectPath("models/patient.yaml"));
   const sim::PatientParams p = scenarios::loadPatientParams(tree, "patient.yaml");

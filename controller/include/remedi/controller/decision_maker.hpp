@@ -81,7 +81,10 @@ struct DecisionOutputs {
   bool entered = false;  ///< the state changed this tick
   ArmState previous = ArmState::kStartup;
   bool command_rejected = false;  ///< this tick's command does not apply in this state
-  std::uint8_t row = 0;           ///< transition-table row that fired (0: none)
+  /// TOOL_CHANGE_DONE ended a tool change this tick (row 19; not a HOLD, row 20): the new
+  /// tool's mass parameters apply and the F/T sensor is re-tared.
+  bool tool_changed = false;
+  std::uint8_t row = 0;  ///< transition-table row that fired (0: none), for reports and tests
 };
 
 class DecisionMaker {

@@ -17,6 +17,14 @@
 
 namespace remedi::sim {
 
+/// The skin regions: the index of ContactTruth::region, signedDistance() and normalForce(),
+/// one per ellipsoid of the scene ("abdomen", "chest").
+namespace skin_region {
+inline constexpr int kAbdomen = 0;
+inline constexpr int kChest = 1;
+inline constexpr int kCount = 2;
+}  // namespace skin_region
+
 /// Tissue of one skin region.
 struct TissueParams {
   double stiffness = 5443.0;  ///< k [N/m^n]
@@ -36,7 +44,7 @@ struct PatientParams {
 /// Ground truth of the contact at the last step, for logs and tests.
 struct ContactTruth {
   bool in_contact = false;
-  int region = -1;                        ///< index into PatientParams regions, -1 none
+  int region = -1;                        ///< a skin_region:: index, -1 none
   double indentation = 0.0;               ///< d [m]
   double indentation_rate = 0.0;          ///< d' [m/s]
   Vector3d normal_S0 = Vector3d::UnitZ(); ///< skin's outward normal at the contact
@@ -77,7 +85,7 @@ class TissueContact : public StepHook {
                         const Vector3d& normal);
   void applyAtTip(mjData* d, const Vector3d& p_tip, const Vector3d& f);
 
-  static constexpr int kRegions = 2;
+  static constexpr int kRegions = skin_region::kCount;
   Plant& plant_;
   PatientParams params_;
   std::array<int, kRegions> geom_{};
