@@ -166,6 +166,8 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
   mi.contact_force = out_.h_s.head<3>().norm();
   mi.master_required = master_coupled_ && dm_.state() == ArmState::kRemoteExamination;
   mi.master_fresh = master_fresh_;
+  mi.command_not_finite = non_finite_last_;  // the safety stage's replacements, last tick
+  mi.command_not_finite_joint = non_finite_joint_last_;
   // Task space (the mode of the last tick): the tip measured now against the x_sd, R_sd
   // that the command being tracked was computed from, as q_sd_prev_ for the joints.
   mi.task_space = mi.tracking && out_.reference_valid;
@@ -188,7 +190,7 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb) {
                      (fb.q_s - trajectory_.goal()).cwiseAbs().maxCoeff() < params_.settle_tolerance;
   } else if (dm_.state() == ArmState::kShutdown) {
     at_rest_ticks_ = fb.dq_s.cwiseAbs().maxCoeff() < params_.rest_velocity ? at_rest_ticks_ + 1 : 0;
-    di.motion_done = at_rest_ticks_ >= 50;
+    di.motion_done = at_rest_ticks_ >= kRestTicks;
   }
   const DecisionOutputs& d = dm_.step(di);
   if (d.entered) onEnter(d.state, d.previous, t);
@@ -269,20 +271,53 @@ void ArmController::runMode(double t, const ArmFeedback& fb) {
 }
 
 void ArmController::safetyStage() {
-  // limit -> rate-limit -> finite-check, before anything leaves the PC (STYLE 8).
+  // finite check -> limit -> rate limit, before anything leaves the PC; every change is
+  // counted (safetyCounts()). The finite check comes first because the clamps cannot do its
+  // job: std::clamp passes NaN through, and turns +-inf into a move to the joint's limit at
+  // the full rate. A non-finite q_sd is replaced by the last command (the joint holds), a
+  // non-finite dq_ff by 0, and monitoring reports command_not_finite in the next tick. When
+  // even the last command is not finite (a non-finite angle taken at start-up or at a homing
+  // latch), there is nothing to hold: the command goes out as drives off, brakes on.
+  non_finite_last_ = 0;
+  non_finite_joint_last_ = -1;
+  bool nothing_to_hold = false;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const int before = non_finite_last_;
+    if (!std::isfinite(out_.q_sd[i])) {
+      ++non_finite_last_;
+      out_.q_sd[i] = q_sd_prev_[i];
+      if (!std::isfinite(out_.q_sd[i])) {
+        out_.q_sd[i] = 0.0;  // any finite value: the drives go off
+        nothing_to_hold = true;
+      }
+    }
+    if (!std::isfinite(out_.dq_ff[i])) {
+      ++non_finite_last_;
+      out_.dq_ff[i] = 0.0;
+    }
+    if (non_finite_last_ > before && non_finite_joint_last_ < 0) non_finite_joint_last_ = i;
+  }
+  safety_.non_finite += static_cast<std::uint64_t>(non_finite_last_);
+  if (nothing_to_hold) {
+    out_.c_js = JointSpaceCommand::kDrivesOff;
+    ++safety_.forced_off;
+  }
+
   const bool drives_on =
       out_.c_js == JointSpaceCommand::kTrack || out_.c_js == JointSpaceCommand::kHoming;
+  if (!drives_on) return;  // the command follows the arm or is not applied
   for (int i = 0; i < kNumJoints; ++i) {
     double q = out_.q_sd[i];
-    if (!std::isfinite(q)) q = q_sd_prev_[i];
-    if (!std::isfinite(out_.dq_ff[i])) out_.dq_ff[i] = 0.0;
-    if (drives_on) {
+    if (out_.c_js == JointSpaceCommand::kTrack) {
       const JointLimits& lim = model_.limits()[i];
-      if (out_.c_js == JointSpaceCommand::kTrack) q = std::clamp(q, lim.lower, lim.upper);
-      const double step = 1.5 * v_limit_[i] * params_.dt;
-      q = std::clamp(q, q_sd_prev_[i] - step, q_sd_prev_[i] + step);
+      const double limited = std::clamp(q, lim.lower, lim.upper);
+      if (limited != q) ++safety_.limited;
+      q = limited;
     }
-    out_.q_sd[i] = q;
+    const double step = kRateLimitFactor * v_limit_[i] * params_.dt;
+    const double rate_limited = std::clamp(q, q_sd_prev_[i] - step, q_sd_prev_[i] + step);
+    if (rate_limited != q) ++safety_.rate_limited;
+    out_.q_sd[i] = rate_limited;
   }
 }
 

@@ -26,6 +26,7 @@ constexpr const char* kNames[kNumFaultCodes] = {
     "board_silent",
     "master_silent",
     "task_space_error",
+    "command_not_finite",
 };
 }  // namespace
 
@@ -83,6 +84,12 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
   master_silent_ = (!in.master_required || in.master_fresh) ? 0 : master_silent_ + 1;
   if (master_silent_ > params_.master_timeout_ticks) {
     return fault(FaultCode::kMasterSilent, -1, master_silent_, params_.master_timeout_ticks);
+  }
+
+  // The PC's own command: a non-finite value that the safety stage had to replace.
+  if (in.command_not_finite > 0) {
+    return fault(FaultCode::kCommandNotFinite, in.command_not_finite_joint, in.command_not_finite,
+                 0.0);
   }
 
   if (in.joint_flags && in.board_fresh) {

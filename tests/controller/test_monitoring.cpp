@@ -68,6 +68,11 @@ TEST_CASE("Each fault is detected and isolated to its joint") {
       {"ft_sensor_error", [](Rig& r) { r.in.ft_faults = ft_fault::kSensorStatus; }},
       {"contact_force", [](Rig& r) { r.in.contact_force = 40.5; }},
       {"board_error", [](Rig& r) { r.in.board_error = true; }},
+      {"command_not_finite:j2",
+       [](Rig& r) {
+         r.in.command_not_finite = 2;
+         r.in.command_not_finite_joint = 1;
+       }},
   };
   for (const auto& c : cases) {
     Rig r;

@@ -1,8 +1,9 @@
 // The PC side of the arm, one 1 kHz tick at a time (DESIGN.md, "One 1 kHz tick", steps 2-6):
 // F/T processing -> monitoring -> decision maker -> the active mode (trajectory generator,
 // homing, hold, hand lead, or setpoint -> 40 N cap -> admittance -> IK) -> the command's
-// safety stage (limit, rate-limit, finite-check). Plain inputs and outputs, so the same
-// object runs against the simulated board and the real one. Allocation-free in step().
+// safety stage (finite check, limit, rate limit; ArmController::safetyStage). Plain inputs
+// and outputs, so the same object runs against the simulated board and the real one.
+// Allocation-free in step().
 #pragma once
 
 #include <array>
@@ -82,8 +83,25 @@ struct ArmOutputs {
   bool reference_valid = false;  ///< x_d/x_sd mean something in this mode
 };
 
+/// What the safety stage changed in the commands it let through, since construction.
+struct SafetyCounts {
+  std::uint64_t non_finite = 0;    ///< non-finite q_sd or dq_ff values replaced (each a fault)
+  std::uint64_t limited = 0;       ///< q_sd values clamped into the joint's URDF range
+  std::uint64_t rate_limited = 0;  ///< q_sd steps cut to the rate limit
+  /// Ticks whose command went out as drives off because a joint had no finite value to hold.
+  std::uint64_t forced_off = 0;
+};
+
 class ArmController {
  public:
+  /// The safety stage's rate limit: q_sd moves at most this multiple of the joint's URDF
+  /// velocity limit per tick [-]. The modes stay within the limit (trajectories at
+  /// trajectory_velocity_fraction, the IK at its velocity_fraction), so only a jump is cut.
+  static constexpr double kRateLimitFactor = 1.5;
+  /// Shutdown: the arm is at rest once every joint has stayed below rest_velocity for this
+  /// many consecutive ticks (50 ms) [ticks].
+  static constexpr int kRestTicks = 50;
+
   /// Throws std::invalid_argument on bad parameters (set-up only).
   ArmController(const RobotModel& model, const ArmControllerParams& params);
 
@@ -116,6 +134,7 @@ class ArmController {
   const Admittance& admittance() const { return admittance_; }
   const InverseKinematics& ik() const { return ik_; }
   const ForceCap& forceCap() const { return force_cap_; }
+  const SafetyCounts& safetyCounts() const { return safety_; }
   const ArmControllerParams& params() const { return params_; }
 
  private:
@@ -148,6 +167,9 @@ class ArmController {
   std::uint16_t homed_mask_ = 0;
   std::uint16_t brake_mask_ = 0x7f;  // brakes seen engaged last tick; power-up: all on
   int at_rest_ticks_ = 0;
+  SafetyCounts safety_;
+  int non_finite_last_ = 0;        // values the safety stage replaced in the last tick
+  int non_finite_joint_last_ = -1;  // the first joint among them, -1 none
 };
 
 }  // namespace remedi

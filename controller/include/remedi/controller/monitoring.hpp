@@ -29,8 +29,11 @@ enum class FaultCode : std::uint8_t {
   kBoardSilent,     ///< no state from the JointsController for too long
   kMasterSilent,    ///< no message from the master for too long during teleoperation
   kTaskSpaceError,  ///< the tip away from x_sd (or turned from R_sd) beyond a bound for too long
+  /// The safety stage had to replace a non-finite value of the PC's own command (it held the
+  /// joint at its last command instead): a computation upstream went wrong.
+  kCommandNotFinite,
 };
-inline constexpr int kNumFaultCodes = 16;
+inline constexpr int kNumFaultCodes = 17;
 const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
 
 struct Fault {
@@ -85,6 +88,10 @@ struct MonitoringInputs {
   bool task_space = false;
   double task_space_error = 0.0;              ///< |p_tip - x_sd| [m]
   double task_space_orientation_error = 0.0;  ///< angle of Log(R_sd R_tip^T) [rad]
+  /// Values (q_sd, dq_ff) that the safety stage found non-finite and replaced in the last
+  /// tick's command [-], and the first joint they were on (-1: none). Any is a fault.
+  int command_not_finite = 0;
+  int command_not_finite_joint = -1;
   /// The board's period counter when q_s was sampled (JointsState::board_tick) [ticks];
   /// 0 = unknown. Between two fresh states the encoder jump check allows the motion of
   /// max(board ticks, PC ticks) elapsed between them.
