@@ -64,16 +64,12 @@ class SimPlantSide : public PlantSide {
   void setDigitalInput(std::uint32_t bit, bool on) override { board_.setDigitalInput(bit, on); }
   void setPush(const Vector3d& f_S0) override { tissue_.setPush(f_S0); }
   void setTool(double mass, const Vector3d& com_ft) override {
-    // sim::Plant has no setter for this; its model() is a const pointer to a struct whose
-    // arrays are writable, which is all a tool change needs: MuJoCo derives the composite
-    // inertias from body_mass/body_ipos/body_inertia at every step. The probe body's frame is
-    // the F/T frame (models/remedi_scene.xml). The inertia keeps its shape, scaled by mass.
-    const mjModel* m = board_.plant().model();
-    m->body_mass[probe_body_] = mass;
-    for (int i = 0; i < 3; ++i) {
-      m->body_ipos[3 * probe_body_ + i] = com_ft[i];
-      m->body_inertia[3 * probe_body_ + i] = inertia0_[i] * mass / mass0_;
-    }
+    // The probe body's frame is the F/T frame (models/remedi_scene.xml). The inertia keeps
+    // its shape, scaled by mass. The scenario format bounds mass and com (tool event), so
+    // this never throws inside the tick.
+    Vector3d inertia;
+    for (int i = 0; i < 3; ++i) inertia[i] = inertia0_[i] * mass / mass0_;
+    board_.plant().setBodyInertia(probe_body_, mass, com_ft, inertia);
   }
   void injectFault(const FaultEvent& f) override {
     switch (f.type) {

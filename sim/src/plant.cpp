@@ -1,9 +1,12 @@
 #include "remedi/sim/plant.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -124,6 +127,7 @@ Plant::Plant(mjModel* model, const std::string& source) : model_(model), source_
       qpos_adr_[i] = model_->jnt_qposadr[joint];
       dof_adr_[i] = model_->jnt_dofadr[joint];
       actuator_[i] = id(mjOBJ_ACTUATOR, "motor" + n);
+      resolveMotor(i, joint);
       frictionloss_[i] = model_->dof_frictionloss[dof_adr_[i]];
       damping_[i] = model_->dof_damping[dof_adr_[i]];
     }
@@ -163,6 +167,8 @@ Plant::Plant(Plant&& other) noexcept
       qpos_adr_(other.qpos_adr_),
       dof_adr_(other.dof_adr_),
       actuator_(other.actuator_),
+      tau_lower_(other.tau_lower_),
+      tau_upper_(other.tau_upper_),
       site_flange_(other.site_flange_),
       site_ft_(other.site_ft_),
       site_tip_(other.site_tip_),
@@ -194,6 +200,90 @@ void Plant::reset(const Vector7d& q) {
   mj_resetData(model_, data_);
   for (int i = 0; i < kNumJoints; ++i) data_->qpos[qpos_adr_[i]] = q[i];
   mj_forward(model_, data_);
+}
+
+void Plant::resolveMotor(int i, int joint) {
+  // setJointTorque() writes torques as controls: the motor must be a plain torque source on
+  // its joint, a control of 1 giving 1 N m.
+  const int a = actuator_[i];
+  const mjtNum* gear = model_->actuator_gear + 6 * a;
+  const mjtNum* gain = model_->actuator_gainprm + mjNGAIN * a;
+  const mjtNum* bias = model_->actuator_biasprm + mjNBIAS * a;
+  const bool direct = model_->actuator_trntype[a] == mjTRN_JOINT &&
+                      model_->actuator_trnid[2 * a] == joint && gear[0] == 1.0 &&
+                      model_->actuator_dyntype[a] == mjDYN_NONE &&
+                      model_->actuator_gaintype[a] == mjGAIN_FIXED && gain[0] == 1.0 &&
+                      model_->actuator_biastype[a] == mjBIAS_NONE && bias[0] == 0.0;
+  if (!direct) {
+    const std::string n = std::to_string(i + 1);
+    throw PlantError(source_ + ": actuator 'motor" + n +
+                     "': expected a direct torque motor on joint" + n +
+                     " (gear 1, gain 1, no bias, no dynamics), got another actuator");
+  }
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  if (model_->actuator_ctrllimited[a]) {
+    lower = model_->actuator_ctrlrange[2 * a];
+    upper = model_->actuator_ctrlrange[2 * a + 1];
+  }
+  if (model_->actuator_forcelimited[a]) {
+    lower = std::max(lower, model_->actuator_forcerange[2 * a]);
+    upper = std::min(upper, model_->actuator_forcerange[2 * a + 1]);
+  }
+  tau_lower_[i] = lower;
+  tau_upper_[i] = upper;
+}
+
+void Plant::setBodyInertia(int body, double mass, const Vector3d& com_body,
+                           const Vector3d& inertia) {
+  if (body <= 0 || body >= model_->nbody) {
+    throw std::invalid_argument(source_ + ": setBodyInertia: body: expected an id in [1, " +
+                                std::to_string(model_->nbody - 1) + "] (not the world), got " +
+                                std::to_string(body));
+  }
+  const std::string where = source_ + ": body '" + mj_id2name(model_, mjOBJ_BODY, body) + "': ";
+  if (!(std::isfinite(mass) && mass > 0.0)) {
+    throw std::invalid_argument(where + "mass: expected a finite value > 0 kg, got " +
+                                paramNumber(mass));
+  }
+  if (!com_body.allFinite()) {
+    throw std::invalid_argument(where + "centre of mass: expected finite values [m], got " +
+                                paramNumber(com_body.x()) + ", " + paramNumber(com_body.y()) +
+                                ", " + paramNumber(com_body.z()));
+  }
+  const double a = inertia.x(), b = inertia.y(), c = inertia.z();
+  if (!(inertia.allFinite() && a > 0.0 && b > 0.0 && c > 0.0 && a + b >= c && b + c >= a &&
+        c + a >= b)) {
+    throw std::invalid_argument(where +
+                                "inertia: expected finite principal moments > 0 kg m^2 with A + "
+                                "B >= C for each pair, got " +
+                                paramNumber(a) + ", " + paramNumber(b) + ", " + paramNumber(c));
+  }
+  model_->body_mass[body] = mass;
+  for (int k = 0; k < 3; ++k) {
+    model_->body_ipos[3 * body + k] = com_body[k];
+    model_->body_inertia[3 * body + k] = inertia[k];
+  }
+  // The subtree masses as MuJoCo's compiler sums them: leaves first, each into its parent.
+  mjtNum* subtree = model_->body_subtreemass;
+  for (int i = 0; i < model_->nbody; ++i) subtree[i] = model_->body_mass[i];
+  for (int i = model_->nbody - 1; i > 0; --i) subtree[model_->body_parentid[i]] += subtree[i];
+}
+
+void Plant::setEllipsoidSize(int geom, const Vector3d& semi_axes) {
+  if (geom < 0 || geom >= model_->ngeom || model_->geom_type[geom] != mjGEOM_ELLIPSOID) {
+    throw std::invalid_argument(source_ + ": setEllipsoidSize: geom: expected an ellipsoid's id, got " +
+                                std::to_string(geom));
+  }
+  if (!(semi_axes.allFinite() && semi_axes.minCoeff() > 0.0)) {
+    throw std::invalid_argument(source_ + ": geom '" + mj_id2name(model_, mjOBJ_GEOM, geom) +
+                                "': size: expected finite semi-axes > 0 m, got " +
+                                paramNumber(semi_axes.x()) + ", " + paramNumber(semi_axes.y()) +
+                                ", " + paramNumber(semi_axes.z()));
+  }
+  double* size = model_->geom_size + 3 * geom;
+  for (int k = 0; k < 3; ++k) size[k] = semi_axes[k];
+  model_->geom_rbound[geom] = std::max({size[0], size[1], size[2]});
 }
 
 void Plant::setJointTorque(const Vector7d& tau) {

@@ -192,7 +192,9 @@ hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
   fw.features = command.features;
   firmware_.control(fw, out_);
 
-  // 2. Drives: current loop (first-order lag), saturation at the effort limit, faults.
+  // 2. Drives: current loop (first-order lag), saturation at what the plant's motors can
+  // apply (the MJCF's ranges, not the controller's URDF effort limits: they are the arm's
+  // model, the MJCF is the arm), faults.
   const double dt = plant_.timestep();
   const double a = params_.current_time_constant > 0.0
                        ? 1.0 - std::exp(-dt / params_.current_time_constant)
@@ -201,8 +203,8 @@ hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
     const bool faulted = drive_fault_[i] != DriveFault::kNone;
     const double demand = (out_.drives_enabled && !faulted) ? out_.tau_d[i] : 0.0;
     tau_current_[i] += a * (demand - tau_current_[i]);
-    const double limit = model_.limits()[i].effort;
-    tau_applied_[i] = std::clamp(tau_current_[i], -limit, limit);
+    tau_applied_[i] =
+        std::clamp(tau_current_[i], plant_.jointTorqueLower()[i], plant_.jointTorqueUpper()[i]);
     const bool brake = out_.brakes_engaged;
     if (brake != brake_on_[i]) {
       plant_.setBrake(i, brake, params_.brake_torque[i]);

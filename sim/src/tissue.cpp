@@ -92,9 +92,9 @@ void TissueContact::beforeStep(Plant& plant) {
   const double t = d->time;
   // Breathing: the skin ellipsoids grow along their normal axis (also what renders show).
   for (int r = 0; r < kRegions; ++r) {
-    double* size = m->geom_size + 3 * geom_[r];
-    size[2] = semi_axes_[r].z() + breathing(t);
-    m->geom_rbound[geom_[r]] = std::max({size[0], size[1], size[2]});
+    Vector3d size = semi_axes_[r];
+    size.z() += breathing(t);
+    plant.setEllipsoidSize(geom_[r], size);
   }
   const Vector3d p_tip = Eigen::Map<const Vector3d>(d->site_xpos + 3 * tip_site_);
   int region = -1;

@@ -6,6 +6,7 @@
 #include "remedi/sim/plant.hpp"
 #include "support/mujoco_fixture.hpp"
 #include "support/random_q.hpp"
+#include "support/run_command.hpp"
 
 using namespace remedi;
 using Catch::Matchers::Contains;
@@ -79,9 +80,8 @@ TEST_CASE_METHOD(MujocoTest, "Gravity torque equals MuJoCo's qfrc_bias at rest t
   for (int k = 0; k < 1000; ++k) {
     const Vector7d q = random.withinLimits();
     forwardKinematics(armModel(), q, data);
-    worst = std::max(worst, (plant.gravityTorque(q) - gravityTorque(armModel(), data))
-                                .cwiseAbs()
-                                .maxCoeff());
+    worst = std::max(
+        worst, (plant.gravityTorque(q) - gravityTorque(armModel(), data)).cwiseAbs().maxCoeff());
   }
   INFO("worst error " << worst << " N m");
   CHECK(worst < 1e-6);
@@ -132,7 +132,8 @@ TEST_CASE_METHOD(MujocoTest, "MJCF joint ranges and motor limits are the URDF li
   }
 }
 
-TEST_CASE_METHOD(MujocoTest, "The plant steps at 1 kHz, holds under gravity torque, falls without") {
+TEST_CASE_METHOD(MujocoTest,
+                 "The plant steps at 1 kHz, holds under gravity torque, falls without") {
   sim::Plant plant(test::projectPath("models/remedi_scene.xml"));
   const Vector7d q0 = (Vector7d() << -0.3, 0.35, 0.2, -0.9, 0.1, -1.0, -1.7).finished();
   CHECK(plant.timestep() == 0.001);
@@ -187,5 +188,90 @@ TEST_CASE_METHOD(MujocoTest, "Scene errors name the file and MuJoCo's message") 
   SECTION("a scene without the arm") {
     CHECK_THROWS_WITH(sim::Plant::fromXmlString("<mujoco><worldbody/></mujoco>", "empty.xml"),
                       Contains("empty.xml") && Contains("'joint1'"));
+  }
+}
+
+TEST_CASE_METHOD(MujocoTest, "A new probe's mass properties show in the F/T sensor's weighing") {
+  sim::Plant plant(test::projectPath("models/remedi_scene.xml"));
+  const int probe = plant.id(mjOBJ_BODY, "probe");
+  const double mass = 0.8;                     // [kg]
+  const Vector3d com(0.004, -0.006, 0.09);     // [m], F/T frame (the probe body's frame)
+  const Vector3d inertia(2e-3, 2.2e-3, 4e-4);  // [kg m^2]
+  double total_before = 0.0;
+  for (int b = 0; b < plant.model()->nbody; ++b) total_before += plant.model()->body_mass[b];
+  const double old_mass = plant.model()->body_mass[probe];
+  plant.setBodyInertia(probe, mass, com, inertia);
+  CHECK(plant.model()->body_mass[probe] == mass);
+  CHECK(Eigen::Map<const Vector3d>(plant.model()->body_ipos + 3 * probe) == com);
+  CHECK(Eigen::Map<const Vector3d>(plant.model()->body_inertia + 3 * probe) == inertia);
+  // The subtree masses stay the sums of the masses below each body (the world: all).
+  CHECK(plant.model()->body_subtreemass[0] == Approx(total_before - old_mass + mass));
+  CHECK(plant.model()->body_subtreemass[probe] == mass);
+
+  // Statics: at rest the sensor holds the new probe up, its weight acting at the new com.
+  const Vector7d q0 = (Vector7d() << 0.2, 0.5, -0.3, -1.2, 0.4, 0.6, 0.8).finished();
+  plant.reset(q0);
+  plant.setJointTorque(plant.gravityTorque(q0));
+  mj_forward(plant.model(), plant.data());
+  const Vector3d force_expected =
+      -(plant.X_S0_ft().linear().transpose() * (mass * armModel().gravity_S0()));
+  const sim::FtSample s = plant.ftSample();
+  CHECK((s.force_ft - force_expected).norm() < 1e-6);
+  CHECK((s.torque_ft - com.cross(force_expected)).norm() < 1e-6);
+  requireNoWarnings(plant);
+}
+
+TEST_CASE_METHOD(MujocoTest, "Mass properties that no body can have are refused, unchanged") {
+  sim::Plant plant(test::projectPath("models/remedi_scene.xml"));
+  const int probe = plant.id(mjOBJ_BODY, "probe");
+  const double mass = plant.model()->body_mass[probe];
+  const Vector3d I(1e-3, 1e-3, 1e-4), com = Vector3d::Zero();
+  CHECK_THROWS_WITH(plant.setBodyInertia(probe, 0.0, com, I), Contains("'probe': mass"));
+  CHECK_THROWS_WITH(plant.setBodyInertia(probe, std::nan(""), com, I), Contains("mass"));
+  CHECK_THROWS_WITH(plant.setBodyInertia(probe, 0.5, Vector3d(0, std::nan(""), 0), I),
+                    Contains("centre of mass"));
+  CHECK_THROWS_WITH(plant.setBodyInertia(probe, 0.5, com, Vector3d(1e-3, 1e-4, 2e-3)),
+                    Contains("A + B >= C"));  // 1e-3 + 1e-4 < 2e-3
+  CHECK_THROWS_WITH(plant.setBodyInertia(probe, 0.5, com, Vector3d(1e-3, 0.0, 1e-3)),
+                    Contains("inertia"));
+  CHECK_THROWS_WITH(plant.setBodyInertia(0, 0.5, com, I), Contains("not the world"));
+  CHECK(plant.model()->body_mass[probe] == mass);
+}
+
+TEST_CASE_METHOD(MujocoTest, "An ellipsoid's semi-axes and bounding sphere change together") {
+  sim::Plant plant(test::projectPath("models/remedi_scene.xml"));
+  const int abdomen = plant.id(mjOBJ_GEOM, "abdomen");
+  const Vector3d size(0.21, 0.15, 0.35);
+  plant.setEllipsoidSize(abdomen, size);
+  CHECK(Eigen::Map<const Vector3d>(plant.model()->geom_size + 3 * abdomen) == size);
+  CHECK(plant.model()->geom_rbound[abdomen] == 0.35);  // the largest semi-axis
+  CHECK_THROWS_WITH(plant.setEllipsoidSize(abdomen, Vector3d(0.2, 0.0, 0.1)),
+                    Contains("'abdomen'") && Contains("semi-axes"));
+  CHECK_THROWS_WITH(plant.setEllipsoidSize(plant.id(mjOBJ_GEOM, "probe_handle"), size),
+                    Contains("ellipsoid"));
+  CHECK(Eigen::Map<const Vector3d>(plant.model()->geom_size + 3 * abdomen) == size);
+}
+
+TEST_CASE_METHOD(MujocoTest,
+                 "The motors' torque ranges come from the MJCF; odd motors are refused") {
+  sim::Plant plant(test::projectPath("models/remedi_scene.xml"));
+  // models/remedi_scene.xml: ctrlrange of motor1..7, no forcerange.
+  const Vector7d range = (Vector7d() << 80, 120, 60, 60, 20, 20, 10).finished();
+  CHECK(plant.jointTorqueUpper() == range);
+  CHECK(plant.jointTorqueLower() == -range);
+  std::string mjcf = test::slurp(test::projectPath("models/remedi_scene.xml"));
+  const std::string motor = "name=\"motor3\" joint=\"joint3\" class=\"arm\"";
+  const auto at = mjcf.find(motor);
+  REQUIRE(at != std::string::npos);
+  SECTION("a forcerange narrows the range") {
+    mjcf.insert(at + motor.size(), " forcelimited=\"true\" forcerange=\"-25 40\"");
+    const sim::Plant narrowed = sim::Plant::fromXmlString(mjcf, "forcerange.xml");
+    CHECK(narrowed.jointTorqueLower()[2] == -25.0);
+    CHECK(narrowed.jointTorqueUpper()[2] == 40.0);
+  }
+  SECTION("a geared motor is not a torque source setJointTorque() can drive") {
+    mjcf.insert(at + motor.size(), " gear=\"2\"");
+    CHECK_THROWS_WITH(sim::Plant::fromXmlString(mjcf, "geared.xml"),
+                      Contains("geared.xml") && Contains("'motor3'") && Contains("gear 1"));
   }
 }

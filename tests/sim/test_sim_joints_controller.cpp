@@ -9,6 +9,7 @@
 #include "remedi/sim/sim_joints_controller.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/mujoco_fixture.hpp"
+#include "support/run_command.hpp"
 
 using namespace remedi;
 using hal::HalStatus;
@@ -32,6 +33,11 @@ struct Rig {
   JointsCommand command;
 
   Rig() {
+    REQUIRE(board.configure() == HalStatus::kOk);
+    REQUIRE(board.activate() == HalStatus::kOk);
+  }
+  /// The same arm on another MJCF scene (given as text).
+  explicit Rig(const std::string& mjcf) : plant(sim::Plant::fromXmlString(mjcf, "scene.xml")) {
     REQUIRE(board.configure() == HalStatus::kOk);
     REQUIRE(board.activate() == HalStatus::kOk);
   }
@@ -233,4 +239,35 @@ TEST_CASE_METHOD(test::MujocoTest, "The joint-level tick allocates nothing") {
     rig.board.write(rig.command);
   }
   CHECK(counter.count() == 0);
+}
+
+TEST_CASE_METHOD(test::MujocoTest,
+                 "The drives saturate at the plant's motor range, not the URDF's effort limit") {
+  // The scene with a weaker motor on joint 1 (30 N m) than the controller's URDF says (80).
+  std::string mjcf = test::slurp(test::projectPath("models/remedi_scene.xml"));
+  const std::string strong = "name=\"motor1\" joint=\"joint1\" class=\"arm\" ctrlrange=\"-80 80\"";
+  const auto at = mjcf.find(strong);
+  REQUIRE(at != std::string::npos);
+  mjcf.replace(at, strong.size(),
+               "name=\"motor1\" joint=\"joint1\" class=\"arm\" ctrlrange=\"-30 30\"");
+  Rig rig(mjcf);
+  REQUIRE(rig.model.limits()[0].effort == 80.0);
+  CHECK(rig.plant.jointTorqueLower()[0] == -30.0);
+  CHECK(rig.plant.jointTorqueUpper()[0] == 30.0);
+  CHECK(rig.plant.jointTorqueUpper()[1] == 120.0);  // the others as the MJCF has them
+  // A step of 40 mrad (within the following-error limit): the firmware's velocity loop
+  // demands its own torque limit (the URDF's 80 N m) at once.
+  rig.board.reset(rig.q_init, true);
+  rig.command.c_js = JointSpaceCommand::kTrack;
+  rig.command.q_sd = rig.q_init;
+  rig.command.q_sd[0] += 0.04;
+  double demanded = 0.0, applied = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    rig.tick();
+    demanded = std::max(demanded, std::abs(rig.state.tau_d[0]));
+    applied = std::max(applied, std::abs(rig.board.appliedTorque()[0]));
+  }
+  CHECK(demanded > 30.0);
+  CHECK(applied == 30.0);
+  requireNoWarnings(rig.plant);
 }

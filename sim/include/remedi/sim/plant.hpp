@@ -57,8 +57,36 @@ class Plant {
   /// Joint torques [N m] applied through the motors for the next steps (clamped by MuJoCo to
   /// the actuators' ctrlrange).
   void setJointTorque(const Vector7d& tau);
+  /// The torque range [N m] that each joint's motor can apply, from the MJCF: its ctrlrange
+  /// (ctrllimited) intersected with its forcerange (forcelimited), -inf/+inf where neither
+  /// limits it. The motors are direct-drive torque actuators (gear 1, gain 1: a control of
+  /// 1 is 1 N m; the loader refuses others), so this is what setJointTorque() can apply.
+  const Vector7d& jointTorqueLower() const { return tau_lower_; }
+  const Vector7d& jointTorqueUpper() const { return tau_upper_; }
   /// Advances the simulation by one timestep (1 ms).
   void step();
+  /// Replaces the mass properties of body `body` (an id(mjOBJ_BODY, ...), not the world):
+  /// mass [kg], centre of mass in the body frame [m] (body_ipos) and principal moments of
+  /// inertia about it [kg m^2] (body_inertia, along the MJCF's principal axes body_iquat,
+  /// which are kept). Throws std::invalid_argument, the model unchanged, unless the mass and
+  /// moments are finite and > 0, the moments satisfy the triangle inequality (A + B >= C, as
+  /// MuJoCo's compiler requires) and the centre of mass is finite. The next step() uses them:
+  /// MuJoCo computes the composite inertias, gravity and the F/T sensor's reading from these
+  /// arrays at every step. The subtree masses (body_subtreemass, which MuJoCo's compiler sums
+  /// and mj_comPos divides by) are summed again the compiler's way. mj_setConst is not
+  /// called: the constraint scales it derives from the inertia at qpos0 (body_invweight0,
+  /// dof_invweight0: how soft the joints' dry friction, the brakes, the joint limits and the
+  /// contacts are) keep the scene's values, as tuned for the MJCF's probe. Calling it would
+  /// change the physics after a tool change (measured on scenarios/tool_change.yaml: joint
+  /// torques differ by up to 2.4 N m from the run without it).
+  /// Allocation-free when the values are valid (a scenario's tool event, inside the tick).
+  void setBodyInertia(int body, double mass, const Vector3d& com_body, const Vector3d& inertia);
+  /// Sets the semi-axes [m] of an ellipsoid geom (the skin, which breathes) and its bounding
+  /// sphere's radius (geom_rbound, the largest semi-axis, which the collision broad phase
+  /// reads), as MuJoCo's compiler would have set both. Throws std::invalid_argument, the model
+  /// unchanged, for a geom that is not an ellipsoid or semi-axes that are not finite and > 0.
+  /// Allocation-free when the values are valid (it runs inside every step).
+  void setEllipsoidSize(int geom, const Vector3d& semi_axes);
   /// Installs (or with nullptr removes) the hook called inside every step.
   void setStepHook(StepHook* hook) { hook_ = hook; }
   /// Engages or releases joint i's brake: while engaged the joint's dry friction becomes
@@ -97,6 +125,7 @@ class Plant {
  private:
   Plant(mjModel* model, const std::string& source);
   Isometry3d sitePose(int site) const;
+  void resolveMotor(int joint_index, int joint);  // tau_lower_/tau_upper_, or PlantError
 
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
@@ -106,6 +135,7 @@ class Plant {
   std::array<int, kNumJoints> qpos_adr_{};
   std::array<int, kNumJoints> dof_adr_{};
   std::array<int, kNumJoints> actuator_{};
+  Vector7d tau_lower_ = Vector7d::Zero(), tau_upper_ = Vector7d::Zero();  // [N m]
   int site_flange_ = -1, site_ft_ = -1, site_tip_ = -1;
   std::array<double, kNumJoints> frictionloss_{};  // MJCF values, restored on brake release
   std::array<double, kNumJoints> damping_{};
