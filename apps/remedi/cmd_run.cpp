@@ -308,25 +308,15 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         run.link_stats = &board.stats();
         run.lockstep = !opt->realtime;
         run.hal_error_text = [&board] { return std::string(board.lastError()); };
-        // No plant behind a UDP board: plant-side events are an InputError here.
-        scenarios::ScenarioRun srun(sc, board, nullptr, run);
+        // No plant behind a UDP board: plant-side events are an InputError here. The loop
+        // brings the board up and down (runLoop), on every exit path.
         try {
-          srun.start();
-        } catch (const scenarios::InputError&) {
-          board.deactivate();  // the output folder is another run's
-          throw;
-        } catch (const scenarios::OutputError&) {
-          board.deactivate();
-          throw;
-        } catch (const std::runtime_error& e) {
+          r = scenarios::runScenario(sc, board, nullptr, run);
+        } catch (const scenarios::BoardError& e) {
           // configure()/activate() failed: the board is not there (nothing was written).
           throw scenarios::InputError("--hal " + opt->hal + ": " + e.what() + ": " +
                                       std::string(board.lastError()));
         }
-        while (srun.tick()) {
-        }
-        r = srun.finish();
-        board.deactivate();  // one drives-off command; the board's watchdog covers its loss
       }
       signals.reset();
       bar->clear();

@@ -233,11 +233,8 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
 }
 
 void ScenarioRun::start() {
-  if (board_.configure() != hal::HalStatus::kOk || board_.activate() != hal::HalStatus::kOk) {
-    throw std::runtime_error("the JointsController could not be configured and activated");
-  }
-  // The outputs once the board is up (nothing is written for a board that cannot be
-  // reached). The folder is locked for the run and cleared of a previous run's outputs;
+  // The outputs once the board is up (runLoop(): nothing is written for a board that cannot
+  // be reached). The folder is locked for the run and cleared of a previous run's outputs;
   // then the resolved scenario (whatever happens later, the run can be replayed), a
   // placeholder summary that says the run has not finished (left as it is if the process is
   // killed), the room for the final one, and the log.
@@ -481,7 +478,8 @@ RunResult ScenarioRun::finish() {
     // this run proves nothing.
     r.lockstep_broken = true;
     r.passed = false;
-    if (options_.hal_error_text) r.lockstep_error = options_.hal_error_text();
+    if (!ticks_ended_) endTicks();
+    r.lockstep_error = lockstep_error_;
     if (r.lockstep_error.empty()) r.lockstep_error = "a tick whose read() or write() was not ok";
   }
   metrics_.following_error_rms =
@@ -517,6 +515,13 @@ RunResult ScenarioRun::finish() {
   return r;
 }
 
+void ScenarioRun::endTicks() {
+  ticks_ended_ = true;
+  if (options_.lockstep && metrics_.hal_errors > 0 && options_.hal_error_text) {
+    lockstep_error_ = options_.hal_error_text();
+  }
+}
+
 void ScenarioRun::setVideoResult(const VideoResult& video) {
   video_ = video;
 }
@@ -540,13 +545,41 @@ std::string ScenarioRun::logLostText() const {
   return text;
 }
 
+RunResult runLoop(ScenarioRun& run, const LoopHooks& hooks) {
+  hal::JointsController& board = run.board();
+  try {
+    if (board.configure() != hal::HalStatus::kOk || board.activate() != hal::HalStatus::kOk) {
+      throw BoardError("the JointsController could not be configured and activated");
+    }
+    run.start();
+    for (;;) {
+      const bool more = run.tick();  // false after the last tick, which still ran
+      if (run.interrupted()) break;  // stopped before this tick: nothing ran
+      if (hooks.after_tick && !hooks.after_tick(run)) break;
+      if (!more) break;
+    }
+    run.endTicks();
+  } catch (...) {
+    // The seam does not throw, but a deactivate() that did must not replace the error that
+    // is on its way out.
+    try {
+      board.deactivate();
+    } catch (...) {
+    }
+    throw;
+  }
+  // One drives-off command: the board falls back to drives off, brakes on. Its status is not
+  // the run's verdict (the ticks are over; a lost command is covered by the board's own
+  // watchdog).
+  board.deactivate();
+  if (hooks.after_ticks) hooks.after_ticks(run);
+  return run.finish();
+}
+
 RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
                       const RunOptions& options) {
   ScenarioRun run(sc, board, plant, options);
-  run.start();
-  while (run.tick()) {
-  }
-  return run.finish();
+  return runLoop(run);
 }
 
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
@@ -573,14 +606,11 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   // The run sees the caller's stop flag itself (RunOptions::stop): an interrupted run with
   // pictures is marked interrupted like one without.
   ScenarioRun run(sc, link, &side, options);
-  run.start();
   sim::OverlayInfo overlay;
   overlay.orientation_method = method;
-  bool more = true;
-  while (more) {
-    more = run.tick();
-    if (run.interrupted()) break;
-    const LogRow& row = run.lastRow();
+  LoopHooks hooks;
+  hooks.after_tick = [&](ScenarioRun& r) {
+    const LogRow& row = r.lastRow();
     VideoTick vt;
     vt.t = row.v[col::kT];
     vt.state = row.state;
@@ -594,14 +624,16 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
       still->render(plant.model(), plant.data(), &overlay);
       sim::writePng(options.snapshot->path, still->rgb(), still->width(), still->height());
       still.reset();
-      break;  // the snapshot's instant: the run ends here
+      return false;  // the snapshot's instant: the run ends here
     }
-  }
-  if (video) {
+    return true;
+  };
+  hooks.after_ticks = [&](ScenarioRun& r) {
+    if (!video) return;
     video->close();
-    run.setVideoResult(video->result());
-  }
-  return run.finish();
+    r.setVideoResult(video->result());
+  };
+  return runLoop(run, hooks);
 }
 
 }  // namespace remedi::scenarios

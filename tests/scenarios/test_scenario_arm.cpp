@@ -100,6 +100,8 @@ struct CountedRun {
     board.reset(sc.q0, true);
     options.out_dir = (tmpDir() / name).string();
     run = std::make_unique<ScenarioRun>(sc, board, &side, options);
+    REQUIRE(board.configure() == hal::HalStatus::kOk);  // by hand: runLoop() is not ticking it
+    REQUIRE(board.activate() == hal::HalStatus::kOk);
     run->start();
     for (int k = 0; k < 10; ++k) run->tick();
     rows.reserve(static_cast<std::size_t>(sc.ticks) + 1);

@@ -11,8 +11,11 @@
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "remedi/scenarios/runner.hpp"
+#include "remedi/scenarios/yaml_util.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
 #include "remedi/sim/tissue.hpp"
 #include "support/alloc_counter.hpp"
@@ -51,7 +54,128 @@ std::string cell(const std::string& line, int index) {
   return line.substr(start, line.find(',', start) - start);
 }
 
+// A board that writes its lifecycle into `events` ('c'onfigure, 'a'ctivate, 'r'ead,
+// 'w'rite, 'd'eactivate) and can fail to configure or throw inside a read().
+class RecordingBoard : public hal::JointsController {
+ public:
+  std::string events;
+  bool fail_configure = false;
+  int throw_at_read = -1;  // the read (0-based) that throws, -1 none
+
+  hal::HalStatus configure() override {
+    events += 'c';
+    return fail_configure ? hal::HalStatus::kError : hal::HalStatus::kOk;
+  }
+  hal::HalStatus activate() override {
+    events += 'a';
+    active_ = true;
+    return hal::HalStatus::kOk;
+  }
+  hal::HalStatus deactivate() override {
+    events += 'd';
+    active_ = false;
+    return hal::HalStatus::kOk;
+  }
+  hal::HalStatus read(hal::JointsState& state) override {
+    events += 'r';
+    if (!active_) return hal::HalStatus::kNotActive;
+    if (reads_++ == throw_at_read) throw std::runtime_error("the board's driver threw");
+    state.sequence_echo = sequence_;
+    return hal::HalStatus::kOk;
+  }
+  hal::HalStatus write(const hal::JointsCommand& command) override {
+    events += 'w';
+    if (!active_) return hal::HalStatus::kNotActive;
+    sequence_ = command.sequence;
+    return hal::HalStatus::kOk;
+  }
+
+ private:
+  bool active_ = false;
+  int reads_ = 0;
+  std::uint32_t sequence_ = 0;
+};
+
+std::string ticks(int n) {
+  std::string s;
+  for (int k = 0; k < n; ++k) s += "rw";
+  return s;
+}
+
 }  // namespace
+
+TEST_CASE("The loop brings the board up before the first tick and down after the last") {
+  const Scenario sc = load("lifecycle.yaml", "duration: 0.05\npc_side: joint_level\n");
+  RecordingBoard board;
+  RunOptions opt;
+  opt.out_dir = (tmpDir() / "lifecycle").string();
+  const RunResult r = runScenario(sc, board, nullptr, opt);
+  CHECK(r.ticks == 51);
+  CHECK(r.metrics.hal_errors == 0);
+  CHECK(board.events == "ca" + ticks(51) + "d");
+}
+
+TEST_CASE("A board that throws inside a tick is deactivated before the error goes on") {
+  const Scenario sc = load("throwing.yaml", "duration: 0.05\npc_side: joint_level\n");
+  RecordingBoard board;
+  board.throw_at_read = 10;
+  RunOptions opt;
+  opt.out_dir = (tmpDir() / "throwing").string();
+  CHECK_THROWS_WITH(runScenario(sc, board, nullptr, opt), "the board's driver threw");
+  CHECK(board.events == "ca" + ticks(10) + "r" + "d");
+}
+
+TEST_CASE("A board that does not come up is refused, deactivated, and nothing is written") {
+  const Scenario sc = load("absent.yaml", "duration: 0.05\npc_side: joint_level\n");
+  RecordingBoard board;
+  board.fail_configure = true;
+  RunOptions opt;
+  opt.out_dir = (tmpDir() / "absent").string();
+  fs::remove_all(opt.out_dir);
+  CHECK_THROWS_AS(runScenario(sc, board, nullptr, opt), std::runtime_error);
+  CHECK(board.events == "cd");
+  CHECK_FALSE(fs::exists(fs::path(opt.out_dir) / "log.csv"));
+}
+
+TEST_CASE("An output folder another run holds: the board goes down again, untouched") {
+  const Scenario sc = load("locked.yaml", "duration: 0.05\npc_side: joint_level\n");
+  RecordingBoard board;
+  RunOptions opt;
+  opt.out_dir = (tmpDir() / "locked").string();
+  fs::create_directories(opt.out_dir);
+  const FolderLock other_run(opt.out_dir);
+  CHECK_THROWS_AS(runScenario(sc, board, nullptr, opt), InputError);
+  CHECK(board.events == "cad");
+}
+
+TEST_CASE("A hook that throws ends the loop with the board deactivated") {
+  const Scenario sc = load("hook.yaml", "duration: 0.05\npc_side: joint_level\n");
+  RecordingBoard board;
+  RunOptions opt;
+  opt.out_dir = (tmpDir() / "hook").string();
+  ScenarioRun run(sc, board, nullptr, opt);
+  LoopHooks hooks;
+  int seen = 0;
+  hooks.after_tick = [&](ScenarioRun&) {
+    if (++seen == 5) throw std::runtime_error("the video died");
+    return true;
+  };
+  bool after_ticks = false;
+  hooks.after_ticks = [&](ScenarioRun&) { after_ticks = true; };
+  CHECK_THROWS_WITH(runLoop(run, hooks), "the video died");
+  CHECK(board.events == "ca" + ticks(5) + "d");
+  CHECK_FALSE(after_ticks);
+
+  // A hook that says stop ends the run there, as a snapshot does; the board goes down.
+  RecordingBoard board2;
+  opt.out_dir = (tmpDir() / "hook_stop").string();  // `run` still holds its folder's lock
+  ScenarioRun run2(sc, board2, nullptr, opt);
+  hooks.after_tick = [&](ScenarioRun& r) { return r.lastRow().v[col::kT] < 0.0195; };
+  const RunResult result = runLoop(run2, hooks);
+  CHECK(result.ticks == 21);  // t = 0 .. 0.020 s: the tick that said stop ran
+  CHECK(board2.events == "ca" + ticks(21) + "d");
+  CHECK(after_ticks);
+}
 
 TEST_CASE("log.csv numbers are printf's %.9g byte for byte") {
   const fs::path p = tmpDir() / "format.csv";
@@ -216,6 +340,8 @@ expect:
   RunOptions opt;
   opt.out_dir = (tmpDir() / "tick").string();
   ScenarioRun run(sc, board, &side, opt);
+  REQUIRE(board.configure() == hal::HalStatus::kOk);  // by hand: runLoop() is not ticking it
+  REQUIRE(board.activate() == hal::HalStatus::kOk);
   run.start();
   for (int k = 0; k < 10; ++k) run.tick();
   std::size_t allocations = 0;

@@ -1,5 +1,8 @@
 // The scenario runner: 1 kHz ticks through the JointsController seam, one log row per tick,
-// expectations judged at the end. The loop sees the board only as hal::JointsController
+// expectations judged at the end. One loop function, runLoop(), owns the board's lifecycle
+// (configure, activate, the ticks, deactivate, also when something throws); every path
+// runs through it (runScenario, `remedi run` with or without --hal, video and snapshot).
+// The loop sees the board only as hal::JointsController
 // (so the UDP board can take the simulated one's place) and the plant-side stimuli of the
 // scenario (digital inputs, the assistant's push and tool, injected faults) only through
 // PlantSide. The PC side is the ArmController (pc_side: arm_manager, runner_arm.hpp) or the
@@ -17,6 +20,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -155,22 +159,33 @@ struct RunResult {
   std::vector<RccsRefusal> rccs_refusals;  ///< every refusal, in time order
 };
 
+/// The board could not be brought up: configure() or activate() failed (nothing written).
+class BoardError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// One run over a board. Construction checks the scenario against the board and
-/// preallocates everything; start() brings the board up and opens the outputs; tick() does
-/// no allocation and builds no strings.
+/// preallocates everything; start() opens the outputs; tick() does no allocation and builds
+/// no strings. The board's lifecycle is runLoop()'s: a caller that ticks a run by hand
+/// (tests) configures and activates the board itself first.
 class ScenarioRun {
  public:
   /// `plant` may be null (a real board): then plant-side events (input, push, tool, fault)
   /// are an InputError here, before anything is written.
   ScenarioRun(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
               const RunOptions& options);
-  /// configure() and activate() the board (std::runtime_error when it fails, nothing
-  /// written), lock out_dir (InputError when another run holds it), remove a previous run's
-  /// outputs, write scenario.yaml and the placeholder summary.json, open log.csv (an
-  /// OutputError when any of that cannot be written), start the clock.
+  /// Locks out_dir (InputError when another run holds it), removes a previous run's
+  /// outputs, writes scenario.yaml and the placeholder summary.json, opens log.csv (an
+  /// OutputError when any of that cannot be written), starts the clock. The board is
+  /// active already.
   void start();
   /// One 1 ms tick; false once the scenario's last tick (t = duration) is done.
   bool tick();
+  /// The ticks are over: keeps what the board says of its errors while it still describes
+  /// them (RunOptions::hal_error_text, asked only when a lockstep run broke), before
+  /// runLoop() deactivates it. finish() asks itself when this was not called.
+  void endTicks();
   /// Flushes the log, judges the expectations, writes summary.json. Output errors go into
   /// the result (RunResult::output_errors), not out as exceptions.
   RunResult finish();
@@ -182,6 +197,8 @@ class ScenarioRun {
   const LogRow& lastRow() const { return row_; }
   /// The arm manager (pc_side: arm_manager), else null.
   const ArmDriver* armDriver() const { return arm_.get(); }
+  /// The board the run commands (runLoop() brings it up and down).
+  hal::JointsController& board() { return board_; }
 
  private:
   void applyDueEvents();
@@ -219,14 +236,37 @@ class ScenarioRun {
   TeleopMetrics teleop_metrics_;
   std::vector<RccsRefusal> refusals_;  // capacity: the timeline's rccs events, never grown
   std::chrono::steady_clock::time_point wall_start_;
-  double cpu_start_ = 0.0;  // [s]
+  double cpu_start_ = 0.0;      // [s]
+  bool ticks_ended_ = false;    // endTicks() was called
+  std::string lockstep_error_;  // RunOptions::hal_error_text() at endTicks(), when broken
 };
+
+/// What runLoop() lets its caller do besides ticking (both optional).
+struct LoopHooks {
+  /// After every tick that ran (not after one that RunOptions::stop interrupted): a video
+  /// frame, a snapshot. false ends the run at that tick.
+  std::function<bool(ScenarioRun&)> after_tick;
+  /// Once, after the board is deactivated and before finish(): e.g. close the video and
+  /// hand its result over (ScenarioRun::setVideoResult).
+  std::function<void(ScenarioRun&)> after_ticks;
+};
+
+/// The control loop, the one place that drives the board's lifecycle (as libfranka's control
+/// loop does): configure() and activate() run.board() (BoardError when either fails),
+/// run.start() (the outputs), run.tick() until the scenario's end, RunOptions::stop or
+/// `after_tick` says stop, run.endTicks(), then deactivate() (the board falls back to drives
+/// off, brakes on, at once rather than when its watchdog notices the silence), then
+/// `after_ticks` and run.finish(). Whatever throws before the board is deactivated (a board
+/// that does not come up, an output folder another run holds, a hook, a board that throws
+/// inside read() or write()) deactivates it first and is rethrown.
+RunResult runLoop(ScenarioRun& run, const LoopHooks& hooks = {});
 
 /// Builds the simulated arm (model, MuJoCo plant, SimJointsController) in the scenario's
 /// initial condition and runs it to the end.
 RunResult runScenario(const Scenario& sc, const RunOptions& options);
 /// Runs the scenario over a board of the caller's (e.g. hal::UdpJointsController against
-/// a real board or `remedi emulate`); `plant` null when there is no simulated plant.
+/// a real board or `remedi emulate`) through runLoop(); `plant` null when there is no
+/// simulated plant. The board is deactivated when this returns or throws.
 RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
                       const RunOptions& options);
 
