@@ -253,7 +253,7 @@ TEST_CASE_METHOD(MujocoTest, "An ellipsoid's semi-axes and bounding sphere chang
 }
 
 TEST_CASE_METHOD(MujocoTest,
-                 "The motors' torque ranges come from the MJCF; odd motors are refused") {
+                 "The motors' torque ranges come from the MJCF, and odd motors are refused") {
   sim::Plant plant(test::projectPath("models/remedi_scene.xml"));
   // models/remedi_scene.xml: ctrlrange of motor1..7, no forcerange.
   const Vector7d range = (Vector7d() << 80, 120, 60, 60, 20, 20, 10).finished();
