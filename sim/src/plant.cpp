@@ -272,7 +272,8 @@ void Plant::setBodyInertia(int body, double mass, const Vector3d& com_body,
 
 void Plant::setEllipsoidSize(int geom, const Vector3d& semi_axes) {
   if (geom < 0 || geom >= model_->ngeom || model_->geom_type[geom] != mjGEOM_ELLIPSOID) {
-    throw std::invalid_argument(source_ + ": setEllipsoidSize: geom: expected an ellipsoid's id, got " +
+    throw std::invalid_argument(source_ +
+                                ": setEllipsoidSize: geom: expected an ellipsoid's id, got " +
                                 std::to_string(geom));
   }
   if (!(semi_axes.allFinite() && semi_axes.minCoeff() > 0.0)) {

@@ -168,7 +168,7 @@ class ArmController {
   std::uint16_t brake_mask_ = 0x7f;  // brakes seen engaged last tick; power-up: all on
   int at_rest_ticks_ = 0;
   SafetyCounts safety_;
-  int non_finite_last_ = 0;        // values the safety stage replaced in the last tick
+  int non_finite_last_ = 0;         // values the safety stage replaced in the last tick
   int non_finite_joint_last_ = -1;  // the first joint among them, -1 none
 };
 
