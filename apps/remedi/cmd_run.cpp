@@ -11,12 +11,14 @@
 #include <atomic>
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "remedi/controller/tick.hpp"
 #include "remedi/hal/udp_joints_controller.hpp"
 #include "remedi/hal/udp_socket.hpp"
 #include "remedi/scenarios/output_files.hpp"
@@ -273,7 +275,9 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       const std::string dir = opt->out.empty() ? global.root + "/renders/" + sc.name : opt->out;
       // The link's state timeout is the monitoring's board timeout (10 ticks by default): a
       // scenario that allows the board a longer silence allows it on the link too.
-      udp.state_timeout_ms = sc.controller.monitoring.board_timeout_ticks;
+      const auto board_timeout = kTickPeriod * sc.controller.monitoring.board_timeout_ticks;
+      udp.state_timeout_ms =
+          static_cast<int>(std::chrono::ceil<std::chrono::milliseconds>(board_timeout).count());
 
       scenarios::RunOptions run;
       run.out_dir = dir;
@@ -304,25 +308,15 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         run.link_stats = &board.stats();
         run.lockstep = !opt->realtime;
         run.hal_error_text = [&board] { return std::string(board.lastError()); };
-        // No plant behind a UDP board: plant-side events are an InputError here.
-        scenarios::ScenarioRun srun(sc, board, nullptr, run);
+        // No plant behind a UDP board: plant-side events are an InputError here. The loop
+        // brings the board up and down (runLoop), on every exit path.
         try {
-          srun.start();
-        } catch (const scenarios::InputError&) {
-          board.deactivate();  // the output folder is another run's
-          throw;
-        } catch (const scenarios::OutputError&) {
-          board.deactivate();
-          throw;
-        } catch (const std::runtime_error& e) {
+          r = scenarios::runScenario(sc, board, nullptr, run);
+        } catch (const scenarios::BoardError& e) {
           // configure()/activate() failed: the board is not there (nothing was written).
           throw scenarios::InputError("--hal " + opt->hal + ": " + e.what() + ": " +
                                       std::string(board.lastError()));
         }
-        while (srun.tick()) {
-        }
-        r = srun.finish();
-        board.deactivate();  // one drives-off command; the board's watchdog covers its loss
       }
       signals.reset();
       bar->clear();

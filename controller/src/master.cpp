@@ -2,21 +2,16 @@
 
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi {
 
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 bool isRotation(const Matrix3d& R) {
   return R.allFinite() && (R.transpose() * R - Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9 &&
@@ -67,8 +62,8 @@ MasterFrame::MasterFrame(const Matrix3d& R_S0_M0) : R_S0_M0_(R_S0_M0) {
   if (!isRotation(R_S0_M0)) {
     throw std::invalid_argument(
         "MasterFrame: R_S0_M0: expected a rotation (R^T R = I, det = 1), got max|R^T R - I| = " +
-        number((R_S0_M0.transpose() * R_S0_M0 - Matrix3d::Identity()).cwiseAbs().maxCoeff()) +
-        ", det = " + number(R_S0_M0.determinant()));
+        paramNumber((R_S0_M0.transpose() * R_S0_M0 - Matrix3d::Identity()).cwiseAbs().maxCoeff()) +
+        ", det = " + paramNumber(R_S0_M0.determinant()));
   }
   about_z_ = std::abs(R_S0_M0(2, 2) - 1.0) < 1e-12;
   if (about_z_) yaw_ = std::atan2(R_S0_M0(1, 0), R_S0_M0(0, 0));

@@ -2,35 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "remedi/controller/joint_trajectory.hpp"
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi::sim {
 
 namespace {
 
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 [[noreturn]] void fail(const std::string& where, const std::string& expected, double got) {
-  throw std::invalid_argument(where + ": expected " + expected + ", got " + number(got));
+  throw std::invalid_argument(where + ": expected " + expected + ", got " + paramNumber(got));
 }
 
 void check(bool ok, const char* where, const char* expected, double got) {
   if (!ok) fail(where, expected, got);
-}
-
-// Rest-to-rest quintic and its derivative in s.
-double quintic(double s) {
-  return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
-}
-double quinticRate(double s) {
-  return 30.0 * s * s * (1.0 - s) * (1.0 - s);
 }
 
 }  // namespace
@@ -45,7 +33,7 @@ ScriptedHand::ScriptedHand(std::vector<HandKeyframe> keyframes, HandInterpolatio
     if (!k.x_m.allFinite()) fail(where + ".x_m", "finite m", k.x_m.sum());
     if (!k.phi_m.allFinite()) fail(where + ".phi_m", "finite rad", k.phi_m.sum());
     if (i > 0 && !(k.t > keyframes_[i - 1].t)) {
-      fail(where + ".t", "> " + number(keyframes_[i - 1].t) + " s", k.t);
+      fail(where + ".t", "> " + paramNumber(keyframes_[i - 1].t) + " s", k.t);
     }
   }
   last_ = sample(keyframes_.front().t);
@@ -107,8 +95,8 @@ ForceRegulatingHand::ForceRegulatingHand(ScriptedHand script,
   check(!std::isnan(p.start_time), "ForceRegulatingHandParams: start_time", "a time in s",
         p.start_time);
   if (!(p.stop_time >= p.start_time)) {
-    fail("ForceRegulatingHandParams: stop_time", ">= start_time = " + number(p.start_time) + " s",
-         p.stop_time);
+    fail("ForceRegulatingHandParams: stop_time",
+         ">= start_time = " + paramNumber(p.start_time) + " s", p.stop_time);
   }
   check(std::isfinite(p.dt) && p.dt > 0.0, "ForceRegulatingHandParams: dt", "> 0 s", p.dt);
   check(std::isfinite(p.motor_lag) && p.motor_lag >= 0.0, "ForceRegulatingHandParams: motor_lag",

@@ -1,20 +1,16 @@
 #include "remedi/sim/force_feedback.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
+#include "remedi/controller/param_check.hpp"
 
 namespace remedi::sim {
 
 namespace {
 
 void check(bool ok, const char* what, const char* expected, double got) {
-  if (!ok) {
-    std::ostringstream s;
-    s << "ForceFeedbackParams: " << what << ": expected " << expected << ", got " << got;
-    throw std::invalid_argument(s.str());
-  }
+  requireParam(ok, "ForceFeedbackParams", what, expected, got);
 }
 
 }  // namespace

@@ -1,10 +1,10 @@
 #include "remedi/sim/network.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "remedi/controller/param_check.hpp"
 #include "remedi/controller/teleop_link.hpp"
 
 namespace remedi::sim {
@@ -12,11 +12,8 @@ namespace remedi::sim {
 namespace {
 
 void check(bool ok, const std::string& what, const char* expected, double got) {
-  if (!ok) {
-    std::ostringstream s;
-    s << what << ": expected " << expected << ", got " << got;
-    throw std::invalid_argument(s.str());
-  }
+  if (!ok)
+    throw std::invalid_argument(what + ": expected " + expected + ", got " + paramNumber(got));
 }
 
 }  // namespace

@@ -1,12 +1,20 @@
 #include "remedi/sim/tissue.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
 namespace remedi::sim {
 namespace {
-constexpr const char* kRegionGeoms[] = {"abdomen", "chest"};
+
+// The scene's skin ellipsoids, by skin_region index.
+constexpr std::array<const char*, skin_region::kCount> kRegionGeoms = {"abdomen", "chest"};
+
+const TissueParams& tissueOf(const PatientParams& p, int region) {
+  return region == skin_region::kAbdomen ? p.abdomen : p.chest;
 }
+
+}  // namespace
 
 TissueContact::TissueContact(Plant& plant, const PatientParams& params)
     : plant_(plant), params_(params) {
@@ -72,7 +80,7 @@ double TissueContact::signedDistance(int region, const Vector3d& p_S0, double t,
 
 double TissueContact::normalForce(int region, double depth, double depth_rate) const {
   if (depth <= 0.0) return 0.0;
-  const TissueParams& tissue = region == 0 ? params_.abdomen : params_.chest;
+  const TissueParams& tissue = tissueOf(params_, region);
   const double dn = std::pow(depth, tissue.exponent);
   // Hunt-Crossley pulls back only as long as the tissue can: never adhesive.
   return std::max(0.0, tissue.stiffness * dn + tissue.damping * dn * depth_rate);
@@ -84,9 +92,9 @@ void TissueContact::beforeStep(Plant& plant) {
   const double t = d->time;
   // Breathing: the skin ellipsoids grow along their normal axis (also what renders show).
   for (int r = 0; r < kRegions; ++r) {
-    double* size = m->geom_size + 3 * geom_[r];
-    size[2] = semi_axes_[r].z() + breathing(t);
-    m->geom_rbound[geom_[r]] = std::max({size[0], size[1], size[2]});
+    Vector3d size = semi_axes_[r];
+    size.z() += breathing(t);
+    plant.setEllipsoidSize(geom_[r], size);
   }
   const Vector3d p_tip = Eigen::Map<const Vector3d>(d->site_xpos + 3 * tip_site_);
   int region = -1;
@@ -131,7 +139,7 @@ Vector3d TissueContact::contactForce(const mjModel* m, mjData* d, int region, do
   mj_objectVelocity(m, d, mjOBJ_SITE, tip_site_, velocity, 0);
   const Vector3d v(velocity[3], velocity[4], velocity[5]);
   const Vector3d v_t = v - v.dot(normal) * normal;
-  const TissueParams& tissue = region == 0 ? params_.abdomen : params_.chest;
+  const TissueParams& tissue = tissueOf(params_, region);
   const Vector3d ft = -tissue.friction * fn * v_t / std::max(v_t.norm(), params_.slip_velocity);
   const Vector3d f = fn * normal + ft;
   truth_.in_contact = true;

@@ -4,6 +4,7 @@
 // docs/teleoperation.md has the equations.
 #pragma once
 
+#include "remedi/controller/tick.hpp"
 #include "remedi/controller/types.hpp"
 
 namespace remedi::sim {
@@ -38,7 +39,7 @@ struct ForceRegulatingHandParams {
   /// millisecond: without a lag, the P term meets a wave channel's damper b at 1 kHz with a
   /// loop gain b k_p / dt (4 with the defaults) and rings at the Nyquist frequency.
   double motor_lag = 0.0;
-  double dt = 0.001;  ///< tick period [s]
+  double dt = kTickPeriod_s;  ///< tick period [s]
 };
 
 /// The haptic device's force rendering (its force controller, paper section 2.1).

@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "remedi/controller/teleop_slave.hpp"
+#include "remedi/controller/tick.hpp"
 
 namespace remedi::sim {
 
@@ -41,8 +42,8 @@ struct ChannelParams : SlaveChannelParams {
   /// jitter, on the grid) as not coupled, so the device renders nothing: a silent slave may
   /// have decoupled or failed, and a stale force must not stay on the hand [ticks].
   int feedback_timeout_ticks = 20;
-  double max_delay = 5.0;  ///< latency + jitter at most [s] (bounds the queues)
-  double dt = 0.001;       ///< tick period [s]
+  double max_delay = 5.0;     ///< latency + jitter at most [s] (bounds the queues)
+  double dt = kTickPeriod_s;  ///< tick period [s]
 };
 
 }  // namespace remedi::sim
