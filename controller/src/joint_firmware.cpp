@@ -12,7 +12,39 @@ bool drivesOn(JointSpaceCommand c) {
          c == JointSpaceCommand::kHoming;
 }
 
+bool tracks(JointSpaceCommand c) {
+  return c == JointSpaceCommand::kTrack || c == JointSpaceCommand::kHoming;
+}
+
+// The same command applied again (the board re-applies the last one in a period without a
+// new one): bit-equal fields.
+bool sameCommand(const FirmwareCommand& a, const FirmwareCommand& b) {
+  return a.sequence == b.sequence && a.c_js == b.c_js && a.features == b.features &&
+         a.q_sd == b.q_sd && a.dq_ff == b.dq_ff;
+}
+
+// Rounding room of the limit checks: a reference exactly at a limit is within it.
+constexpr double kLimitSlack = 1e-9;  // [rad], [rad/s]
+
+bool within(double value, double bound) {
+  return value <= bound * (1.0 + 1e-9) + kLimitSlack;  // false for NaN
+}
+
 }  // namespace
+
+const char* toString(CommandLimit r) {
+  switch (r) {
+    case CommandLimit::kNone:
+      return "none";
+    case CommandLimit::kPosition:
+      return "position";
+    case CommandLimit::kVelocity:
+      return "velocity";
+    case CommandLimit::kStep:
+      return "step";
+  }
+  return "none";
+}
 
 JointFirmware::JointFirmware(const RobotModel& model, const FirmwareParams& params)
     : model_(model), params_(params) {}
@@ -30,8 +62,75 @@ void JointFirmware::powerUp(const FirmwareSample& sample) {
   integral_.setZero();
   dq_s_.setZero();
   last_mode_ = JointSpaceCommand::kDrivesOff;
+  clearCommandState();
   updateEstimates(sample);
   q_hold_ = q_s_;
+}
+
+void JointFirmware::clearCommandState() {
+  // A power cycle: no latched fault, no reference, the counters from zero.
+  have_last_command_ = false;
+  ref_tracking_ = false;
+  rebased_ = 0;
+  command_fault_.fill(CommandLimit::kNone);
+  rejections_ = CommandRejections();
+}
+
+bool JointFirmware::commandFaulted() const {
+  for (CommandLimit f : command_fault_) {
+    if (f != CommandLimit::kNone) return true;
+  }
+  return false;
+}
+
+bool JointFirmware::refuse(const FirmwareCommand& command) {
+  if (!tracks(command.c_js)) return false;  // q_sd and dq_ff are not used
+  CommandLimit first = CommandLimit::kNone;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const JointLimits& lim = model_.limits()[i];
+    const double q = command.q_sd[i];
+    CommandLimit r = CommandLimit::kNone;
+    if (homed_[i] && !(q >= lim.lower - kLimitSlack && q <= lim.upper + kLimitSlack)) {
+      r = CommandLimit::kPosition;  // an unhomed angle has no known limits
+    } else if (!within(std::abs(command.dq_ff[i]), lim.velocity)) {
+      r = CommandLimit::kVelocity;
+    } else {
+      // The step from the reference the joint followed: the last accepted tracking q_sd,
+      // within what the velocity limit allows in the periods the sequence says elapsed; or,
+      // when tracking begins (or the joint's zero moved at homing), from what the joint
+      // held, within the following-error limit the firmware flags anyway plus one period.
+      double from = 0.0, allowed = 0.0;
+      if (ref_tracking_ && !(rebased_ & (1u << i))) {
+        const std::int32_t d = static_cast<std::int32_t>(command.sequence - ref_sequence_);
+        const double periods = d < 1 ? 1.0
+                                     : static_cast<double>(std::min<std::uint32_t>(
+                                           static_cast<std::uint32_t>(d), kMaxStepPeriods));
+        from = q_ref_[i];
+        allowed = lim.velocity * params_.dt * periods;
+      } else {
+        from = last_mode_ == JointSpaceCommand::kHold ? q_hold_[i] : q_s_[i];
+        allowed = params_.joints[i].following_error_limit + lim.velocity * params_.dt;
+      }
+      if (!within(std::abs(q - from), allowed)) r = CommandLimit::kStep;
+    }
+    if (r == CommandLimit::kNone) continue;
+    if (command_fault_[i] == CommandLimit::kNone) command_fault_[i] = r;
+    if (first == CommandLimit::kNone) first = r;
+  }
+  switch (first) {
+    case CommandLimit::kNone:
+      return false;
+    case CommandLimit::kPosition:
+      ++rejections_.position;
+      break;
+    case CommandLimit::kVelocity:
+      ++rejections_.velocity;
+      break;
+    case CommandLimit::kStep:
+      ++rejections_.step;
+      break;
+  }
+  return true;
 }
 
 void JointFirmware::setHomed(const FirmwareSample& sample, const Vector7d& q) {
@@ -77,6 +176,7 @@ void JointFirmware::sense(const FirmwareSample& sample) {
     q_s_[i] = static_cast<double>(sample.encoder_counts[i] - offset_counts_[i]) / cpr;
     // Keep the hold position continuous across the jump of the angle's zero.
     q_hold_[i] += q_s_[i] - q_before;
+    rebased_ |= static_cast<std::uint16_t>(1u << i);  // the PC's q_sd jumps with it
   }
 }
 
@@ -87,11 +187,31 @@ std::uint16_t JointFirmware::sensedFlags(int i) const {
   if (homed_[i] && (q_s_[i] < model_.limits()[i].lower || q_s_[i] > model_.limits()[i].upper)) {
     flags |= joint_flags::kAtLimit;
   }
+  if (command_fault_[i] != CommandLimit::kNone) {
+    flags |= joint_flags::kFaultCommand | joint_flags::kFaultDrive;
+  }
   return flags;
 }
 
 void JointFirmware::control(const FirmwareCommand& command, FirmwareOutput& out) {
-  const JointSpaceCommand mode = emergency_stop_ ? JointSpaceCommand::kDrivesOff : command.c_js;
+  // A new command is checked against the limits once; a refused one is not applied and
+  // latches the joint's fault, which holds the drives off until cleared.
+  if (!have_last_command_ || !sameCommand(command, last_command_)) {
+    const bool refused = refuse(command);
+    if (!refused) {
+      if (command.features & features::kClearFaults) command_fault_.fill(CommandLimit::kNone);
+      ref_tracking_ = tracks(command.c_js);
+      if (ref_tracking_) {
+        q_ref_ = command.q_sd;
+        ref_sequence_ = command.sequence;
+        rebased_ = 0;
+      }
+    }
+    last_command_ = command;
+    have_last_command_ = true;
+  }
+  const JointSpaceCommand mode =
+      (emergency_stop_ || commandFaulted()) ? JointSpaceCommand::kDrivesOff : command.c_js;
   bool all_homed = true;
   for (bool h : homed_) all_homed = all_homed && h;
 

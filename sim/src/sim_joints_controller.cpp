@@ -190,6 +190,7 @@ hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
   fw.q_sd = command.q_sd;
   fw.dq_ff = command.dq_ff;
   fw.features = command.features;
+  fw.sequence = command.sequence;  // the firmware's limits: a new command or the same again
   firmware_.control(fw, out_);
 
   // 2. Drives: current loop (first-order lag), saturation at the effort limit, faults.

@@ -37,6 +37,9 @@ inline constexpr std::uint16_t kFaultOverCurrent = 1u << 5; ///< drive tripped o
 inline constexpr std::uint16_t kFaultDrive = 1u << 6;       ///< drive reports any other fault
 inline constexpr std::uint16_t kFaultEncoder = 1u << 7;     ///< encoder interface error
 inline constexpr std::uint16_t kFaultFollowing = 1u << 8;   ///< |q_sd - q_s| above the limit
+/// The board refused a command for this joint (position, velocity or step limit): latched,
+/// reported with kFaultDrive (the firmware took the drive off) until features::kClearFaults.
+inline constexpr std::uint16_t kFaultCommand = 1u << 9;
 inline constexpr std::uint16_t kAnyFault =
     kFaultOverCurrent | kFaultDrive | kFaultEncoder | kFaultFollowing;
 }  // namespace joint_flags

@@ -8,6 +8,14 @@
 //
 // Encoder counts come in raw; the firmware turns them into angles with an offset that is
 // unknown until homing latches it at the home-switch edge.
+//
+// The firmware enforces the joint limits on what it is told (as libfranka's robot does): a
+// command that tracks (Track, Homing) with q_sd outside a homed joint's limits, a velocity
+// feed-forward above the joint's velocity limit, or a step of q_sd larger than the velocity
+// limit allows in the periods its sequence says elapsed, is refused: not applied, counted
+// by reason, and the joint's fault latched (kFaultCommand | kFaultDrive); while one is
+// latched the drives are off and the brakes on, until a valid command with
+// features::kClearFaults.
 #pragma once
 
 #include <array>
@@ -59,6 +67,24 @@ struct FirmwareCommand {
   Vector7d q_sd = Vector7d::Zero();   ///< [rad]
   Vector7d dq_ff = Vector7d::Zero();  ///< [rad/s]
   std::uint8_t features = features::kDefault;
+  /// The PC's command sequence (one more per PC tick): tells a new command from the same one
+  /// applied again, and how many periods a step of q_sd may span.
+  std::uint32_t sequence = 0;
+};
+
+/// Why the firmware refused a command (FirmwareCommand), per joint.
+enum class CommandLimit : std::uint8_t {
+  kNone = 0,
+  kPosition,  ///< q_sd outside [lower, upper] of a homed joint
+  kVelocity,  ///< |dq_ff| above the joint's velocity limit
+  kStep,      ///< |q_sd - previous reference| above what the velocity limit allows
+};
+const char* toString(CommandLimit r);
+
+/// Refused commands by reason (one count per command, by the first joint's reason).
+struct CommandRejections {
+  std::uint64_t position = 0, velocity = 0, step = 0;
+  std::uint64_t total() const { return position + velocity + step; }
 };
 
 /// What the board computed this period.
@@ -96,8 +122,17 @@ class JointFirmware {
 
   const Vector7d& q_s() const { return q_s_; }    ///< [rad]
   const Vector7d& dq_s() const { return dq_s_; }  ///< [rad/s]
-  /// joint_flags:: bits the sensing side knows (homed, home switch, at limit).
+  /// joint_flags:: bits the firmware reports whatever it drives: homed, home switch, at
+  /// limit, and a latched command fault (kFaultCommand | kFaultDrive).
   std::uint16_t sensedFlags(int joint) const;
+  /// Commands refused so far, by reason.
+  const CommandRejections& commandRejections() const { return rejections_; }
+  /// The latched command fault of a joint (kNone when none).
+  CommandLimit commandFault(int joint) const { return command_fault_[joint]; }
+  bool commandFaulted() const;
+  /// A step of q_sd may span at most this many sequence numbers (the board's N2: a longer
+  /// gap ends the session) [periods].
+  static constexpr std::uint32_t kMaxStepPeriods = 100;
 
   const FirmwareParams& params() const { return params_; }
   bool homed(int joint) const { return homed_[joint]; }
@@ -106,6 +141,9 @@ class JointFirmware {
 
  private:
   void updateEstimates(const FirmwareSample& sample);
+  // Checks a new command against the limits; latches and counts a refusal (true = refused).
+  bool refuse(const FirmwareCommand& command);
+  void clearCommandState();
 
   const RobotModel& model_;
   FirmwareParams params_;
@@ -122,6 +160,16 @@ class JointFirmware {
   Vector7d integral_ = Vector7d::Zero();  // velocity-loop integral term [N m]
   Vector7d q_hold_ = Vector7d::Zero();
   JointSpaceCommand last_mode_ = JointSpaceCommand::kDrivesOff;
+  // Limits: the last command seen (a repeat is not checked or counted again), the last
+  // accepted tracking reference and its sequence, joints whose zero moved since.
+  FirmwareCommand last_command_;
+  bool have_last_command_ = false;
+  Vector7d q_ref_ = Vector7d::Zero();
+  std::uint32_t ref_sequence_ = 0;
+  bool ref_tracking_ = false;
+  std::uint16_t rebased_ = 0;
+  std::array<CommandLimit, kNumJoints> command_fault_{};
+  CommandRejections rejections_;
 };
 
 }  // namespace remedi
