@@ -20,6 +20,7 @@ packages=(
   nlohmann-json3-dev     # summary.json and the JSON printed by remedi fk
   ffmpeg                 # H.264 video encoding
   clang libclang-rt-14-dev  # libFuzzer target of the wire protocol (scripts/fuzz.sh)
+  libsodium-dev          # the board link's optional MAC (HMAC-SHA512-256) and session ids
 )
 
 missing=()

@@ -1,9 +1,11 @@
 // remedi emulate: serves the JointsController protocol (docs/jointscontroller-protocol.md)
 // from the simulated board, so that `remedi run S.yaml --hal udp://HOST:PORT` and the real
-// PC software can be tested on loopback. Prints a JSON report when it ends.
+// PC software can be tested on loopback. Prints a JSON report when it ends (and writes it
+// to --stats FILE).
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -26,6 +28,13 @@ struct EmulateCliOptions {
   double hold_after_ms = hal::BoardWatchdog::kDefaultHoldAfterMs;
   double brake_after_ms = hal::BoardWatchdog::kDefaultBrakeAfterMs;
   std::vector<std::string> withhold_states;  // "AT:N"
+  std::string peer;                          // "HOST:PORT" (port 0: any port of HOST)
+  std::string key;                           // key file
+  std::string stats;                         // JSON written at exit
+  bool once = false;
+  int rt_priority = 80;
+  int cpu = -1;
+  bool no_mlock = false;
 };
 
 // "--withhold-states AT:N": the states of session periods AT .. AT+N-1 are not sent.
@@ -68,6 +77,28 @@ int runEmulator(const GlobalOptions& global, const EmulateCliOptions& o) {
     return kExitInvalidInput;
   }
   options.duration_s = o.duration;
+  options.once = o.once;
+  if (!o.peer.empty() && !hal::parseHostPort(o.peer, "--peer", options.endpoint.peer_host,
+                                             options.endpoint.peer_port, error, true)) {
+    std::cerr << "remedi emulate: " << error << "\n";
+    return kExitInvalidInput;
+  }
+  if (!o.key.empty()) {
+    hal::LinkKey key;
+    if (!hal::loadLinkKey(o.key, key, error)) {
+      std::cerr << "remedi emulate: --key " << error << "\n";
+      return kExitInvalidInput;
+    }
+    options.endpoint.key = key;
+  }
+  if (o.rt_priority < 0 || o.rt_priority > 99) {
+    std::cerr << "remedi emulate: --rt-priority: expected 0 (no SCHED_FIFO) to 99, got "
+              << o.rt_priority << "\n";
+    return kExitInvalidInput;
+  }
+  options.realtime.fifo_priority = o.rt_priority;
+  options.realtime.lock_memory = !o.no_mlock;
+  options.realtime.cpu = o.cpu;
   options.hold_after_ms = o.hold_after_ms;
   options.brake_after_ms = o.brake_after_ms;
   for (const std::string& text : o.withhold_states) {
@@ -104,9 +135,27 @@ int runEmulator(const GlobalOptions& global, const EmulateCliOptions& o) {
   std::signal(SIGTERM, onEmulatorSignal);
   options.stop = &g_stop_emulator;
   options.on_listening = printPort;
+  if (options.endpoint.key) {
+    std::cerr << "remedi emulate: key " << o.key
+              << ": every datagram must carry its MAC (protocol version 2 only)\n";
+  } else {
+    std::cerr << "remedi emulate: no key (--key FILE): datagrams are not authenticated; a "
+                 "session id and the peer's address protect the session (protocol versions 1 "
+                 "and 2)\n";
+  }
   sim::BoardEmulator emulator(board, options);
   const sim::EmulatorReport report = emulator.run();
-  std::cout << sim::emulatorReportJson(report, options.lockstep) << std::endl;
+  const std::string json = sim::emulatorReportJson(report, options.lockstep);
+  std::cout << json << std::endl;
+  if (!o.stats.empty()) {
+    std::ofstream out(o.stats, std::ios::trunc);
+    out << json << "\n";
+    out.close();
+    if (!out) {
+      std::cerr << "remedi emulate: --stats " << o.stats << ": could not be written\n";
+      return kExitIoError;
+    }
+  }
   if (!report.error.empty()) {
     std::cerr << "remedi emulate: " << report.error << "\n";
     return kExitInvalidInput;
@@ -140,6 +189,22 @@ void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selec
                   "start [ms]); repeatable")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_option("--peer", o->peer,
+                  "accept only this PC: HOST:PORT (port 0: any port of HOST); default: the "
+                  "first to link");
+  cmd->add_option("--key", o->key,
+                  "pre-shared key file (64 hex digits, mode 600): every datagram must carry "
+                  "its MAC");
+  cmd->add_option("--stats", o->stats,
+                  "write the report (received, accepted, rejected by reason, sessions, "
+                  "watchdog trips) as JSON to this file at exit");
+  cmd->add_flag("--once", o->once, "exit once the first PC session has ended");
+  cmd->add_option("--rt-priority", o->rt_priority,
+                  "--realtime: SCHED_FIFO priority when permitted (0: no SCHED_FIFO)")
+      ->capture_default_str();
+  cmd->add_option("--cpu", o->cpu, "--realtime: pin the loop to this CPU (-1: no pinning)")
+      ->capture_default_str();
+  cmd->add_flag("--no-mlock", o->no_mlock, "--realtime: do not lock the memory (mlockall)");
   cmd->callback([&global, &selected, o] {
     selected = [&global, o]() -> int {
       try {

@@ -17,6 +17,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "remedi/hal/link_key.hpp"
+#include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_joints_controller.hpp"
 #include "remedi/hal/udp_socket.hpp"
 #include "remedi/scenarios/output_files.hpp"
@@ -36,6 +38,11 @@ struct RunCliOptions {
   bool quiet = false;
   int decimate = 0;
   std::string hal;
+  std::string hal_key;     // --hal-key FILE
+  int hal_max_missed = 0;  // --hal-max-missed N (0: the default)
+  int rt_priority = 80;    // --realtime: SCHED_FIFO priority, 0 = none
+  int cpu = -1;            // --realtime: CPU to pin the loop to
+  bool no_mlock = false;
   CLI::Option* seed_option = nullptr;
   CLI::Option* decimate_option = nullptr;
   std::string video;
@@ -105,6 +112,12 @@ class ProgressBar {
 // (the run then fails). With --realtime the read never blocks (a real board answers within
 // its period) and the state timeout applies.
 constexpr int kLockstepTimeoutMs = 2000;
+
+// Link supervision of a real-time run over UDP (--hal ... --realtime): the consecutive
+// ticks without a state the link and the monitoring allow, like libfranka's bound on
+// missed packets. The board holds the arm after N1 = 10 ms without a command and brakes it
+// after N2 = 100 ms; this bound stays below N2 (docs/jointscontroller-protocol.md §9).
+constexpr int kRealtimeMaxMissedStates = 50;
 
 // "--hal udp://HOST:PORT" into the client's configuration; false with `error` otherwise.
 bool parseHalUrl(const std::string& url, hal::UdpJointsControllerConfig& config,
@@ -245,6 +258,21 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
   cmd->add_option("--hal", opt->hal,
                   "run against a JointsController board over UDP instead of the simulated arm: "
                   "udp://HOST:PORT (a real board, or `remedi emulate`)");
+  cmd->add_option("--hal-key", opt->hal_key,
+                  "with --hal: the board link's pre-shared key file (64 hex digits, mode 600): "
+                  "every datagram carries a MAC");
+  cmd->add_option("--hal-max-missed", opt->hal_max_missed,
+                  "with --hal: consecutive ticks without a state before the link fails (and "
+                  "the monitoring's board_timeout_ticks for this run); default: 50 with "
+                  "--realtime, the scenario's board_timeout_ticks without")
+      ->check(CLI::Range(1, 90));
+  cmd->add_option("--rt-priority", opt->rt_priority,
+                  "with --realtime: SCHED_FIFO priority when permitted (0: no SCHED_FIFO)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 99));
+  cmd->add_option("--cpu", opt->cpu, "with --realtime: pin the loop to this CPU (-1: no pinning)")
+      ->capture_default_str();
+  cmd->add_flag("--no-mlock", opt->no_mlock, "with --realtime: do not lock the memory (mlockall)");
   cmd->add_option("--video", opt->video, "also record an H.264 MP4 of the run to this file");
   cmd->add_option("--camera", opt->camera,
                   "video camera: overview, side, probe_closeup or probe_track")
@@ -261,10 +289,36 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         if (!parseHalUrl(opt->hal, udp, error)) throw scenarios::InputError(error);
         udp.receive_wait_us = 0;
         udp.lockstep_timeout_ms = opt->realtime ? 0 : kLockstepTimeoutMs;
+        if (!opt->hal_key.empty()) {
+          hal::LinkKey key;
+          if (!hal::loadLinkKey(opt->hal_key, key, error)) {
+            throw scenarios::InputError("--hal-key " + error);
+          }
+          udp.key = key;
+        }
+      } else if (!opt->hal_key.empty() || opt->hal_max_missed > 0) {
+        throw scenarios::InputError(
+            std::string(opt->hal_key.empty() ? "--hal-max-missed" : "--hal-key") +
+            ": expected --hal udp://HOST:PORT (a board link), got the simulated arm");
       }
       scenarios::LoadOptions load;
       load.root = global.root;
       load.sets = opt->sets;
+      // Link supervision: the link and the monitoring allow the board the same silence.
+      // --hal-max-missed wins; the real-time default gives way to a --set of the timeout.
+      bool timeout_set = false;
+      for (const std::string& set : opt->sets) {
+        timeout_set =
+            timeout_set || set.rfind("controller.monitoring.board_timeout_ticks=", 0) == 0;
+      }
+      const int max_missed = opt->hal_max_missed > 0 ? opt->hal_max_missed
+                             : (!opt->hal.empty() && opt->realtime && !timeout_set)
+                                 ? kRealtimeMaxMissedStates
+                                 : 0;
+      if (max_missed > 0) {
+        load.sets.push_back("controller.monitoring.board_timeout_ticks=" +
+                            std::to_string(max_missed));
+      }
       if (opt->seed_option->count()) load.seed = parseSeed(opt->seed);
       int width = 0, height = 0;
       parseSize(opt->size, width, height);  // checked even without --video
@@ -290,6 +344,15 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         run.video = v;
       }
       run.realtime = opt->realtime;
+      hal::PeriodicPacer pacer(1000000, 50);
+      if (opt->realtime) {
+        hal::RealtimeOptions rt;
+        rt.fifo_priority = opt->rt_priority;
+        rt.lock_memory = !opt->no_mlock;
+        rt.cpu = opt->cpu;
+        pacer.setPolicy(hal::applyRealtimePolicy(rt));
+        run.pacer = &pacer;
+      }
       run.stop = &g_stop;
       auto bar = std::make_shared<ProgressBar>();
       if (!opt->quiet && ::isatty(STDERR_FILENO)) {

@@ -13,8 +13,12 @@ bool UdpBoardEndpoint::open(const UdpBoardEndpointConfig& config) {
   error_[0] = '\0';
   has_peer_ = false;
   session_ = false;
+  session_id_ = previous_session_ = 0;
+  link_nonce_ = 0;
+  session_commands_ = 0;
   any_valid_ = false;
   command_filter_.reset();
+  command_filter_.setWindow(config.sequence_window);
   stats_ = BoardLinkStats();
   std::string error;
   UdpAddress local;
@@ -67,7 +71,18 @@ UdpBoardEndpoint::Poll UdpBoardEndpoint::poll(ReceivedCommand& out,
 bool UdpBoardEndpoint::handleDatagram(std::size_t size, const UdpAddress& from,
                                       ReceivedCommand& out) {
   ++stats_.received;
-  if (!fromPeer(from)) {
+  // Another host than the session's peer may only link, and only once the session has been
+  // idle long enough to be taken over (config.takeover_idle_ms; never by default).
+  const bool peer_ok = fromPeer(from);
+  const bool idle = session_ && config_.takeover_idle_ms > 0.0 &&
+                    msSinceLastValidCommand() >= config_.takeover_idle_ms;
+  bool allowed_stranger = false;
+  if (!peer_ok && idle) {
+    allowed_stranger =
+        !peer_configured_ || (from.ipv4 == configured_peer_.ipv4 &&
+                              (configured_peer_.port == 0 || from.port == configured_peer_.port));
+  }
+  if (!peer_ok && !allowed_stranger) {
     stats_.rejected.count(wire::RejectReason::kForeignPeer);
     return false;
   }
@@ -78,29 +93,68 @@ bool UdpBoardEndpoint::handleDatagram(std::size_t size, const UdpAddress& from,
   JointsCommand command;
   wire::FrameInfo info;
   const wire::DecodeResult d =
-      wire::decodeCommand(std::span<const std::uint8_t>(rx_.data(), size), command, &info);
+      wire::decodeCommand(std::span<const std::uint8_t>(rx_.data(), size), command, &info, key());
   if (d != wire::DecodeResult::kOk) {
     stats_.rejected.count(wire::rejectReason(d));
     return false;
   }
   const bool link_start = (info.flags & wire::link_flags::kLinkStart) != 0;
+  if (!peer_ok && !link_start) {
+    stats_.rejected.count(wire::RejectReason::kForeignPeer);
+    return false;
+  }
+  bool repeat = false;
   if (link_start) {
-    // A link start is exempt from the sequence filter and disarms it: the PC may begin its
-    // session at any sequence number.
-    peer_ = from;
-    has_peer_ = true;
-    session_ = true;
-    command_filter_.reset();
+    if (session_) {
+      repeat = from == peer_ && session_commands_ == 0 && info.version == session_version_ &&
+               info.nonce == link_nonce_;
+      if (!repeat && !idle) {
+        // One session at a time: it ends by the PC's link end, the watchdog's brake, or
+        // (lockstep) by idling; a link start meanwhile is refused, however it came.
+        stats_.rejected.count(wire::RejectReason::kSessionBusy);
+        return false;
+      }
+      if (!repeat) endSession();  // idle: the new link start takes over
+    }
+    if (!repeat) {
+      peer_ = from;
+      has_peer_ = true;
+      session_ = true;
+      session_version_ = info.version;
+      previous_session_ = session_id_;
+      if (info.version == wire::kVersion2) {
+        // Chosen by the board, never the last two: a datagram of an earlier session can
+        // not match the new one.
+        std::uint32_t id = linkRandomNonZero();
+        while (id == previous_session_) id = linkRandomNonZero();
+        session_id_ = id;
+      } else {
+        session_id_ = 0;
+      }
+      link_nonce_ = info.nonce;
+      session_commands_ = 0;
+      command_filter_.reset();
+      ++stats_.sessions_started;
+    }
     ++stats_.link_starts;
   } else {
     if (!session_) {
       stats_.rejected.count(wire::RejectReason::kNoSession);
       return false;
     }
+    if (info.version != session_version_ ||
+        (info.version == wire::kVersion2 && info.session != session_id_)) {
+      const bool previous = info.version == wire::kVersion2 && previous_session_ != 0 &&
+                            info.session == previous_session_;
+      stats_.rejected.count(previous ? wire::RejectReason::kPreviousSession
+                                     : wire::RejectReason::kWrongSession);
+      return false;
+    }
     if (command_filter_.accept(info.sequence, &stats_.rejected) != wire::SequenceVerdict::kAccept) {
       return false;
     }
     stats_.lost += command_filter_.lastGap();
+    ++session_commands_;
   }
   ++stats_.accepted;
   last_valid_ = std::chrono::steady_clock::now();
@@ -108,20 +162,34 @@ bool UdpBoardEndpoint::handleDatagram(std::size_t size, const UdpAddress& from,
   out.command = command;
   out.pc_tick = info.tick;
   out.link_start = link_start;
+  out.link_repeat = repeat;
+  out.link_end = !link_start && (info.flags & wire::link_flags::kLinkEnd) != 0;
   return true;
 }
 
 bool UdpBoardEndpoint::sendState(const JointsState& state, bool answers_link_start) {
   if (!has_peer_ || !socket_.isOpen()) return false;
-  wire::encodeState(state, state_sequence_++, tx_,
-                    answers_link_start ? wire::link_flags::kLinkStart : std::uint8_t{0});
+  std::size_t size = 0;
+  if (session_version_ == wire::kVersion1) {
+    size =
+        wire::encodeState(state, state_sequence_++,
+                          std::span<std::uint8_t, wire::kStateSize>(tx_.data(), wire::kStateSize),
+                          answers_link_start ? wire::link_flags::kLinkStart : std::uint8_t{0});
+  } else {
+    wire::FrameHeader h;
+    h.flags = answers_link_start ? wire::link_flags::kLinkStart : std::uint8_t{0};
+    h.session = session_id_;
+    h.nonce = answers_link_start ? link_nonce_ : 0u;
+    size = wire::encodeStateFrame(state, state_sequence_++, h, tx_, key());
+  }
   ++stats_.sent;
-  if (socket_.sendTo(tx_, peer_)) return true;
+  if (socket_.sendTo(std::span<const std::uint8_t>(tx_.data(), size), peer_)) return true;
   ++stats_.send_failures;
   return false;
 }
 
 void UdpBoardEndpoint::endSession() {
+  if (session_) ++stats_.sessions_ended;
   session_ = false;
   has_peer_ = false;
   command_filter_.reset();

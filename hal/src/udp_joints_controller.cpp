@@ -58,6 +58,17 @@ HalStatus UdpJointsController::configure() {
   if (config_.link_start_retry_ms < 1) {
     return invalid("link_start_retry_ms", ">= 1", config_.link_start_retry_ms);
   }
+  if (config_.protocol_version != wire::kVersion1 && config_.protocol_version != wire::kVersion2) {
+    return invalid("protocol_version", "1 or 2", config_.protocol_version);
+  }
+  if (config_.protocol_version == wire::kVersion1 && config_.key) {
+    setError("udp config: key: expected protocol_version 2 (version 1 has no MAC), got 1");
+    return HalStatus::kError;
+  }
+  if (config_.sequence_window < 1) {
+    return invalid("sequence_window", ">= 1", static_cast<long>(config_.sequence_window));
+  }
+  state_filter_.setWindow(config_.sequence_window);
   std::string error;
   if (!resolveIpv4(config_.board_host, config_.board_port, board_, error)) {
     setError("udp config: board_host: %s", error.c_str());
@@ -83,9 +94,21 @@ HalStatus UdpJointsController::configure() {
 }
 
 bool UdpJointsController::sendCommand(const JointsCommand& command, std::uint8_t flags) {
-  wire::encodeCommand(command, tick_, tx_, flags);
+  std::size_t size = 0;
+  if (config_.protocol_version == wire::kVersion1) {
+    size = wire::encodeCommand(
+        command, tick_, std::span<std::uint8_t, wire::kCommandSize>(tx_.data(), wire::kCommandSize),
+        static_cast<std::uint8_t>(flags & wire::link_flags::kKnownV1));
+  } else {
+    wire::FrameHeader h;
+    h.flags = flags;
+    h.session = (flags & wire::link_flags::kLinkStart) != 0 ? 0u : session_id_;
+    h.nonce = (flags & wire::link_flags::kLinkStart) != 0 ? link_nonce_ : 0u;
+    h.tick = tick_;
+    size = wire::encodeCommandFrame(command, h, tx_, key());
+  }
   ++stats_.sent;
-  if (socket_.sendTo(tx_, board_)) return true;
+  if (socket_.sendTo(std::span<const std::uint8_t>(tx_.data(), size), board_)) return true;
   ++stats_.send_failures;
   if (transientSendError(socket_.lastErrno())) return true;
   setError("udp board %s: send failed: %s", board_name_.data(), std::strerror(socket_.lastErrno()));
@@ -97,6 +120,9 @@ HalStatus UdpJointsController::activate() {
     setError("udp: activate() before a successful configure()");
     return HalStatus::kError;
   }
+  // A session still open is ended first: one link start per session, and the board
+  // refuses a link start while one is open.
+  if (active_ && deactivate() != HalStatus::kOk) return HalStatus::kError;
   error_[0] = '\0';
   // Whatever is queued predates this session.
   std::size_t size = 0;
@@ -112,6 +138,9 @@ HalStatus UdpJointsController::activate() {
   sent_in_session_ = false;
   echo_of_last_sent_ = false;
   ticks_without_state_ = 0;
+  last_fresh_ns_ = 0;
+  session_id_ = 0;
+  link_nonce_ = config_.protocol_version == wire::kVersion2 ? linkRandomNonZero() : 0u;
   state_filter_.reset();
   for (auto& r : sent_) r.pending = false;
 
@@ -150,7 +179,7 @@ HalStatus UdpJointsController::deactivate() {
   off.c_js = JointSpaceCommand::kDrivesOff;
   last_sent_ = off.sequence;
   ++tick_;
-  return sendCommand(off, 0) ? HalStatus::kOk : HalStatus::kError;
+  return sendCommand(off, wire::link_flags::kLinkEnd) ? HalStatus::kOk : HalStatus::kError;
 }
 
 HalStatus UdpJointsController::write(const JointsCommand& command) {
@@ -194,10 +223,19 @@ HalStatus UdpJointsController::read(JointsState& state) {
     state = newest_;
     pending_ = false;
     ticks_without_state_ = 0;
+    const std::int64_t now = nowNs();
+    if (last_fresh_ns_ != 0) {
+      stats_.max_fresh_gap_s =
+          std::max(stats_.max_fresh_gap_s, static_cast<double>(now - last_fresh_ns_) * 1e-9);
+    }
+    last_fresh_ns_ = now;
     return HalStatus::kOk;
   }
   ++stats_.no_new_data;
-  if (++ticks_without_state_ >= config_.state_timeout_ms) {
+  ++ticks_without_state_;
+  stats_.max_ticks_without_state =
+      std::max(stats_.max_ticks_without_state, static_cast<std::uint64_t>(ticks_without_state_));
+  if (ticks_without_state_ >= config_.state_timeout_ms) {
     timed_out_ = true;
     ++stats_.timeouts;
     setError(
@@ -248,22 +286,36 @@ void UdpJointsController::handleDatagram(std::size_t size, const UdpAddress& fro
   }
   wire::FrameInfo info;
   const wire::DecodeResult d =
-      wire::decodeState(std::span<const std::uint8_t>(rx_.data(), size), scratch_, &info);
+      wire::decodeState(std::span<const std::uint8_t>(rx_.data(), size), scratch_, &info, key());
   if (d != wire::DecodeResult::kOk) {
     stats_.rejected.count(wire::rejectReason(d));
     return;
   }
+  if (info.version != config_.protocol_version) {
+    stats_.rejected.count(wire::RejectReason::kBadVersion);
+    return;
+  }
+  const bool v2 = info.version == wire::kVersion2;
   const bool link_answer = (info.flags & wire::link_flags::kLinkStart) != 0;
   if (linking) {
     if (!link_answer) {
       stats_.rejected.count(wire::RejectReason::kNoSession);
       return;
     }
+    // Version 2: the answer to this activate()'s link start (its nonce), and a session.
+    if (v2 && (info.nonce != link_nonce_ || info.session == 0)) {
+      stats_.rejected.count(wire::RejectReason::kWrongSession);
+      return;
+    }
     state_filter_.reset();
+  } else if (v2 && info.session != session_id_) {
+    stats_.rejected.count(wire::RejectReason::kWrongSession);
+    return;
   }
   if (state_filter_.accept(info.sequence, &stats_.rejected) != wire::SequenceVerdict::kAccept) {
     return;
   }
+  if (linking) session_id_ = info.session;
   ++stats_.accepted;
   stats_.state_gaps += state_filter_.lastGap();
 

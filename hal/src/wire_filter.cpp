@@ -24,8 +24,46 @@ const char* toString(RejectReason r) {
       return "foreign_peer";
     case RejectReason::kNoSession:
       return "no_session";
+    case RejectReason::kBadAuth:
+      return "bad_auth";
+    case RejectReason::kWrongSession:
+      return "wrong_session";
+    case RejectReason::kPreviousSession:
+      return "previous_session";
+    case RejectReason::kWindow:
+      return "window";
+    case RejectReason::kSessionBusy:
+      return "session_busy";
   }
   return "unknown";
+}
+
+const char* category(RejectReason r) {
+  switch (r) {
+    case RejectReason::kWrongSize:
+    case RejectReason::kBadMagic:
+    case RejectReason::kBadVersion:
+    case RejectReason::kBadType:
+    case RejectReason::kBadValue:
+      return "malformed";
+    case RejectReason::kBadCrc:
+      return "crc";
+    case RejectReason::kBadAuth:
+      return "auth";
+    case RejectReason::kForeignPeer:
+    case RejectReason::kNoSession:
+    case RejectReason::kWrongSession:
+    case RejectReason::kSessionBusy:
+      return "foreign";
+    case RejectReason::kStale:
+      return "stale";
+    case RejectReason::kDuplicate:
+    case RejectReason::kPreviousSession:
+      return "replay";
+    case RejectReason::kWindow:
+      return "window";
+  }
+  return "malformed";
 }
 
 RejectReason rejectReason(DecodeResult r) {
@@ -40,6 +78,8 @@ RejectReason rejectReason(DecodeResult r) {
       return RejectReason::kBadType;
     case DecodeResult::kBadCrc:
       return RejectReason::kBadCrc;
+    case DecodeResult::kBadAuth:
+      return RejectReason::kBadAuth;
     case DecodeResult::kBadValue:
     case DecodeResult::kOk:
       break;  // kOk is a caller bug; count it as a bad value
@@ -58,7 +98,9 @@ SequenceVerdict SequenceFilter::check(std::uint32_t sequence) const {
   const std::int32_t d = serialDistance(sequence, last_);
   if (d == 0) return SequenceVerdict::kDuplicate;
   // d == INT32_MIN (exactly half the circle away) is ambiguous: treated as stale.
-  return d > 0 ? SequenceVerdict::kAccept : SequenceVerdict::kStale;
+  if (d < 0) return SequenceVerdict::kStale;
+  return static_cast<std::uint32_t>(d) <= window_ ? SequenceVerdict::kAccept
+                                                  : SequenceVerdict::kWindow;
 }
 
 SequenceVerdict SequenceFilter::accept(std::uint32_t sequence, RejectCounters* rejects) {
@@ -74,6 +116,9 @@ SequenceVerdict SequenceFilter::accept(std::uint32_t sequence, RejectCounters* r
       break;
     case SequenceVerdict::kStale:
       if (rejects != nullptr) rejects->count(RejectReason::kStale);
+      break;
+    case SequenceVerdict::kWindow:
+      if (rejects != nullptr) rejects->count(RejectReason::kWindow);
       break;
   }
   return v;

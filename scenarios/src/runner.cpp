@@ -318,7 +318,11 @@ bool ScenarioRun::tick() {
     interrupted_ = true;
     return false;
   }
-  if (options_.realtime) std::this_thread::sleep_until(wall_start_ + std::chrono::milliseconds(k_));
+  if (options_.pacer) {
+    options_.pacer->wait();  // hal/realtime.hpp
+  } else if (options_.realtime) {
+    std::this_thread::sleep_until(wall_start_ + std::chrono::milliseconds(k_));
+  }
 
   read_status_ = board_.read(state_);
   if (read_status_ != hal::HalStatus::kOk) halError();
@@ -500,6 +504,11 @@ RunResult ScenarioRun::finish() {
   if (options_.link_stats) {
     r.has_link = true;
     r.link = *options_.link_stats;
+  }
+  if (options_.pacer) {
+    r.has_realtime = true;
+    r.realtime = options_.pacer->figures();
+    r.realtime_policy = options_.pacer->policy();
   }
   if (arm_) {
     r.has_rccs = true;

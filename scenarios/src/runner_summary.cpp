@@ -130,6 +130,40 @@ const nlohmann::json* lookup(const nlohmann::json& j, const std::string& path) {
   return at;
 }
 
+// The wall-clock loop (hal::PeriodicPacer) and, over a UDP board, the link's supervision
+// figures (docs/jointscontroller-protocol.md §9).
+nlohmann::json realtimeJson(const RunResult& r) {
+  const hal::RealtimeFigures& f = r.realtime;
+  const hal::RealtimePolicy& p = r.realtime_policy;
+  nlohmann::json j = {
+      {"period_s", static_cast<double>(f.period_ns) * 1e-9},
+      {"ticks", f.periods},
+      {"deadline_misses", f.deadline_misses},
+      {"deadline_miss_ratio",
+       f.periods ? static_cast<double>(f.deadline_misses) / static_cast<double>(f.periods) : 0.0},
+      {"skipped_periods", f.skipped_periods},
+      {"lateness_s",
+       {{"p50", f.lateness.percentileSeconds(0.5)},
+        {"p99", f.lateness.percentileSeconds(0.99)},
+        {"max", f.lateness.maxSeconds()}}},
+      {"longest_period_s", f.longest_period_s},
+      {"policy",
+       {{"scheduler", p.scheduler()},
+        {"priority", p.priority},
+        {"memory_locked", p.memory_locked},
+        {"cpu", p.cpu},
+        {"spin_us", p.spin_us},
+        {"notes", p.notes}}},
+  };
+  j["longest_fresh_state_gap_s"] = nullptr;
+  j["max_ticks_without_state"] = nullptr;
+  if (r.has_link) {
+    j["longest_fresh_state_gap_s"] = r.link.max_fresh_gap_s;
+    j["max_ticks_without_state"] = r.link.max_ticks_without_state;
+  }
+  return j;
+}
+
 nlohmann::json summaryObject(const Scenario& sc, const RunResult& r) {
   nlohmann::json expectations = nlohmann::json::array();
   for (const ExpectationResult& e : r.expectations) {
@@ -193,6 +227,7 @@ nlohmann::json summaryObject(const Scenario& sc, const RunResult& r) {
   }
   if (r.has_teleop) out["teleop"] = teleopJson(sc, r.teleop);
   if (r.has_rccs) out["rccs"] = rccsJson(r);
+  if (r.has_realtime) out["realtime"] = realtimeJson(r);
   return out;
 }
 

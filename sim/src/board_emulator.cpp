@@ -4,8 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <thread>
-#include <vector>
+#include <string>
 
 namespace remedi::sim {
 namespace {
@@ -18,6 +17,42 @@ bool stopRequested(const EmulatorOptions& o, Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count() >= o.duration_s;
   }
   return false;
+}
+
+// What a link start does to the mode the board is in: never more than the watchdog's hold
+// (docs/jointscontroller-protocol.md §6): no drive is enabled by it.
+JointSpaceCommand linkStartMode(JointSpaceCommand c) {
+  switch (c) {
+    case JointSpaceCommand::kTrack:
+    case JointSpaceCommand::kHoming:
+      return JointSpaceCommand::kHold;
+    case JointSpaceCommand::kRelax:
+      return JointSpaceCommand::kDrivesOff;
+    case JointSpaceCommand::kHold:
+    case JointSpaceCommand::kDrivesOff:
+      break;
+  }
+  return c;
+}
+
+std::string u64(std::uint64_t v) {
+  return std::to_string(v);
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", std::isfinite(v) ? v : 0.0);
+  return buf;
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    out += c;
+  }
+  return out + "\"";
 }
 
 }  // namespace
@@ -49,24 +84,32 @@ void BoardEmulator::answer(bool link_start) {
   endpoint_.sendState(state_, link_start);
 }
 
+bool BoardEmulator::sessionOver() const {
+  return options_.once && endpoint_.stats().sessions_ended > 0;
+}
+
 EmulatorReport BoardEmulator::run() {
   report_ = EmulatorReport{};
-  if (!endpoint_.open(options_.endpoint)) {
+  hal::UdpBoardEndpointConfig config = options_.endpoint;
+  config.takeover_idle_ms = options_.lockstep ? options_.lockstep_takeover_ms : 0.0;
+  if (!endpoint_.open(config)) {
     report_.error = std::string(endpoint_.lastError());
     return report_;
   }
+  report_.authenticated = endpoint_.authenticated();
   if (options_.on_listening) options_.on_listening(endpoint_.localAddress().port, options_.user);
   board_.configure();
   board_.activate();
   EmulatorReport r = options_.lockstep ? runLockstep() : runRealtime();
   r.link = endpoint_.stats();
+  r.limits = board_.firmware().commandRejections();
   return r;
 }
 
 EmulatorReport BoardEmulator::runLockstep() {
   const Clock::time_point start = Clock::now();
   hal::ReceivedCommand rx;
-  while (!stopRequested(options_, start)) {
+  while (!stopRequested(options_, start) && !sessionOver()) {
     const auto poll = endpoint_.poll(rx, std::chrono::microseconds(2000));
     if (poll == hal::UdpBoardEndpoint::Poll::kError) {
       report_.error = std::string(endpoint_.lastError());
@@ -74,13 +117,16 @@ EmulatorReport BoardEmulator::runLockstep() {
     }
     if (poll == hal::UdpBoardEndpoint::Poll::kCommand) {
       if (rx.link_start) {
-        answer(true);  // the state as it is: the PC adopts it before its first command
+        // No period runs and no mode changes: the state as it is, which the PC adopts
+        // before its first command (a repeated link start gets the same answer again).
+        answer(true);
         continue;
       }
       last_ = rx.command;
       applyCommand(rx.command);
       ++report_.commands;
       answer(false);
+      if (rx.link_end) endpoint_.endSession();  // the PC's deactivate(): answered, ended
     }
     // Nothing arrived: in lockstep simulated time stands still until the PC speaks, so the
     // arm cannot move; the wall-clock watchdog belongs to the realtime mode. (Running it here
@@ -91,35 +137,33 @@ EmulatorReport BoardEmulator::runLockstep() {
 
 EmulatorReport BoardEmulator::runRealtime() {
   const Clock::time_point start = Clock::now();
-  std::vector<double> lateness_us;
-  lateness_us.reserve(1 << 20);
+  hal::PeriodicPacer pacer(1000000, options_.realtime.spin_us);
+  pacer.setPolicy(hal::applyRealtimePolicy(options_.realtime));
+  report_.policy = pacer.policy();
   hal::ReceivedCommand rx;
-  bool brake_applied = false;
-  Clock::time_point deadline = start;
-  for (std::uint64_t k = 0; !stopRequested(options_, start); ++k) {
-    deadline = start + std::chrono::microseconds(1000 * k);
-    std::this_thread::sleep_until(deadline);
-    const double late = std::chrono::duration<double, std::micro>(Clock::now() - deadline).count();
-    if (lateness_us.size() < lateness_us.capacity()) lateness_us.push_back(late);
-
+  bool brake_applied = false, holding = false;
+  pacer.start();
+  while (!stopRequested(options_, start) && !sessionOver()) {
+    pacer.wait();
     // The newest valid command of this period (older ones are superseded).
-    bool fresh = false, link_start = false;
+    bool fresh = false, link_start = false, link_end = false;
     for (;;) {
       const auto poll = endpoint_.poll(rx);
       if (poll != hal::UdpBoardEndpoint::Poll::kCommand) break;
       if (rx.link_start) {
         link_start = true;
-        last_.c_js = JointSpaceCommand::kHold;
-        last_.q_sd = state_.q_s;
+        last_.c_js = linkStartMode(last_.c_js);  // a link start enables nothing
       } else {
         last_ = rx.command;
         fresh = true;
+        link_end = rx.link_end;
       }
     }
     hal::JointsCommand cmd = last_;
     if (fresh) {
       ++report_.commands;
       brake_applied = false;
+      holding = false;
     } else if (endpoint_.sessionActive() || brake_applied) {
       const hal::WatchdogAction action = watchdog_.action(endpoint_.msSinceLastValidCommand());
       if (action == hal::WatchdogAction::kHold) {
@@ -128,56 +172,98 @@ EmulatorReport BoardEmulator::runRealtime() {
                 ? JointSpaceCommand::kDrivesOff
                 : JointSpaceCommand::kHold;
         ++report_.watchdog_holds;
+        if (!holding) ++report_.watchdog_hold_trips;
+        holding = true;
       } else if (action == hal::WatchdogAction::kBrake) {
         cmd.c_js = JointSpaceCommand::kDrivesOff;
         if (!brake_applied) {
           ++report_.watchdog_brakes;
           endpoint_.endSession();
           brake_applied = true;
+          last_.c_js = JointSpaceCommand::kDrivesOff;  // what the next session finds
         }
       }
     }
     applyCommand(cmd);
     answer(link_start);
-    if (Clock::now() > deadline + std::chrono::microseconds(1000)) ++report_.deadline_misses;
+    if (link_end) {
+      endpoint_.endSession();  // the PC's deactivate(): applied, answered, ended
+      last_.c_js = JointSpaceCommand::kDrivesOff;
+    }
   }
-  if (!lateness_us.empty()) {
-    std::sort(lateness_us.begin(), lateness_us.end());
-    const auto at = [&](double q) {
-      return lateness_us[std::min(
-          lateness_us.size() - 1,
-          static_cast<std::size_t>(q * static_cast<double>(lateness_us.size())))];
-    };
-    report_.jitter_us = {at(0.5), at(0.99), lateness_us.back()};
-  }
+  const hal::RealtimeFigures& f = pacer.figures();
+  report_.deadline_misses = f.deadline_misses;
+  report_.skipped_periods = f.skipped_periods;
+  report_.jitter_us = {1e6 * f.lateness.percentileSeconds(0.5),
+                       1e6 * f.lateness.percentileSeconds(0.99), 1e6 * f.lateness.maxSeconds()};
   return report_;
 }
 
 std::string emulatorReportJson(const EmulatorReport& r, bool lockstep) {
-  char buf[1024];
-  std::snprintf(
-      buf, sizeof buf,
-      "{\"mode\": \"%s\", \"periods\": %llu, \"commands\": %llu, \"watchdog_holds\": %llu, "
-      "\"watchdog_brakes\": %llu, \"deadline_misses\": %llu, \"withheld_states\": %llu, "
-      "\"deadline_miss_ratio\": %.6g, \"jitter_us\": {\"p50\": %.3f, \"p99\": %.3f, "
-      "\"max\": %.3f}, \"link\": {\"received\": %llu, \"accepted\": %llu, "
-      "\"link_starts\": %llu, \"lost\": %llu, \"rejected\": %llu, \"sent\": %llu}, "
-      "\"error\": \"%s\"}",
-      lockstep ? "lockstep" : "realtime", static_cast<unsigned long long>(r.periods),
-      static_cast<unsigned long long>(r.commands),
-      static_cast<unsigned long long>(r.watchdog_holds),
-      static_cast<unsigned long long>(r.watchdog_brakes),
-      static_cast<unsigned long long>(r.deadline_misses),
-      static_cast<unsigned long long>(r.withheld_states),
-      r.periods ? static_cast<double>(r.deadline_misses) / static_cast<double>(r.periods) : 0.0,
-      r.jitter_us.p50, r.jitter_us.p99, r.jitter_us.max,
-      static_cast<unsigned long long>(r.link.received),
-      static_cast<unsigned long long>(r.link.accepted),
-      static_cast<unsigned long long>(r.link.link_starts),
-      static_cast<unsigned long long>(r.link.lost),
-      static_cast<unsigned long long>(r.link.rejected.total()),
-      static_cast<unsigned long long>(r.link.sent), r.error.c_str());
-  return buf;
+  const hal::BoardLinkStats& l = r.link;
+  // Classes of rejection (docs/jointscontroller-protocol.md §7); "limits" are commands the
+  // link accepted and the firmware refused, so that accepted + rejected = received.
+  std::uint64_t malformed = 0, crc = 0, auth = 0, foreign = 0, stale = 0, replay = 0, window = 0;
+  std::string by_reason;
+  for (int i = 0; i < hal::wire::kNumRejectReasons; ++i) {
+    const auto reason = static_cast<hal::wire::RejectReason>(i);
+    const std::uint64_t n = l.rejected[reason];
+    const std::string c = hal::wire::category(reason);
+    (c == "malformed" ? malformed
+     : c == "crc"     ? crc
+     : c == "auth"    ? auth
+     : c == "foreign" ? foreign
+     : c == "stale"   ? stale
+     : c == "replay"  ? replay
+                      : window) += n;
+    by_reason +=
+        (by_reason.empty() ? "" : ", ") + quoted(hal::wire::toString(reason)) + ": " + u64(n);
+  }
+  const std::uint64_t limits = r.limits.total();
+  const std::uint64_t rejected = l.rejected.total() + limits;
+  const std::uint64_t accepted = l.accepted >= limits ? l.accepted - limits : 0;
+  std::string j = "{";
+  j += "\"mode\": " + quoted(lockstep ? "lockstep" : "realtime");
+  j += ", \"authenticated\": " + std::string(r.authenticated ? "true" : "false");
+  j += ", \"received\": " + u64(l.received) + ", \"accepted\": " + u64(accepted);
+  j += ", \"rejected\": {\"total\": " + u64(rejected) + ", \"malformed\": " + u64(malformed) +
+       ", \"crc\": " + u64(crc) + ", \"auth\": " + u64(auth) + ", \"foreign\": " + u64(foreign) +
+       ", \"stale\": " + u64(stale) + ", \"replay\": " + u64(replay) +
+       ", \"window\": " + u64(window) + ", \"limits\": " + u64(limits) + ", \"by_reason\": {" +
+       by_reason + "}}";
+  j += ", \"limits\": {\"position\": " + u64(r.limits.position) +
+       ", \"velocity\": " + u64(r.limits.velocity) + ", \"step\": " + u64(r.limits.step) + "}";
+  j += ", \"sessions_started\": " + u64(l.sessions_started) +
+       ", \"sessions_ended\": " + u64(l.sessions_ended) +
+       ", \"link_starts\": " + u64(l.link_starts);
+  j += ", \"watchdog\": {\"holds\": " + u64(r.watchdog_hold_trips) +
+       ", \"hold_periods\": " + u64(r.watchdog_holds) + ", \"brakes\": " + u64(r.watchdog_brakes) +
+       "}";
+  j += ", \"periods\": " + u64(r.periods) + ", \"commands\": " + u64(r.commands);
+  j += ", \"watchdog_holds\": " + u64(r.watchdog_holds) +
+       ", \"watchdog_brakes\": " + u64(r.watchdog_brakes);
+  j += ", \"withheld_states\": " + u64(r.withheld_states);
+  j += ", \"deadline_misses\": " + u64(r.deadline_misses) +
+       ", \"skipped_periods\": " + u64(r.skipped_periods);
+  j += ", \"deadline_miss_ratio\": " +
+       num(r.periods ? static_cast<double>(r.deadline_misses) / static_cast<double>(r.periods)
+                     : 0.0);
+  j += ", \"jitter_us\": {\"p50\": " + num(r.jitter_us.p50) + ", \"p99\": " + num(r.jitter_us.p99) +
+       ", \"max\": " + num(r.jitter_us.max) + "}";
+  if (!lockstep) {
+    j += ", \"policy\": {\"scheduler\": " + quoted(r.policy.scheduler()) +
+         ", \"priority\": " + std::to_string(r.policy.priority) +
+         ", \"memory_locked\": " + (r.policy.memory_locked ? "true" : "false") +
+         ", \"cpu\": " + std::to_string(r.policy.cpu) +
+         ", \"spin_us\": " + std::to_string(r.policy.spin_us) +
+         ", \"notes\": " + quoted(r.policy.notes) + "}";
+  }
+  j += ", \"link\": {\"received\": " + u64(l.received) + ", \"accepted\": " + u64(l.accepted) +
+       ", \"link_starts\": " + u64(l.link_starts) + ", \"lost\": " + u64(l.lost) +
+       ", \"rejected\": " + u64(l.rejected.total()) + ", \"sent\": " + u64(l.sent) +
+       ", \"send_failures\": " + u64(l.send_failures) + "}";
+  j += ", \"error\": " + quoted(r.error) + "}";
+  return j;
 }
 
 }  // namespace remedi::sim

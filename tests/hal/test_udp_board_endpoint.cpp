@@ -149,6 +149,27 @@ TEST_CASE("UDP board: duplicates, stale, lost and wrapped sequences", "[udp][boa
   CHECK(board.stats().accepted == 7);
 }
 
+TEST_CASE("UDP board: a forward jump of the sequence beyond the window is refused",
+          "[udp][board]") {
+  UdpBoardEndpoint board;
+  REQUIRE(board.open(loopbackConfig()));
+  FakePc pc(boardAddress(board));
+  ReceivedCommand rc;
+  pc.send(0, true);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  pc.send(1);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  // Half the circle ahead (the largest jump serial arithmetic calls "newer"): refused, so
+  // that the PC's next commands are not made stale by it.
+  pc.send(1u + 0x7FFFFFFFu);
+  CHECK(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kNone);
+  pc.send(2);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  CHECK(rc.command.sequence == 2);
+  CHECK(board.stats().rejected[wire::RejectReason::kStale] == 0);
+  CHECK(board.stats().lost == 0);
+}
+
 TEST_CASE("UDP board: foreign senders, garbage and wrong types are dropped and counted",
           "[udp][board]") {
   UdpBoardEndpoint board;
@@ -318,4 +339,195 @@ TEST_CASE("UDP board and client: end-to-end exchange on loopback", "[udp][board]
   CHECK(board.stats().lost == 0);
   CHECK(board.stats().link_starts >= 1);
   CHECK(board.stats().rejected.total() == 0);
+}
+
+// ---- Version 2 sessions and the key (issue 15) -----------------------------------------
+
+namespace {
+
+// A scripted PC speaking version 2: it sends what it is told (session id, nonce, MAC).
+struct FakePcV2 {
+  UdpSocket socket;
+  UdpAddress board;
+  std::array<std::uint8_t, wire::kMaxDatagramSize> tx{}, rx{};
+  const LinkKey* key = nullptr;
+  std::uint64_t tick = 0;
+  std::uint32_t session = 0;  // learnt from the link answer
+
+  explicit FakePcV2(const UdpAddress& board_address, const LinkKey* k = nullptr)
+      : board(board_address), key(k) {
+    std::string error;
+    REQUIRE(socket.open(UdpAddress{kLoopback, 0}, error));
+  }
+  void send(std::uint32_t seq, std::uint8_t flags, std::uint32_t session_id,
+            std::uint32_t nonce = 0, JointSpaceCommand c_js = JointSpaceCommand::kHold) {
+    JointsCommand c;
+    c.sequence = seq;
+    c.c_js = c_js;
+    wire::FrameHeader h;
+    h.flags = flags;
+    h.session = session_id;
+    h.nonce = nonce;
+    h.tick = ++tick;
+    const std::size_t n = wire::encodeCommandFrame(c, h, tx, key);
+    REQUIRE(socket.sendTo(std::span<const std::uint8_t>(tx.data(), n), board));
+  }
+  void link(std::uint32_t nonce) { send(0, wire::link_flags::kLinkStart, 0, nonce); }
+  void command(std::uint32_t seq, std::uint8_t flags = 0) { send(seq, flags, session); }
+  bool receiveState(JointsState& s, wire::FrameInfo& info) {
+    if (!socket.waitReadable(kWait)) return false;
+    std::size_t size = 0;
+    UdpAddress from;
+    if (socket.receiveFrom(rx, size, from) != UdpSocket::Receive::kDatagram) return false;
+    return from == board && size <= rx.size() &&
+           wire::decodeState(std::span<const std::uint8_t>(rx.data(), size), s, &info, key) ==
+               wire::DecodeResult::kOk;
+  }
+};
+
+LinkKey testKey(std::uint8_t fill) {
+  LinkKey k;
+  k.bytes.fill(fill);
+  return k;
+}
+
+}  // namespace
+
+TEST_CASE("UDP board v2: the board chooses the session id - other sessions' datagrams are refused",
+          "[udp][board][session]") {
+  UdpBoardEndpoint board;
+  REQUIRE(board.open(loopbackConfig()));
+  FakePcV2 pc(boardAddress(board));
+  ReceivedCommand rc;
+  pc.link(0xAB);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  REQUIRE(rc.link_start);
+  const std::uint32_t first = board.sessionId();
+  CHECK(first != 0);
+  CHECK(board.sessionVersion() == 2);
+  // The answer carries the new session id and the link start's nonce.
+  REQUIRE(board.sendState(JointsState(), true));
+  JointsState s;
+  wire::FrameInfo info;
+  REQUIRE(pc.receiveState(s, info));
+  CHECK(info.session == first);
+  CHECK(info.nonce == 0xAB);
+  CHECK(info.flags == wire::link_flags::kLinkStart);
+  pc.session = info.session;
+
+  pc.command(1);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  pc.send(2, 0, first ^ 1u);  // a guess one bit off
+  CHECK(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kNone);
+  CHECK(board.stats().rejected[wire::RejectReason::kWrongSession] == 1);
+  // Today's frames (no session id) in a version 2 session: refused too.
+  std::array<std::uint8_t, wire::kCommandSize> v1{};
+  JointsCommand c;
+  c.sequence = 3;
+  wire::encodeCommand(c, 0, v1);
+  REQUIRE(pc.socket.sendTo(v1, pc.board));
+  CHECK(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kNone);
+  CHECK(board.stats().rejected[wire::RejectReason::kWrongSession] == 2);
+
+  // The PC ends the session (its deactivate()); a new one gets a new id, and a datagram of
+  // the old one, however new its sequence, is a replay.
+  pc.command(4, wire::link_flags::kLinkEnd);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  CHECK(rc.link_end);
+  board.endSession();
+  pc.link(0xCD);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  const std::uint32_t second = board.sessionId();
+  CHECK(second != 0);
+  CHECK(second != first);
+  pc.send(100, 0, first);
+  CHECK(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kNone);
+  CHECK(board.stats().rejected[wire::RejectReason::kPreviousSession] == 1);
+  CHECK(board.stats().sessions_started == 2);
+  CHECK(board.stats().sessions_ended == 1);
+}
+
+TEST_CASE("UDP board v2: one session at a time - a repeated link start is answered again",
+          "[udp][board][session]") {
+  UdpBoardEndpoint board;
+  REQUIRE(board.open(loopbackConfig()));
+  FakePcV2 pc(boardAddress(board));
+  ReceivedCommand rc;
+  pc.link(7);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  const std::uint32_t id = board.sessionId();
+  // The PC did not get the answer and repeats its link start: same session, answered again.
+  pc.link(7);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  CHECK(rc.link_start);
+  CHECK(rc.link_repeat);
+  CHECK(board.sessionId() == id);
+  CHECK(board.stats().sessions_started == 1);
+  // Once the session has a command, a link start (even the same one, replayed) is refused.
+  pc.session = id;
+  pc.command(1);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  pc.link(7);
+  pc.link(8);
+  CHECK(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kNone);
+  CHECK(board.stats().rejected[wire::RejectReason::kSessionBusy] == 2);
+  CHECK(board.sessionId() == id);
+}
+
+TEST_CASE("UDP board: an idle session gives way to a new link start only when configured",
+          "[udp][board][session]") {
+  UdpBoardEndpointConfig config = loopbackConfig();
+  config.takeover_idle_ms = 300.0;
+  UdpBoardEndpoint board;
+  REQUIRE(board.open(config));
+  FakePcV2 first(boardAddress(board)), second(boardAddress(board));
+  ReceivedCommand rc;
+  first.link(1);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  first.session = board.sessionId();
+  first.command(1);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  second.link(2);  // at once: the session is in use
+  CHECK(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kNone);
+  CHECK(board.stats().rejected[wire::RejectReason::kForeignPeer] == 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  second.link(3);  // the first PC has been silent for 400 ms > 300 ms
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  CHECK(board.peer() == second.socket.localAddress());
+  CHECK(board.stats().sessions_ended == 1);
+  first.command(2);  // the old session's PC is now a stranger
+  CHECK(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kNone);
+  CHECK(board.stats().rejected[wire::RejectReason::kForeignPeer] == 2);
+}
+
+TEST_CASE("UDP board with a key: only datagrams with its MAC are obeyed", "[udp][board][auth]") {
+  UdpBoardEndpointConfig config = loopbackConfig();
+  config.key = testKey(0x5A);
+  UdpBoardEndpoint board;
+  REQUIRE(board.open(config));
+  CHECK(board.authenticated());
+  const LinkKey wrong = testKey(0x5B);
+  FakePcV2 stranger(boardAddress(board), &wrong), unsigned_pc(boardAddress(board));
+  ReceivedCommand rc;
+  stranger.link(1);
+  unsigned_pc.link(2);
+  FakePc v1(boardAddress(board));
+  v1.send(3, true);
+  CHECK(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kNone);
+  CHECK(board.stats().rejected[wire::RejectReason::kBadAuth] == 3);
+  CHECK_FALSE(board.sessionActive());
+
+  const LinkKey right = testKey(0x5A);
+  FakePcV2 pc(boardAddress(board), &right);
+  pc.link(4);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  REQUIRE(board.sendState(JointsState(), true));
+  JointsState s;
+  wire::FrameInfo info;
+  REQUIRE(pc.receiveState(s, info));  // the state carries the MAC too
+  CHECK((info.flags & wire::link_flags::kAuthenticated) != 0);
+  pc.session = info.session;
+  pc.command(1);
+  REQUIRE(board.poll(rc, kWait) == UdpBoardEndpoint::Poll::kCommand);
+  CHECK(rc.command.sequence == 1);
 }

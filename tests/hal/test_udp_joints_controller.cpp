@@ -27,10 +27,14 @@ namespace {
 constexpr std::uint32_t kLoopback = 0x7F000001u;
 
 // Answers each valid command with one state echoing it: q_s = q_sd, dq_s = dq_ff, and the
-// link-start flag on answers to link starts. Loss, garbage and silence are scripted.
+// link-start flag on answers to link starts, in the version of the command (version 2: the
+// session id it gave at the link start, the link nonce echoed; a MAC with a key). Loss,
+// garbage and silence are scripted.
 class FakeBoard {
  public:
-  FakeBoard() {
+  explicit FakeBoard(const LinkKey* key = nullptr) {
+    if (key != nullptr) key_ = *key;
+    has_key_ = key != nullptr;
     std::string error;
     REQUIRE(socket_.open(UdpAddress{kLoopback, 0}, error));
     thread_ = std::thread([this] { run(); });
@@ -48,6 +52,10 @@ class FakeBoard {
   std::atomic<std::uint32_t> slow_first{1}, slow_last{0};  // answers these commands late
   std::atomic<int> slow_ms{0};                             // ... by this long [ms]
   std::atomic<std::uint64_t> dropped{0}, garbage_sent{0}, commands{0}, link_starts{0};
+  std::atomic<std::uint32_t> session{0x5E551011u};  // the session id its link starts give
+  std::atomic<bool> wrong_session{false};           // states carry another session id
+  std::atomic<bool> wrong_nonce{false};             // link answers carry another nonce
+  std::atomic<std::uint64_t> link_ends{0};          // commands flagged link end
 
  private:
   bool shouldDrop(std::uint32_t seq) const {
@@ -79,12 +87,13 @@ class FakeBoard {
         JointsCommand c;
         wire::FrameInfo info;
         if (size > rx_.size() ||
-            wire::decodeCommand(std::span<const std::uint8_t>(rx_.data(), size), c, &info) !=
-                wire::DecodeResult::kOk) {
+            wire::decodeCommand(std::span<const std::uint8_t>(rx_.data(), size), c, &info,
+                                has_key_ ? &key_ : nullptr) != wire::DecodeResult::kOk) {
           continue;
         }
         const bool link = (info.flags & wire::link_flags::kLinkStart) != 0;
         link ? ++link_starts : ++commands;
+        if ((info.flags & wire::link_flags::kLinkEnd) != 0) ++link_ends;
         if (silent) continue;
         if (!link && shouldDrop(c.sequence)) {
           ++dropped;
@@ -100,9 +109,19 @@ class FakeBoard {
         state_.q_s = c.q_sd;
         state_.dq_s = c.dq_ff;
         state_.ft.counter = static_cast<std::uint32_t>(tick_);
-        wire::encodeState(state_, state_sequence_++, state_bytes_,
-                          link ? wire::link_flags::kLinkStart : std::uint8_t{0});
-        socket_.sendTo(state_bytes_, from);
+        if (info.version == wire::kVersion1) {
+          wire::encodeState(state_, state_sequence_++, state_bytes_,
+                            link ? wire::link_flags::kLinkStart : std::uint8_t{0});
+          socket_.sendTo(state_bytes_, from);
+        } else {
+          wire::FrameHeader h;
+          h.flags = link ? wire::link_flags::kLinkStart : std::uint8_t{0};
+          h.session = wrong_session ? session.load() + 1u : session.load();
+          h.nonce = link ? (wrong_nonce ? info.nonce + 1u : info.nonce) : 0u;
+          const std::size_t n = wire::encodeStateFrame(state_, state_sequence_++, h, frame_,
+                                                       has_key_ ? &key_ : nullptr);
+          socket_.sendTo(std::span<const std::uint8_t>(frame_.data(), n), from);
+        }
       }
     }
   }
@@ -112,6 +131,9 @@ class FakeBoard {
   std::atomic<bool> stop_{false};
   std::array<std::uint8_t, wire::kMaxDatagramSize> rx_{};
   std::array<std::uint8_t, wire::kStateSize> state_bytes_{};
+  std::array<std::uint8_t, wire::kMaxDatagramSize> frame_{};
+  LinkKey key_;
+  bool has_key_ = false;
   JointsState state_;
   std::uint64_t tick_ = 0;
   std::uint32_t state_sequence_ = 0;
@@ -462,4 +484,130 @@ TEST_CASE("UDP client in lockstep: an echo that never comes breaks the lockstep,
   CHECK(invalid.configure() == HalStatus::kError);
   CHECK(std::string(invalid.lastError()) ==
         "udp config: lockstep_timeout_ms: expected 0..600000, got -1");
+}
+
+// ---- Version 2 sessions, the key, link supervision (issue 15) --------------------------
+
+TEST_CASE("UDP client v2: the session id comes from the answer to its own link start",
+          "[udp][session]") {
+  FakeBoard board;
+  SECTION("an answer with another nonce is not taken") {
+    board.wrong_nonce = true;
+    UdpJointsControllerConfig c = configFor(board, 0);
+    c.activate_timeout_ms = 100;
+    UdpJointsController pc(c);
+    REQUIRE(pc.configure() == HalStatus::kOk);
+    CHECK(pc.activate() == HalStatus::kError);
+    CHECK(pc.stats().rejected[wire::RejectReason::kWrongSession] >= 1);
+  }
+  SECTION("states of another session are refused") {
+    UdpJointsController pc(configFor(board, 200000));
+    REQUIRE(pc.configure() == HalStatus::kOk);
+    REQUIRE(pc.activate() == HalStatus::kOk);
+    CHECK(pc.sessionId() == 0x5E551011u);
+    JointsState s;
+    REQUIRE(pc.read(s) == HalStatus::kOk);
+    REQUIRE(pc.write(commandFor(1)) == HalStatus::kOk);
+    REQUIRE(pc.read(s) == HalStatus::kOk);
+    board.wrong_session = true;
+    REQUIRE(pc.write(commandFor(2)) == HalStatus::kOk);
+    CHECK(pc.read(s) == HalStatus::kNoNewData);  // waited 200 ms: the state came, refused
+    CHECK(pc.stats().rejected[wire::RejectReason::kWrongSession] == 1);
+    CHECK(s.sequence_echo == 1);
+  }
+}
+
+TEST_CASE(
+    "UDP client v2: deactivate() ends the session with a link end - activate() again "
+    "ends a session still open first",
+    "[udp][session]") {
+  FakeBoard board;
+  UdpJointsController pc(configFor(board, 200000));
+  REQUIRE(pc.configure() == HalStatus::kOk);
+  REQUIRE(pc.activate() == HalStatus::kOk);
+  REQUIRE(pc.activate() == HalStatus::kOk);  // a re-link without deactivate()
+  REQUIRE(pc.deactivate() == HalStatus::kOk);
+  for (int i = 0; i < 200 && board.link_ends.load() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  CHECK(board.link_ends == 2);
+  CHECK(board.link_starts == 2);
+}
+
+TEST_CASE("UDP client: a board of version 1 is still served", "[udp]") {
+  FakeBoard board;  // answers in the version of the command
+  UdpJointsControllerConfig c = configFor(board, 200000);
+  c.protocol_version = 1;
+  UdpJointsController pc(c);
+  REQUIRE(pc.configure() == HalStatus::kOk);
+  REQUIRE(pc.activate() == HalStatus::kOk);
+  CHECK(pc.sessionId() == 0);
+  JointsState s;
+  REQUIRE(pc.read(s) == HalStatus::kOk);
+  for (std::uint32_t seq = 1; seq <= 20; ++seq) {
+    REQUIRE(pc.write(commandFor(seq)) == HalStatus::kOk);
+    REQUIRE(pc.read(s) == HalStatus::kOk);
+    CHECK(s.sequence_echo == seq);
+  }
+  c.key = LinkKey();
+  UdpJointsController keyed_v1(c);
+  CHECK(keyed_v1.configure() == HalStatus::kError);
+  CHECK(std::string(keyed_v1.lastError()).find("version 1 has no MAC") != std::string::npos);
+}
+
+TEST_CASE("UDP client with a key: links with the same key only", "[udp][auth]") {
+  LinkKey key;
+  key.bytes.fill(0x42);
+  FakeBoard board(&key);
+  SECTION("the same key") {
+    UdpJointsControllerConfig c = configFor(board, 200000);
+    c.key = key;
+    UdpJointsController pc(c);
+    REQUIRE(pc.configure() == HalStatus::kOk);
+    REQUIRE(pc.activate() == HalStatus::kOk);
+    JointsState s;
+    REQUIRE(pc.read(s) == HalStatus::kOk);
+    for (std::uint32_t seq = 1; seq <= 20; ++seq) {
+      REQUIRE(pc.write(commandFor(seq)) == HalStatus::kOk);
+      REQUIRE(pc.read(s) == HalStatus::kOk);
+    }
+    CHECK(pc.stats().rejected.total() == 0);
+  }
+  SECTION("another key, or none: the board does not answer") {
+    UdpJointsControllerConfig c = configFor(board, 0);
+    c.activate_timeout_ms = 100;
+    LinkKey other = key;
+    other.bytes[0] ^= 1u;
+    c.key = other;
+    UdpJointsController pc(c);
+    REQUIRE(pc.configure() == HalStatus::kOk);
+    CHECK(pc.activate() == HalStatus::kError);
+    c.key.reset();
+    UdpJointsController plain(c);
+    REQUIRE(plain.configure() == HalStatus::kOk);
+    CHECK(plain.activate() == HalStatus::kError);
+    CHECK(board.commands == 0);
+  }
+}
+
+TEST_CASE("UDP client: link supervision counts the longest run of ticks without a state", "[udp]") {
+  FakeBoard board;
+  board.drop_first = 11;
+  board.drop_last = 17;  // 7 states in a row never sent
+  UdpJointsControllerConfig c = configFor(board, 20000);
+  c.state_timeout_ms = 8;  // 7 missing states are tolerated, 8 would not be
+  UdpJointsController pc(c);
+  REQUIRE(pc.configure() == HalStatus::kOk);
+  REQUIRE(pc.activate() == HalStatus::kOk);
+  JointsState s;
+  REQUIRE(pc.read(s) == HalStatus::kOk);
+  for (std::uint32_t seq = 1; seq <= 40; ++seq) {
+    REQUIRE(pc.write(commandFor(seq)) == HalStatus::kOk);
+    const HalStatus h = pc.read(s);
+    INFO("command " << seq);
+    REQUIRE((h == HalStatus::kOk || h == HalStatus::kNoNewData));
+  }
+  CHECK(pc.stats().max_ticks_without_state == 7);
+  CHECK(pc.stats().timeouts == 0);
+  CHECK(pc.stats().max_fresh_gap_s > 0.0);
 }

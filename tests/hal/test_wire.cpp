@@ -110,7 +110,7 @@ TEST_CASE("Commands round-trip bit-exactly", "[wire]") {
   for (int n = 0; n < 2000; ++n) {
     const JointsCommand in = randomCommand(rng);
     const std::uint64_t tick = rng();
-    const std::uint8_t flags = static_cast<std::uint8_t>(rng() & link_flags::kKnown);
+    const std::uint8_t flags = static_cast<std::uint8_t>(rng() & link_flags::kKnownV1);
     REQUIRE(encodeCommand(in, tick, bytes, flags) == kCommandSize);
     JointsCommand out;
     FrameInfo info;
@@ -228,9 +228,13 @@ TEST_CASE("Magic, version and type are checked", "[wire]") {
   reseal(bad);
   CHECK(decodeCommand(bad, cmd) == DecodeResult::kBadMagic);
   bad = c;
-  bad[4] = 2;  // version 2
+  bad[4] = 3;  // version 3
   reseal(bad);
   CHECK(decodeCommand(bad, cmd) == DecodeResult::kBadVersion);
+  bad = c;
+  bad[4] = 2;  // version 2 with the size of version 1
+  reseal(bad);
+  CHECK(decodeCommand(bad, cmd) == DecodeResult::kWrongSize);
   for (std::uint8_t type : std::array<std::uint8_t, 3>{0, 3, 255}) {
     bad = c;
     bad[6] = type;
@@ -435,4 +439,160 @@ TEST_CASE("The fuzzer's seeds, encoded independently in Python, decode as docume
   CHECK(s.tau_d[6] == 1.5 * 6);
   CHECK(s.ft.wrench_ft[5] == 0.3);
   CHECK(s.joint_flags[6] == 5);
+}
+
+// ---- Version 2: session id, link nonce, the optional MAC (issue 15) ---------------------
+
+namespace {
+
+// A seed of fuzz/seeds/ without its mode byte.
+std::vector<std::uint8_t> seed(const char* name) {
+  std::ifstream f(std::string(REMEDI_TEST_ROOT) + "/fuzz/seeds/" + name, std::ios::binary);
+  REQUIRE(f.good());
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)),
+                                  std::istreambuf_iterator<char>());
+  REQUIRE(bytes.size() > 1);
+  return std::vector<std::uint8_t>(bytes.begin() + 1, bytes.end());
+}
+
+// The key the *_mac seeds were made with, in Python (bytes 0, 1, ..., 31).
+LinkKey seedKey() {
+  LinkKey k;
+  for (std::size_t i = 0; i < k.bytes.size(); ++i) k.bytes[i] = static_cast<std::uint8_t>(i);
+  return k;
+}
+
+void resealCrc(std::vector<std::uint8_t>& b, std::size_t base) {
+  const std::uint32_t c = crc32(std::span<const std::uint8_t>(b.data(), base - kCrcSize));
+  for (std::size_t i = 0; i < 4; ++i)
+    b[base - kCrcSize + i] = static_cast<std::uint8_t>(c >> (8 * i));
+}
+
+}  // namespace
+
+TEST_CASE("Version 2 seeds, encoded independently in Python, decode as documented", "[wire]") {
+  JointsCommand c;
+  FrameInfo info;
+  const auto track = seed("command_track_v2");
+  REQUIRE(track.size() == kCommandSizeV2);
+  REQUIRE(decodeCommand(track, c, &info) == DecodeResult::kOk);
+  CHECK(info.version == 2);
+  CHECK(info.session == 0x5E551011u);
+  CHECK(info.nonce == 0);
+  CHECK(info.tick == 1000);
+  CHECK(c.sequence == 5);
+  CHECK(c.c_js == JointSpaceCommand::kTrack);
+  CHECK(c.q_sd[6] == 0.1 * 6);
+  const auto link = seed("command_link_start_v2");
+  REQUIRE(decodeCommand(link, c, &info) == DecodeResult::kOk);
+  CHECK(info.flags == link_flags::kLinkStart);
+  CHECK(info.session == 0);
+  CHECK(info.nonce == 0xC0FFEE01u);
+  JointsState s;
+  const auto answer = seed("state_link_answer_v2");
+  REQUIRE(answer.size() == kStateSizeV2);
+  REQUIRE(decodeState(answer, s, &info) == DecodeResult::kOk);
+  CHECK(info.flags == link_flags::kLinkStart);
+  CHECK(info.session == 0x5E551011u);
+  CHECK(info.nonce == 0xC0FFEE01u);
+  CHECK(s.sequence_echo == 5);
+  CHECK(s.board_tick == 123456);
+  CHECK(s.joint_flags[6] == 5);
+}
+
+TEST_CASE("Version 2 frames round-trip, with and without a MAC", "[wire]") {
+  std::mt19937_64 rng(21);
+  const LinkKey key = seedKey();
+  for (int i = 0; i < 500; ++i) {
+    const bool mac = i % 2 == 0;
+    const JointsCommand c = randomCommand(rng);
+    FrameHeader h;
+    h.flags = static_cast<std::uint8_t>(rng() & (link_flags::kLinkStart | link_flags::kLinkEnd));
+    h.session = static_cast<std::uint32_t>(rng());
+    h.nonce = static_cast<std::uint32_t>(rng());
+    h.tick = rng();
+    std::array<std::uint8_t, kMaxDatagramSize> out{};
+    const std::size_t n = encodeCommandFrame(c, h, out, mac ? &key : nullptr);
+    REQUIRE(n == (mac ? kCommandSizeV2Auth : kCommandSizeV2));
+    JointsCommand back;
+    FrameInfo info;
+    REQUIRE(decodeCommand(std::span<const std::uint8_t>(out.data(), n), back, &info,
+                          mac ? &key : nullptr) == DecodeResult::kOk);
+    CHECK(bitEqual(back.q_sd, c.q_sd));
+    CHECK(back.sequence == c.sequence);
+    CHECK(info.session == h.session);
+    CHECK(info.nonce == h.nonce);
+    CHECK(info.tick == h.tick);
+    CHECK(info.flags == (mac ? (h.flags | link_flags::kAuthenticated) : h.flags));
+
+    const JointsState st = randomState(rng);
+    const std::size_t m =
+        encodeStateFrame(st, static_cast<std::uint32_t>(i), h, out, mac ? &key : nullptr);
+    REQUIRE(m == (mac ? kStateSizeV2Auth : kStateSizeV2));
+    JointsState sback;
+    REQUIRE(decodeState(std::span<const std::uint8_t>(out.data(), m), sback, &info,
+                        mac ? &key : nullptr) == DecodeResult::kOk);
+    CHECK(bitEqual(sback.q_s, st.q_s));
+    CHECK(info.session == h.session);
+    CHECK(info.sequence == static_cast<std::uint32_t>(i));
+  }
+}
+
+TEST_CASE("The MAC: Python's HMAC-SHA512-256 validates - no MAC, a wrong key or a change fail",
+          "[wire][auth]") {
+  const LinkKey key = seedKey();
+  LinkKey other = key;
+  other.bytes[31] ^= 1u;
+  JointsCommand c;
+  JointsState s;
+  const auto cmd = seed("command_track_v2_mac");
+  const auto state = seed("state_hold_v2_mac");
+  REQUIRE(cmd.size() == kCommandSizeV2Auth);
+  REQUIRE(state.size() == kStateSizeV2Auth);
+  CHECK(decodeCommand(cmd, c, nullptr, &key) == DecodeResult::kOk);
+  CHECK(c.sequence == 5);
+  CHECK(decodeState(state, s, nullptr, &key) == DecodeResult::kOk);
+  CHECK(s.ft.counter == 78);
+  // Another key; no key at all (a MAC that cannot be checked); a frame without a MAC.
+  CHECK(decodeCommand(cmd, c, nullptr, &other) == DecodeResult::kBadAuth);
+  CHECK(decodeCommand(cmd, c) == DecodeResult::kBadAuth);
+  CHECK(decodeState(state, s, nullptr, &other) == DecodeResult::kBadAuth);
+  CHECK(decodeCommand(seed("command_track_v2"), c, nullptr, &key) == DecodeResult::kBadAuth);
+  std::array<std::uint8_t, kCommandSize> v1{};
+  encodeCommand(JointsCommand(), 0, v1);
+  CHECK(decodeCommand(v1, c, nullptr, &key) == DecodeResult::kBadAuth);
+  // Any byte changed before the MAC, with a correct CRC again (what a forger can do), and
+  // any byte of the MAC itself.
+  for (std::size_t at = 8; at < kCommandSizeV2Auth; ++at) {
+    if (at == offset::kFlags || (at >= offset::kCmdCrcV2 && at < kCommandSizeV2)) continue;
+    auto bad = cmd;
+    bad[at] ^= 0x01;
+    if (at < kCommandSizeV2) resealCrc(bad, kCommandSizeV2);
+    INFO("byte " << at);
+    CHECK(decodeCommand(bad, c, nullptr, &key) == DecodeResult::kBadAuth);
+  }
+  // A datagram whose session id or sequence was changed is not authentic: both are covered.
+  auto moved = state;
+  moved[offset::kSession] ^= 0x80;
+  resealCrc(moved, kStateSizeV2);
+  CHECK(decodeState(moved, s, nullptr, &key) == DecodeResult::kBadAuth);
+}
+
+TEST_CASE("The sequence filter refuses forward jumps beyond its window", "[wire][sequence]") {
+  SequenceFilter f(1000);
+  RejectCounters rejects;
+  CHECK(f.accept(10, &rejects) == SequenceVerdict::kAccept);
+  CHECK(f.accept(1010, &rejects) == SequenceVerdict::kAccept);  // exactly the window
+  CHECK(f.lastGap() == 999);
+  CHECK(f.accept(2011, &rejects) == SequenceVerdict::kWindow);
+  CHECK(f.accept(1010u + 0x7FFFFFFFu, &rejects) == SequenceVerdict::kWindow);
+  CHECK(f.accept(1011, &rejects) == SequenceVerdict::kAccept);  // the window did not move
+  CHECK(rejects[RejectReason::kWindow] == 2);
+  CHECK(std::string(toString(RejectReason::kWindow)) == "window");
+  CHECK(std::string(category(RejectReason::kPreviousSession)) == "replay");
+  CHECK(std::string(category(RejectReason::kDuplicate)) == "replay");
+  CHECK(std::string(category(RejectReason::kWrongSession)) == "foreign");
+  CHECK(std::string(category(RejectReason::kBadAuth)) == "auth");
+  CHECK(std::string(category(RejectReason::kBadCrc)) == "crc");
+  CHECK(std::string(category(RejectReason::kBadVersion)) == "malformed");
 }

@@ -50,6 +50,10 @@ struct UdpLinkStats {
   std::uint64_t no_new_data = 0;    ///< read() calls that found no new valid state
   std::uint64_t timeouts = 0;       ///< times the state timeout tripped
   RttHistogram rtt;                 ///< send of a command -> receipt of its echoing state
+  /// Link supervision: the most consecutive read() calls without a new state.
+  std::uint64_t max_ticks_without_state = 0;
+  /// The longest wall time between two read() calls that returned a new state [s].
+  double max_fresh_gap_s = 0.0;
 };
 
 }  // namespace remedi::hal

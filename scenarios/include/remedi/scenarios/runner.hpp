@@ -22,6 +22,7 @@
 
 #include "remedi/controller/kinematics.hpp"
 #include "remedi/hal/joints_controller.hpp"
+#include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_link_stats.hpp"
 #include "remedi/scenarios/expectation.hpp"
 #include "remedi/scenarios/log.hpp"
@@ -77,6 +78,9 @@ const char* toString(PlantSide::Divergence d);
 struct RunOptions {
   std::string out_dir;
   bool realtime = false;  ///< pace ticks to the wall clock (sleep_until on a 1 ms grid)
+  /// With realtime: paces the ticks instead (clock_nanosleep + spin, overruns counted and
+  /// skipped); its figures go into summary.json "realtime". Owned by the caller.
+  hal::PeriodicPacer* pacer = nullptr;
   /// Called every 100 ticks with (sim time [s], duration [s], wall time [s]).
   std::function<void(double, double, double)> progress;
   const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT) to end the run early
@@ -147,7 +151,10 @@ struct RunResult {
   bool lockstep_broken = false;
   std::string lockstep_error;  ///< RunOptions::hal_error_text() when broken
   bool has_link = false;
-  hal::UdpLinkStats link;  ///< with has_link: RunOptions::link_stats at the end
+  hal::UdpLinkStats link;         ///< with has_link: RunOptions::link_stats at the end
+  bool has_realtime = false;      ///< RunOptions::pacer: summary.json "realtime"
+  hal::RealtimeFigures realtime;  ///< with has_realtime
+  hal::RealtimePolicy realtime_policy;
   bool has_teleop = false;
   TeleopMetrics teleop;   ///< with has_teleop (a master: section): summary.json "teleop"
   bool has_rccs = false;  ///< the arm manager ran: summary.json "rccs"

@@ -4,9 +4,11 @@
 //
 // Lockstep: one board period per valid command (the plant steps only when the PC speaks):
 // deterministic, for CI; a silent PC freezes simulated time, so nothing moves. Realtime: a
-// 1 kHz loop on the wall clock that applies the newest command each period, runs the
-// board-side watchdog (hold after N1 ms, drives off and brakes after N2 ms) when the PC
-// falls silent, and measures its own timing.
+// 1 kHz loop on the wall clock (hal::PeriodicPacer) that applies the newest command each
+// period, runs the board-side watchdog (hold after N1 ms, drives off and brakes after N2
+// ms) when the PC falls silent, and measures its own timing. In both, a link start never
+// enables a drive, and one session follows another (the PC's link end, the watchdog's
+// brake, or in lockstep an idle session taken over, end one).
 #pragma once
 
 #include <atomic>
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_board_endpoint.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
 
@@ -25,6 +28,13 @@ struct EmulatorOptions {
   double hold_after_ms = hal::BoardWatchdog::kDefaultHoldAfterMs;    ///< N1 [ms]
   double brake_after_ms = hal::BoardWatchdog::kDefaultBrakeAfterMs;  ///< N2 [ms]
   double duration_s = 0.0;  ///< stop after this much wall time; 0 = until `stop`
+  /// Stop once the first session has ended (the PC's link end, a watchdog brake, a takeover).
+  bool once = false;
+  /// Lockstep: a session silent this long gives way to another PC's link start (the
+  /// watchdog, which would end it in real time, does not run in lockstep) [ms].
+  double lockstep_takeover_ms = 500.0;
+  /// Realtime: the scheduling asked for (none by default: the CLI asks for SCHED_FIFO).
+  hal::RealtimeOptions realtime{0, false, -1, 50};
   /// A stall on the link, for tests: the board keeps running (applies commands, steps the
   /// plant, runs its watchdog) but does not send the states of the session's periods
   /// `at` ... `at` + `count` - 1, counted from 1 = the first period after the link start
@@ -46,13 +56,18 @@ struct TimingFigures {
 };
 
 struct EmulatorReport {
-  std::uint64_t periods = 0;          ///< board periods run (plant steps)
-  std::uint64_t commands = 0;         ///< valid commands applied
-  std::uint64_t watchdog_holds = 0;   ///< periods run in watchdog Hold
-  std::uint64_t watchdog_brakes = 0;  ///< times the watchdog braked and ended the session
-  std::uint64_t deadline_misses = 0;  ///< realtime: periods that ended after their deadline
-  std::uint64_t withheld_states = 0;  ///< states not sent (EmulatorOptions::withhold_states)
-  TimingFigures jitter_us;            ///< realtime: period start lateness
+  std::uint64_t periods = 0;              ///< board periods run (plant steps)
+  std::uint64_t commands = 0;             ///< valid commands applied
+  std::uint64_t watchdog_holds = 0;       ///< periods run in watchdog Hold
+  std::uint64_t watchdog_hold_trips = 0;  ///< times the watchdog began a hold
+  std::uint64_t watchdog_brakes = 0;      ///< times the watchdog braked and ended the session
+  std::uint64_t deadline_misses = 0;      ///< realtime: periods that ended after their deadline
+  std::uint64_t skipped_periods = 0;      ///< realtime: deadlines an overrun swallowed
+  std::uint64_t withheld_states = 0;      ///< states not sent (EmulatorOptions::withhold_states)
+  TimingFigures jitter_us;                ///< realtime: period start lateness
+  hal::RealtimePolicy policy;             ///< realtime: what the kernel granted
+  CommandRejections limits;               ///< commands the firmware refused (limits)
+  bool authenticated = false;             ///< a key was configured
   hal::BoardLinkStats link;
   std::string error;  ///< non-empty when the emulator stopped on an error
 };
@@ -68,6 +83,7 @@ class BoardEmulator {
   void applyCommand(const hal::JointsCommand& cmd);
   void answer(bool link_start);
   bool withheld(std::uint64_t session_period) const;
+  bool sessionOver() const;
   EmulatorReport runLockstep();
   EmulatorReport runRealtime();
 
@@ -81,7 +97,9 @@ class BoardEmulator {
   std::uint64_t session_period_ = 0;  // periods since the last link start
 };
 
-/// The emulator report as JSON (printed by `remedi emulate` when it ends).
+/// The emulator report as JSON (printed by `remedi emulate` when it ends, and written by
+/// `--stats FILE`): what it received, accepted and rejected by class and by reason, the
+/// sessions, the watchdog's trips, the firmware's refusals, the real-time figures.
 std::string emulatorReportJson(const EmulatorReport& r, bool lockstep);
 
 }  // namespace remedi::sim
