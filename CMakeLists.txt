@@ -48,6 +48,7 @@ add_subdirectory(controller)
 add_subdirectory(hal)
 add_subdirectory(sim)
 add_subdirectory(scenarios)
+add_subdirectory(report)
 add_subdirectory(apps)
 add_subdirectory(fuzz)
 

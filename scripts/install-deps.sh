@@ -20,6 +20,8 @@ packages=(
   nlohmann-json3-dev     # summary.json and the JSON printed by remedi fk
   ffmpeg                 # H.264 video encoding
   clang libclang-rt-14-dev  # libFuzzer target of the wire protocol (scripts/fuzz.sh)
+  libjs-dygraphs libjs-three  # the run report's plots and 3D replay, inlined (docs/report.md)
+  chromium               # the report's tests open it headless (and scripts/report-screenshot.sh)
 )
 
 missing=()

@@ -31,6 +31,9 @@ function(remedi_test_folder folder)
       "-DPREFIX=${folder}:" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_registered.cmake)
 endfunction()
 
-foreach(folder controller hal sim scenarios apps)
+foreach(folder controller hal sim scenarios apps report)
   remedi_test_folder(${folder})
 endforeach()
+# The report's tests call its down-sampler and decode the browser's PNG screenshots.
+find_package(PNG REQUIRED)
+target_link_libraries(remedi_tests_report PRIVATE remedi::report PNG::PNG)

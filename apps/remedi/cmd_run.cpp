@@ -23,6 +23,7 @@
 #include "remedi/scenarios/runner.hpp"
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
+#include "report_command.hpp"
 
 namespace remedi::app {
 namespace {
@@ -253,6 +254,7 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
   cmd->add_option("--fps", opt->fps, "video frame rate [1/s]")
       ->capture_default_str()
       ->check(CLI::Range(1, 120));
+  addNoReportFlag(*cmd);
   cmd->callback([&global, &selected, opt] {
     selected = [&global, opt]() -> int {
       hal::UdpJointsControllerConfig udp;
@@ -327,7 +329,8 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       signals.reset();
       bar->clear();
       report(sc, r, dir, opt->quiet);
-      if (!r.output_errors.empty()) return kExitIoError;
+      const bool report_ok = writeRunReport(global, dir, opt->quiet);  // DIR/report.html
+      if (!r.output_errors.empty() || !report_ok) return kExitIoError;
       return r.passed ? kExitOk : kExitFailed;
     };
   });

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "report_command.hpp"
 #include "remedi/scenarios/output_files.hpp"
 
 namespace {
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
   addRunCommand(app, global, selected);
   addEmulateCommand(app, global, selected);
   addSnapshotCommand(app, global, selected);
+  addReportCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);
