@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <tuple>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "focus.hpp"
 #include "page.hpp"
@@ -251,7 +251,10 @@ ReportInfo writeReport(const ReportOptions& options) {
   const int B = std::max(1, options.buckets);
   std::vector<std::vector<M4Downsampler>> ds(plots.size());
   for (std::size_t p = 0; p < plots.size(); ++p) {
-    for (std::size_t s = 0; s < plots[p].series.size(); ++s) ds[p].emplace_back(0, t_end_ms, B);
+    const int buckets = plots[p].group.empty() ? B : std::max(1, B / 2);
+    for (std::size_t s = 0; s < plots[p].series.size(); ++s) {
+      ds[p].emplace_back(0, t_end_ms, buckets);
+    }
   }
   std::array<int, 7> qcol{};
   for (std::size_t i = 0; i < 7; ++i) qcol[i] = log.column("q" + std::to_string(i + 1));
@@ -313,6 +316,7 @@ ReportInfo writeReport(const ReportOptions& options) {
                       {"series", series},
                       {"lines", lines},
                       {"fit_lines", plots[p].fit_lines},
+                      {"buckets", plots[p].group.empty() ? B : std::max(1, B / 2)},
                       {"points", points}});
     info.points += points;
     addPanel(plots[p].panel);

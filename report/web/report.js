@@ -162,10 +162,11 @@
     box.appendChild(el('div', { cls: 'ptitle' }, [el('span', { text: plot.title }), el('span', { text: '[' + plot.unit + ']' })]));
     var legend = el('div', { cls: 'legend' });
     var graph = el('div', { cls: 'graph' });
-    var wrap = el('div', { cls: 'gwrap' }, [graph]);
+    var wrap = sizedWrap(graph, widthOf(), height);
     box.appendChild(legend);
     box.appendChild(wrap);
     parent.appendChild(box);
+    plot.decoded = dec;
     var series = {};
     plot.series.forEach(function (s) {
       series[s.label] = { color: s.color, strokePattern: s.dashed ? dashed : null };
@@ -178,6 +179,7 @@
     if (!isFinite(lo)) { lo = -1; hi = 1; }
     if (hi - lo < 1e-9) { lo -= 0.5 + Math.abs(lo) * 0.05; hi += 0.5 + Math.abs(hi) * 0.05; }
     var pad = (hi - lo) * 0.06;
+    pendingGraphs.push(function () {
     var g = new Dygraph(graph, rowsOf(dec), commonOptions({
       labels: ['t'].concat(plot.series.map(function (s) { return s.label; })),
       series: series,
@@ -200,9 +202,19 @@
       }
     }));
     attach(g, wrap, widthOf);
-    plot.decoded = dec;
+    });
     return box;
   }
+  // The graphs are made once every panel is in place, each in a box of fixed size that
+  // contains its layout: making one lays out only that box, not the whole page again.
+  var pendingGraphs = [];
+  function sizedWrap(graph, w, h) {
+    var wrap = el('div', { cls: 'gwrap' }, [graph]);
+    wrap.style.width = w + 'px';
+    wrap.style.height = h + 'px';
+    return wrap;
+  }
+  function makePendingGraphs() { pendingGraphs.forEach(function (f) { f(); }); pendingGraphs = []; }
   function shadeSelection(ctx, area, g) {
     if (!S.selected) return;
     var a = g.toDomXCoord(S.selected.from), b = g.toDomXCoord(S.selected.to);
@@ -305,14 +317,13 @@
     Array.prototype.forEach.call(document.querySelectorAll('#expectations tr.selected'), function (r) { r.classList.remove('selected'); });
     tr.classList.add('selected');
     S.selected = { from: e.from, to: e.to, passed: e.passed };
-    if (e.focus !== null) {
-      if (zoom) {
-        var w = Math.max(1, 0.1 * DUR);
-        setRange(Math.max(0, e.focus - w), Math.min(DUR, e.focus + w), null);
-      }
-      setCursor(e.focus, 'expectation');
+    if (e.focus !== null && zoom) {
+      var w = Math.max(1, 0.1 * DUR);
+      setRange(Math.max(0, e.focus - w), Math.min(DUR, e.focus + w), null);  // redraws all
+    } else {
+      redrawAll();  // the window's shading
     }
-    redrawAll();
+    if (e.focus !== null) setCursor(e.focus, 'expectation');
   }
 
   // ---- 2. the state band ----
@@ -351,7 +362,8 @@
     var total = rowsOfLane.reduce(function (a, b) { return a + b; }, 0);
     var box = el('div', { cls: 'band', 'data-plot': 'state_band', 'data-points': String(lanes.reduce(function (a, l) { return a + l.runs.length; }, 0)) });
     var graph = el('div', { cls: 'graph' });
-    var wrap = el('div', { cls: 'gwrap' }, [graph]);
+    var bandHeight = 26 + 15 * total;
+    var wrap = sizedWrap(graph, fullWidth(), bandHeight);
     box.appendChild(wrap);
     s.appendChild(box);
     var chips = el('div', { cls: 'legend-chips', id: 'state-legend' });
@@ -360,9 +372,10 @@
     if (faultLane) faultLane.names.forEach(function (n) { if (n) chips.appendChild(el('span', { 'data-fault': n }, [el('i'), 'fault ' + n])); if (n) chips.lastChild.firstChild.style.background = '#c62828'; });
     s.appendChild(chips);
     plotsCol.appendChild(s);
+    pendingGraphs.push(function () {
     var g = new Dygraph(graph, [[0, 0], [DUR, 0]], commonOptions({
       labels: ['t', 'band'], colors: ['rgba(0,0,0,0)'], strokeWidth: 0, drawPoints: false,
-      width: fullWidth(), height: 26 + 15 * total, valueRange: [0, total], legend: 'never', highlightCircleSize: 0,
+      width: fullWidth(), height: bandHeight, valueRange: [0, total], legend: 'never', highlightCircleSize: 0,
       axes: { y: { axisLabelWidth: 58, drawGrid: false, axisLabelFormatter: function () { return ''; } },
               x: { axisLabelFormatter: function (v) { return num(v, 4); } } },
       underlayCallback: function (ctx, area, gr) {
@@ -422,6 +435,7 @@
         return l.label + ' ' + (l.text ? (l.names[v] || '—') : (v === null ? '—' : v));
       }).join(', ');
     });
+    });
     lanes.forEach(function (l) {
       readouts.push(function (t) {
         var v = laneAt(l, t);
@@ -452,6 +466,7 @@
     }
     if (name === 'teleop') teleopFigures(s);
   });
+  makePendingGraphs();
   function teleopFigures(s) {
     var tel = D.summary.teleop || {}, cfg = D.teleop_config || {};
     var rows = [];
@@ -522,38 +537,47 @@
       return grp;
     });
     var meshes = 0;
+    // One material per colour; buffer geometries (r111's plain ones convert at first draw).
+    var materials = {};
     function material(rgba) {
-      return new THREE.MeshPhongMaterial({ color: new THREE.Color(rgba[0], rgba[1], rgba[2]), shininess: 25,
-        transparent: rgba[3] < 1, opacity: rgba[3] });
+      var key = rgba.join(',');
+      if (!materials[key]) {
+        materials[key] = new THREE.MeshPhongMaterial({ color: new THREE.Color(rgba[0], rgba[1], rgba[2]),
+          shininess: 25, transparent: rgba[3] < 1, opacity: rgba[3] });
+      }
+      return materials[key];
     }
     function alongZ(geo) { geo.rotateX(Math.PI / 2); return geo; }  // three's cylinders run along Y
+    var unitSphere = new THREE.SphereBufferGeometry(1, 32, 20);
     sc.geoms.forEach(function (g) {
       var m = material(g.rgba), obj, sz = g.size;
       if (g.type === 'plane') {
         var sx = sz[0] > 0 ? sz[0] : 5, sy = sz[1] > 0 ? sz[1] : 5;
         obj = new THREE.Group();
-        obj.add(new THREE.Mesh(new THREE.PlaneGeometry(2 * sx, 2 * sy), new THREE.MeshLambertMaterial({ color: m.color })));
+        obj.add(new THREE.Mesh(new THREE.PlaneBufferGeometry(2 * sx, 2 * sy), new THREE.MeshLambertMaterial({ color: m.color })));
         var grid = new THREE.GridHelper(2 * Math.max(sx, sy), Math.round(8 * Math.max(sx, sy)), 0x9aa4ae, 0xb7c0c8);
         grid.rotateX(Math.PI / 2);
         grid.position.z = 0.001;
         obj.add(grid);
       } else if (g.type === 'sphere') {
-        obj = new THREE.Mesh(new THREE.SphereGeometry(sz[0], 28, 18), m);
+        obj = new THREE.Mesh(unitSphere, m);
+        obj.scale.set(sz[0], sz[0], sz[0]);
       } else if (g.type === 'ellipsoid') {
-        obj = new THREE.Mesh(new THREE.SphereGeometry(1, 36, 24), m);
+        obj = new THREE.Mesh(unitSphere, m);
         obj.scale.set(sz[0], sz[1], sz[2]);
       } else if (g.type === 'cylinder') {
-        obj = new THREE.Mesh(alongZ(new THREE.CylinderGeometry(sz[0], sz[0], 2 * sz[1], 28)), m);
+        obj = new THREE.Mesh(alongZ(new THREE.CylinderBufferGeometry(sz[0], sz[0], 2 * sz[1], 28)), m);
       } else if (g.type === 'capsule') {
         obj = new THREE.Group();
-        obj.add(new THREE.Mesh(alongZ(new THREE.CylinderGeometry(sz[0], sz[0], 2 * sz[1], 24, 1, true)), m));
+        obj.add(new THREE.Mesh(alongZ(new THREE.CylinderBufferGeometry(sz[0], sz[0], 2 * sz[1], 24, 1, true)), m));
         [-1, 1].forEach(function (k) {
-          var cap = new THREE.Mesh(new THREE.SphereGeometry(sz[0], 24, 14), m);
+          var cap = new THREE.Mesh(unitSphere, m);
+          cap.scale.set(sz[0], sz[0], sz[0]);
           cap.position.z = k * sz[1];
           obj.add(cap);
         });
       } else if (g.type === 'box') {
-        obj = new THREE.Mesh(new THREE.BoxGeometry(2 * sz[0], 2 * sz[1], 2 * sz[2]), m);
+        obj = new THREE.Mesh(new THREE.BoxBufferGeometry(2 * sz[0], 2 * sz[1], 2 * sz[2]), m);
       } else {
         return;
       }
@@ -722,14 +746,19 @@
   });
   window.addEventListener('resize', function () {
     measure();
-    graphs.forEach(function (x) { x.g.resize(x.widthOf(), x.g.height_); placeCursor(x); });
+    graphs.forEach(function (x) {
+      x.box.style.width = x.widthOf() + 'px';
+      x.g.resize(x.widthOf(), x.g.height_);
+      placeCursor(x);
+    });
   });
 
   // ---- start: a failed run opens at its first failure ----
   var foot = document.getElementById('foot');
   foot.appendChild(document.createTextNode('Written by ' + meta.generator + ' from ' + meta.rows +
-    ' rows of log.csv. Plots: M4 down-sampling (each of ' + meta.buckets +
-    ' time buckets keeps its first, last, minimum and maximum sample: peaks are exact). ' +
+    ' rows of log.csv. Plots: M4 down-sampling (each of ' + meta.buckets + ' time buckets, ' +
+    Math.max(1, Math.floor(meta.buckets / 2)) + ' for the joints, keeps its first, last, minimum and ' +
+    'maximum sample: peaks are exact). ' +
     'dygraphs and three.js inlined from Debian\'s libjs-dygraphs and libjs-three. '));
   var first = D.sortedExpectations.filter(function (e) { return !e.passed; })[0];
   if (first) select(first, first.row, true);

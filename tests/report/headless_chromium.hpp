@@ -98,11 +98,15 @@ class HeadlessChromium {
   HeadlessChromium(const HeadlessChromium&) = delete;
   HeadlessChromium& operator=(const HeadlessChromium&) = delete;
 
-  /// Opens `url` and waits for its load event.
+  /// Opens `url` and waits until it has loaded (its scripts have run). The load event
+  /// alone could be about:blank's, the page the target was created with.
   void open(const std::string& url) {
-    loaded_ = false;
     call("Page.navigate", {{"url", url}});
-    while (!loaded_) handle(receive());
+    const std::string href = nlohmann::json(url.substr(0, url.find('#'))).dump();
+    if (!waitFor("document.readyState === 'complete' && location.href.indexOf(" + href + ") === 0",
+                 20)) {
+      FAIL("chromium: " << url << " did not load within 20 s");
+    }
   }
   /// The value of a JavaScript expression (promises awaited), as JSON.
   nlohmann::json evaluate(const std::string& expression) {
@@ -183,7 +187,6 @@ class HeadlessChromium {
   void handle(const nlohmann::json& msg) {
     const std::string method = msg.value("method", "");
     const auto& p = msg.contains("params") ? msg["params"] : nlohmann::json::object();
-    if (method == "Page.loadEventFired") loaded_ = true;
     if (method == "Runtime.exceptionThrown") {
       const auto& d = p["exceptionDetails"];
       std::string text = d.value("text", "");
@@ -234,7 +237,6 @@ class HeadlessChromium {
   int to_ = -1, from_ = -1;
   int id_ = 0;
   std::string session_, buffer_;
-  bool loaded_ = false;
   std::vector<std::string> errors_;
 };
 

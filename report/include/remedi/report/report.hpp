@@ -33,8 +33,10 @@ struct ReportOptions {
   std::string scene_path;  ///< the MJCF the replay draws (models/remedi_scene.xml)
   std::string js_dir = "/usr/share/javascript";  ///< where Debian installs libjs-* packages
   std::string generator = "remedi";              ///< named in the page's footer
-  int buckets = 1000;                            ///< M4 buckets over the run (plots)
-  double replay_fps = 30.0;                      ///< frames of the 3D replay per simulated second
+  /// M4 buckets over the run: about one per pixel column of a full-width plot in a 1400 px
+  /// window; the joints' plots, half as wide, get half as many.
+  int buckets = 900;
+  double replay_fps = 30.0;  ///< frames of the 3D replay per simulated second
 };
 
 /// A JavaScript or CSS file the page inlines, and the Debian package that installs it.
