@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The twin's main job: build, then run the whole abdominal examination (power on to
 # shutdown) headless, with its video. Outputs in renders/abdominal_exam/: the MP4, log.csv,
-# summary.json and the resolved scenario.yaml. Extra arguments go to `remedi run`.
+# summary.json, the resolved scenario.yaml and report.html (the run report, docs/report.md).
+# Extra arguments go to `remedi run`.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/build.sh"

@@ -202,8 +202,7 @@ void requireNoErrors(const HeadlessChromium& b, const json& page) {
 
 }  // namespace
 
-TEST_CASE(
-    "report in chromium: the abdominal examination with every panel and its data and 3D replay") {
+TEST_CASE("report in chromium: abdominal_exam with every panel and its data and its 3D replay") {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path out = dir() / "abdominal";
   fs::create_directories(out);
