@@ -203,7 +203,6 @@ void requireNoErrors(const HeadlessChromium& b, const json& page) {
 }  // namespace
 
 TEST_CASE("report in chromium: abdominal_exam with every panel and its data and its 3D replay") {
-  const auto t0 = std::chrono::steady_clock::now();
   const fs::path out = dir() / "abdominal";
   fs::create_directories(out);
   const auto r =
@@ -289,8 +288,6 @@ TEST_CASE("report in chromium: abdominal_exam with every panel and its data and 
                                     page["canvas"][3].get<int>(), 0.005, &top_share);
   CHECK(in_3d >= 6);
   CHECK(top_share < 0.6);
-  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  WARN("the abdominal examination's report test took " << took << " s");
 }
 
 TEST_CASE(
