@@ -21,6 +21,8 @@ packages=(
   ffmpeg                 # H.264 video encoding
   clang libclang-rt-14-dev  # libFuzzer target of the wire protocol (scripts/fuzz.sh)
   libsodium-dev          # the board link's optional MAC (HMAC-SHA512-256) and session ids
+  libjs-dygraphs libjs-three  # the run report's plots and 3D replay, inlined (docs/report.md)
+  chromium               # the report's tests open it headless (and scripts/report-screenshot.sh)
 )
 
 missing=()

@@ -25,7 +25,7 @@ for file in "$root"/scenarios/*.yaml; do
   name="$(basename "$file" .yaml)"
   out="$work/$name"
   rc=0
-  "$remedi" --root "$root" run "$file" --out "$out" --quiet --decimate 1 \
+  "$remedi" --root "$root" run "$file" --out "$out" --quiet --decimate 1 --no-report \
     >"$work/stdout" 2>"$work/stderr" || rc=$?
   if [[ ! -f "$out/log.csv" ]]; then
     echo "same-logs.sh: $name: no log.csv (remedi exit $rc: $(head -1 "$work/stderr"))" >&2
