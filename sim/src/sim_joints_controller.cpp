@@ -20,11 +20,6 @@ std::int64_t edgesBelow(double counts) {
 
 }  // namespace
 
-double countsPerRad(const PlantParams& params, int joint) {
-  // Quadrature decoding counts four edges per line, on the motor shaft before the gear.
-  return params.gear_ratio[joint] * 4.0 * params.encoder_lines / (2.0 * std::numbers::pi);
-}
-
 SimJointsController::SimJointsController(Plant& plant, const RobotModel& model,
                                          const FirmwareParams& firmware, const PlantParams& params,
                                          std::uint64_t seed)

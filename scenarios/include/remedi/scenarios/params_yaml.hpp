@@ -9,8 +9,9 @@
 #include <string>
 
 #include "remedi/controller/joint_firmware.hpp"
-#include "remedi/sim/sim_joints_controller.hpp"
-#include "remedi/sim/tissue.hpp"
+#include "remedi/controller/robot_model.hpp"
+#include "remedi/sim/plant_params.hpp"
+#include "remedi/sim/tissue_params.hpp"
 
 namespace remedi::scenarios {
 

@@ -12,31 +12,14 @@
 #include "remedi/controller/joint_firmware.hpp"
 #include "remedi/hal/joints_controller.hpp"
 #include "remedi/sim/plant.hpp"
+#include "remedi/sim/plant_params.hpp"
 
 namespace remedi::sim {
-
-/// Parameters of the simulated hardware (models/plant.yaml). Units in brackets.
-struct PlantParams {
-  std::array<double, kNumJoints> gear_ratio{160, 160, 120, 120, 100, 100, 100};  ///< [-]
-  int encoder_lines = 500;                 ///< lines per motor revolution (x4 quadrature)
-  double current_time_constant = 0.0005;   ///< current loop as a first-order lag [s]; 0 = ideal
-  std::array<double, kNumJoints> brake_torque{150, 200, 100, 100, 40, 40, 20};  ///< [N m]
-  std::array<double, kNumJoints> home_angle{};  ///< joint angle at the home-switch edge [rad]
-  /// F/T electronics: white noise std and constant bias, sensor frame.
-  double ft_noise_force = 0.05;   ///< [N]
-  double ft_noise_torque = 0.002; ///< [N m]
-  Vector6d ft_bias = Vector6d::Zero();  ///< [N, N m]
-  double ft_range_force = 200.0;  ///< saturation of each force channel [N]
-  double ft_range_torque = 10.0;  ///< saturation of each torque channel [N m]
-};
 
 /// Faults the scenarios can inject into the simulated hardware.
 enum class DriveFault : std::uint8_t { kNone, kOverCurrent, kDriveError };
 enum class EncoderFault : std::uint8_t { kNone, kFrozen, kJump };
 enum class FtFault : std::uint8_t { kNone, kSaturated, kNaN, kFrozen, kError };
-
-/// Counts per joint radian of an incremental encoder on the motor shaft.
-double countsPerRad(const PlantParams& params, int joint);
 
 class SimJointsController : public hal::JointsController {
  public:
