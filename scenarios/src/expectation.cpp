@@ -1,7 +1,6 @@
 #include "remedi/scenarios/expectation.hpp"
 
 #include <cmath>
-#include <cstring>
 
 namespace remedi::scenarios {
 namespace {
@@ -23,113 +22,34 @@ bool compareHolds(Compare c, double value, double limit, double tolerance) {
 
 }  // namespace
 
-const char* toString(Stat s) {
-  switch (s) {
-    case Stat::kMax:
-      return "max";
-    case Stat::kMin:
-      return "min";
-    case Stat::kMaxAbs:
-      return "max_abs";
-    case Stat::kP2p:
-      return "p2p";
-    case Stat::kMean:
-      return "mean";
-    case Stat::kRms:
-      return "rms";
-    case Stat::kFinal:
-      return "final";
-    case Stat::kAt:
-      return "at";
-    case Stat::kVisits:
-      return "visits";
-    case Stat::kReaches:
-      return "reaches";
-    case Stat::kNever:
-      return "never";
-    case Stat::kAlways:
-      return "always";
-    case Stat::kTextAt:
-      return "at";
-    case Stat::kLatency:
-      return "latency";
-    case Stat::kStays:
-      return "stays";
-    case Stat::kEntersOnlyWhen:
-      return "enters_only_when";
-    case Stat::kInOrder:
-      return "in_order";
-  }
-  return "?";
-}
-
-double SignalRef::value(const LogRow& row) const {
+double signalValue(const SignalRef& ref, const LogRow& row) {
   const auto& v = row.v;
-  switch (kind) {
-    case Kind::kColumn:
+  const int a = ref.a, b = ref.b;
+  switch (ref.kind) {
+    case SignalRef::Kind::kColumn:
       return v[a];
-    case Kind::kFollowing:
+    case SignalRef::Kind::kFollowing:
       return v[a + (col::kQd - col::kQ)] - v[a];
-    case Kind::kNorm:
+    case SignalRef::Kind::kNorm:
       return std::sqrt(v[a] * v[a] + v[a + 1] * v[a + 1] + v[a + 2] * v[a + 2]);
-    case Kind::kDistance: {
+    case SignalRef::Kind::kDistance: {
       const double dx = v[a] - v[b], dy = v[a + 1] - v[b + 1], dz = v[a + 2] - v[b + 2];
       return std::sqrt(dx * dx + dy * dy + dz * dz);
     }
-    case Kind::kState:
-    case Kind::kFault:
+    case SignalRef::Kind::kState:
+    case SignalRef::Kind::kFault:
       break;
   }
   return kNaN;
 }
 
-const char* SignalRef::textValue(const LogRow& row) const {
-  return kind == Kind::kState ? row.state : row.fault.data();
+int signalCode(const SignalRef& ref, const LogRow& row) {
+  return ref.kind == SignalRef::Kind::kState ? row.state_code : row.fault_code;
 }
 
-bool Condition::holds(const LogRow& row) const {
-  if (ref.text()) return std::strcmp(ref.textValue(row), text_value.c_str()) == 0;
-  return compareHolds(compare, ref.value(row), limit, tolerance);
-}
-
-Condition mainCondition(const ExpectationSpec& s) {
-  Condition c;
-  c.signal = s.signal;
-  c.ref = s.ref;
-  c.dim = s.dim;
-  c.compare = s.compare;
-  c.limit = s.limit;
-  c.tolerance = s.tolerance;
-  c.text_value = s.text_value;
-  return c;
-}
-
-const char* toString(Compare c) {
-  switch (c) {
-    case Compare::kBelow:
-      return "below";
-    case Compare::kAbove:
-      return "above";
-    case Compare::kEquals:
-      return "equals";
-  }
-  return "?";
-}
-
-const char* toString(SummaryBound b) {
-  switch (b) {
-    case SummaryBound::kMax:
-      return "max";
-    case SummaryBound::kMin:
-      return "min";
-    case SummaryBound::kEquals:
-      return "equals";
-  }
-  return "?";
-}
-
-bool isPerJointSignal(const std::string& signal) {
-  return signal == "following_error" || signal == "q" || signal == "qd" || signal == "tau";
+bool conditionHolds(const Condition& c, const LogRow& row) {
+  if (c.ref.text()) return signalCode(c.ref, row) == c.text_code;
+  return compareHolds(c.compare, signalValue(c.ref, row), c.limit, c.tolerance);
 }
 
 bool isConditionStat(Stat s) {
@@ -144,14 +64,12 @@ ExpectationChecker::ExpectationChecker(const std::vector<ExpectationSpec>& specs
     if (!s.summary.empty()) continue;  // judged on summary.json, not on the rows
     acc_[e].cond = mainCondition(s);
     if (s.text || isConditionStat(s.stat)) continue;
-    if (isPerJointSignal(s.signal)) {
-      const int base = s.signal == "qd" ? col::kQd : s.signal == "tau" ? col::kTau : col::kQ;
+    if (s.joints != 0) {  // a per-joint signal: s.ref is at its first joint
       for (int j = 0; j < kNumJoints; ++j) {
         if (!(s.joints & (1u << j))) continue;
         Channel c;
-        c.ref.kind =
-            s.signal == "following_error" ? SignalRef::Kind::kFollowing : SignalRef::Kind::kColumn;
-        c.ref.a = base + j;
+        c.ref = s.ref;
+        c.ref.a = s.ref.a + j;
         acc_[e].channels.push_back(c);
       }
     } else {
@@ -164,12 +82,13 @@ ExpectationChecker::ExpectationChecker(const std::vector<ExpectationSpec>& specs
 
 void ExpectationChecker::updateCondition(const ExpectationSpec& s, Acc& a, std::int64_t tick,
                                          const LogRow& row, bool in_window) {
-  const bool cond = s.stat == Stat::kInOrder ? false : a.cond.holds(row);
+  const bool cond = s.stat == Stat::kInOrder ? false : conditionHolds(a.cond, row);
   switch (s.stat) {
     case Stat::kLatency:
       if (!in_window) break;
       if (a.trigger < 0) {
-        const bool fire = s.since_is_condition ? s.since.holds(row) : tick >= s.since_tick;
+        const bool fire =
+            s.since_is_condition ? conditionHolds(s.since, row) : tick >= s.since_tick;
         if (fire) a.trigger = tick;
       }
       if (a.trigger >= 0 && a.reached < 0 && cond) a.reached = tick;
@@ -183,7 +102,7 @@ void ExpectationChecker::updateCondition(const ExpectationSpec& s, Acc& a, std::
       if (in_window && cond && !a.prev) {
         ++a.entries;
         if (a.reached < 0) a.reached = tick;
-        if (!s.when.holds(row)) {
+        if (!conditionHolds(s.when, row)) {
           ++a.bad;
           if (a.first_bad < 0) a.first_bad = tick;
         }
@@ -191,17 +110,14 @@ void ExpectationChecker::updateCondition(const ExpectationSpec& s, Acc& a, std::
       a.prev = cond;  // across the whole run: an entry is a change from the tick before
       break;
     case Stat::kInOrder: {
-      const char* value = s.ref.textValue(row);
-      const bool changed = std::strncmp(value, a.last_text.data(), a.last_text.size()) != 0 ||
-                           !a.prev;  // a new run of a value, or the first tick seen
-      if (in_window && changed && a.next < s.sequence.size() &&
-          std::strcmp(value, s.sequence[a.next].c_str()) == 0) {
+      const int value = signalCode(s.ref, row);
+      const bool changed = value != a.last_code || !a.prev;  // a new run, or the first tick
+      if (in_window && changed && a.next < s.sequence_codes.size() &&
+          value == s.sequence_codes[a.next]) {
         ++a.next;
         a.reached = tick;
       }
-      std::size_t n = 0;
-      for (; value[n] != '\0' && n + 1 < a.last_text.size(); ++n) a.last_text[n] = value[n];
-      a.last_text[n] = '\0';
+      a.last_code = value;
       a.prev = true;
       break;
     }
@@ -223,8 +139,7 @@ void ExpectationChecker::update(std::int64_t tick, const LogRow& row) {
     }
     if (!in_window && !at_now) continue;
     if (s.text) {
-      const char* value = s.ref.textValue(row);
-      const bool hit = std::strcmp(value, s.text_value.c_str()) == 0;
+      const bool hit = signalCode(s.ref, row) == s.text_code;
       if (at_now) {
         a.at_seen = true;
         a.at_hit = hit;
@@ -239,7 +154,7 @@ void ExpectationChecker::update(std::int64_t tick, const LogRow& row) {
       continue;
     }
     for (Channel& c : a.channels) {
-      const double v = c.ref.value(row);
+      const double v = signalValue(c.ref, row);
       if (at_now) c.at = v;
       if (!in_window) continue;
       c.max = std::max(c.max, v);
@@ -402,11 +317,7 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
       if (score > worst_score) {
         worst_score = score;
         worst = v;
-        worst_joint = c.ref.a -
-                      (s.signal == "qd"    ? col::kQd
-                       : s.signal == "tau" ? col::kTau
-                                           : col::kQ) +
-                      1;
+        worst_joint = c.ref.a - s.ref.a + 1;
       }
     }
     r.passed = all;

@@ -419,8 +419,13 @@ void ScenarioRun::fillRow() {
   v[col::kBrakes] = !std::isnan(truth_.brakes) ? truth_.brakes
                     : state_.anyBrakeEngaged() ? 1.0
                                                : 0.0;
-  row_.state = arm_ ? arm_->stateName() : driver_.stateName();
-  row_.setFault(arm_ ? arm_->faultText() : "");
+  if (arm_) {
+    row_.setState(arm_->controller().outputs().state);
+    row_.setFault(arm_->faultText(), faultCode(arm_->controller().outputs().fault));
+  } else {
+    row_.setJointLevelState();
+    row_.setFault("", kNoFaultCode);
+  }
 }
 
 void ScenarioRun::halError() {

@@ -136,27 +136,34 @@ std::string defaultName(const ExpectationSpec& e) {
 }
 
 // The names a text value may take: the PC side's states, or a fault code with its joint.
-void checkTextValue(const Source& src, const YAML::Node& v, const std::string& key,
-                    const std::string& signal, const Scenario& sc) {
+// Returns the name's code (log_columns.hpp), which the log rows are compared with.
+int textCode(const Source& src, const YAML::Node& v, const std::string& key,
+             const std::string& signal, const Scenario& sc) {
   const std::string& name = v.Scalar();
   if (signal == "state") {
-    if (isStateName(name, sc.pc_side)) return;
+    if (isStateName(name, sc.pc_side)) {
+      if (sc.pc_side == PcSide::kJointLevel) return kJointLevelStateCode;
+      for (int i = 0; i < kNumArmStates; ++i) {
+        if (name == stateName(static_cast<ArmState>(i))) return stateCode(static_cast<ArmState>(i));
+      }
+    }
     std::string names;
     for (const char* n : stateNames(sc.pc_side))
       names += (names.empty() ? "" : ", ") + std::string(n);
     src.fail(v, key, "a state name of pc_side " + std::string(toString(sc.pc_side)) + ": " + names,
              describe(v));
   }
-  if (name.empty()) return;  // no fault
+  if (name.empty()) return kNoFaultCode;  // no fault
   const auto colon = name.find(':');
   const std::string code = name.substr(0, colon);
-  bool known = false;
-  for (int i = 1; i < kNumFaultCodes; ++i)
-    known = known || code == toString(static_cast<FaultCode>(i));
+  int known = -1;
+  for (int i = 1; i < kNumFaultCodes; ++i) {
+    if (code == toString(static_cast<FaultCode>(i))) known = i;
+  }
   const bool joint_ok =
       colon == std::string::npos || (name.size() == colon + 3 && name[colon + 1] == 'j' &&
                                      name[colon + 2] >= '1' && name[colon + 2] <= '7');
-  if (!known || !joint_ok) {
+  if (known < 0 || !joint_ok) {
     std::string codes;
     for (int i = 1; i < kNumFaultCodes; ++i) {
       codes += (codes.empty() ? "" : ", ") + std::string(toString(static_cast<FaultCode>(i)));
@@ -164,6 +171,8 @@ void checkTextValue(const Source& src, const YAML::Node& v, const std::string& k
     src.fail(v, key, "'' (no fault) or a fault code, ':jN' (N = 1..7) for a joint's: " + codes,
              describe(v));
   }
+  const int joint = colon == std::string::npos ? -1 : name[colon + 2] - '1';
+  return faultCode(static_cast<FaultCode>(known), joint);
 }
 
 // below/above/equals (+ tolerance) of a numeric signal, or equals of a text one, into `c`.
@@ -182,7 +191,7 @@ void readCondition(const MapReader& r, Condition& c, const Scenario& sc) {
     }
     const YAML::Node v = r.node()["equals"];
     if (!v.IsScalar()) r.source().fail(v, r.keyPath("equals"), "a name", describe(v));
-    checkTextValue(r.source(), v, r.keyPath("equals"), c.signal, sc);
+    c.text_code = textCode(r.source(), v, r.keyPath("equals"), c.signal, sc);
     c.text_value = v.Scalar();
     return;
   }
@@ -299,6 +308,10 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
   if (per_joint) {
     e.joints = parseJoints(r, "joints");
     e.dim = e.signal == "tau" ? Dimension::kTorque : Dimension::kAngle;
+    // The first joint's column; the checker adds the joint's index.
+    e.ref.kind =
+        e.signal == "following_error" ? SignalRef::Kind::kFollowing : SignalRef::Kind::kColumn;
+    e.ref.a = e.signal == "qd" ? col::kQd : e.signal == "tau" ? col::kTau : col::kQ;
   } else if (!resolveSignal(e.signal, e.ref, e.dim)) {
     r.fail("signal", signalList(), describe(r.get("signal")));
   }
@@ -413,7 +426,7 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
     for (std::size_t i = 0; i < v.size(); ++i) {
       const std::string key = r.keyPath("equals") + "[" + std::to_string(i) + "]";
       if (!v[i].IsScalar()) src.fail(v[i], key, "a name", describe(v[i]));
-      checkTextValue(src, v[i], key, e.signal, sc);
+      e.sequence_codes.push_back(textCode(src, v[i], key, e.signal, sc));
       e.sequence.push_back(v[i].Scalar());
     }
   } else {
@@ -426,6 +439,7 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
     e.limit = c.limit;
     e.tolerance = c.tolerance;
     e.text_value = c.text_value;
+    e.text_code = c.text_code;
   }
   e.name = r.has("name") ? r.string("name") : defaultName(e);
   return e;

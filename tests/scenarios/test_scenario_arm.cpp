@@ -220,20 +220,24 @@ expect:
   LogRow row;
   // 0..3 HoldPose, 4..5 Parking, 6 HoldPose, 7 Parking, 8..9 RestMode (arm_secured from 9),
   // 10 Failure, 11 RestMode (secured), 12.. Failure; estop from 10; drives 0 from 7.
-  const char* states[] = {"Active.HoldPose", "Active.HoldPose", "Active.HoldPose",
-                          "Active.HoldPose", "Active.Parking",  "Active.Parking",
-                          "Active.HoldPose", "Active.Parking",  "Active.RestMode",
-                          "Active.RestMode", "Failure",         "Active.RestMode"};
+  using S = ArmState;
+  const S states[] = {S::kHoldPose, S::kHoldPose, S::kHoldPose, S::kHoldPose,
+                      S::kParking,  S::kParking,  S::kHoldPose, S::kParking,
+                      S::kRestMode, S::kRestMode, S::kFailure,  S::kRestMode};
+  Fault drive_j3;
+  drive_j3.code = FaultCode::kDriveFault;
+  drive_j3.joint = 2;
   for (int k = 0; k <= 20; ++k) {
     row.v.fill(0.0);
-    row.state = k < 12 ? states[k] : "Failure";
+    row.setState(k < 12 ? states[k] : S::kFailure);
     row.v[col::kEstop] = k >= 10 ? 1.0 : 0.0;
     row.v[col::kArmSecured] = k >= 9 ? 1.0 : 0.0;
     row.v[col::kDrives] = k >= 7 ? 0.0 : 1.0;
     row.v[col::kFc + 0] = 3.0;
     row.v[col::kFc + 2] = 4.0 + 0.001 * k;  // |fc| = 5.0 .. 5.016
     row.v[col::kTip + 1] = 0.0005 * k;      // the tip drifts from sd along y
-    row.setFault(k >= 9 ? "drive_fault:j3" : "");
+    row.setFault(k >= 9 ? drive_j3 : Fault{});
+    if (k >= 9) REQUIRE(std::string(row.fault.data()) == "drive_fault:j3");
     checker.update(k, row);
   }
   const auto r = checker.results();

@@ -161,7 +161,7 @@ expect:
 )");
   ExpectationChecker checker(sc.expectations);
   LogRow row;
-  row.state = "JointLevel";
+  row.setJointLevelState();
   for (int k = 0; k <= 10; ++k) {
     row.v.fill(0.0);
     row.v[col::kQ + 1] = k;           // q2 = k

@@ -1,7 +1,7 @@
-// Expectations of a scenario: a statistic of a logged signal over a time window compared
-// with a limit, or a condition on a text column (the decision maker's state, the fault).
-// They are accumulated tick by tick at the full 1 kHz (whatever the log's decimation), with
-// fixed storage, and judged once at the end.
+// Expectations of a scenario (expectation_spec.hpp), evaluated: accumulated tick by tick at
+// the full 1 kHz (whatever the log's decimation), with fixed storage, and judged once at the
+// end. Names were resolved to columns and codes when the scenario was read: a tick compares
+// numbers only.
 #pragma once
 
 #include <array>
@@ -11,117 +11,17 @@
 #include <vector>
 
 #include "remedi/controller/types.hpp"
+#include "remedi/scenarios/expectation_spec.hpp"
 #include "remedi/scenarios/log.hpp"
 
 namespace remedi::scenarios {
 
-enum class Stat : std::uint8_t {
-  // numeric signals
-  kMax,
-  kMin,
-  kMaxAbs,
-  kP2p,  ///< max - min over the window (an oscillation's peak-to-peak)
-  kMean,
-  kRms,
-  kFinal,
-  kAt,
-  // text signals
-  kVisits,
-  kReaches,
-  kNever,
-  kAlways,
-  kTextAt,
-  // either kind of signal, on its condition (below/above/equals for numbers, equals for text)
-  kLatency,         ///< time from the `since` trigger to the first tick the condition holds
-  kStays,           ///< the condition holds at some tick and at every tick after it
-  kEntersOnlyWhen,  ///< every tick the condition becomes true, the `when` condition holds too
-  // text signals
-  kInOrder,  ///< the names of `equals: [a, b, ...]` are reached in this order
-};
-const char* toString(Stat s);
-
-enum class Compare : std::uint8_t { kBelow, kAbove, kEquals };
-const char* toString(Compare c);
-
-/// Where a scalar signal comes from in a log row.
-struct SignalRef {
-  enum class Kind : std::uint8_t {
-    kColumn,     ///< v[a]
-    kFollowing,  ///< v[a + 7] - v[a]: qd - q of one joint (a = its q column)
-    kNorm,       ///< |(v[a], v[a+1], v[a+2])|: norm(fc), norm(f) ...
-    kDistance,   ///< |v[a..a+2] - v[b..b+2]|: distance(tip, sd) ...
-    kState,      ///< the state column (text)
-    kFault,      ///< the fault column (text)
-  } kind = Kind::kColumn;
-  int a = -1, b = -1;
-  bool text() const { return kind == Kind::kState || kind == Kind::kFault; }
-  double value(const LogRow& row) const;
-  const char* textValue(const LogRow& row) const;
-};
-
-/// "signal below/above/equals limit" on a scalar signal, or "signal equals name" on a text one.
-struct Condition {
-  std::string signal;  ///< as written
-  SignalRef ref;
-  Dimension dim = Dimension::kNone;
-  Compare compare = Compare::kBelow;
-  double limit = 0.0, tolerance = 0.0;  ///< [SI]
-  std::string text_value;
-  bool holds(const LogRow& row) const;
-};
-
-/// The bound of a `summary:` expectation, inclusive: value <= max, >= min, or within the
-/// tolerance of equals.
-enum class SummaryBound : std::uint8_t { kMax, kMin, kEquals };
-const char* toString(SummaryBound b);
-
-/// One expectation, resolved: SI units, ticks computed.
-struct ExpectationSpec {
-  std::string name;
-  /// The `summary:` kind: a summary.json value by path ("rccs.refused",
-  /// "teleop.forward_link.lost", "metrics.tau_max_abs_Nm[2]"), judged after the run against
-  /// summary_bound with limit (and tolerance); empty for the log's signals.
-  std::string summary;
-  SummaryBound summary_bound = SummaryBound::kMax;
-  std::string signal;       ///< as written: following_error, q, qd, tau, a column, state, fault
-  std::uint8_t joints = 0;  ///< per-joint signals: bit i = joint i+1; 0 otherwise
-  bool text = false;        ///< state or fault
-  Dimension dim = Dimension::kNone;
-  Stat stat = Stat::kMax;
-  Compare compare = Compare::kBelow;
-  double limit = 0.0;                                    ///< [SI unit of the signal]
-  double tolerance = 0.0;                                ///< with kEquals [SI unit of the signal]
-  std::string text_value;                                ///< text signals: the state or fault name
-  double from_s = 0.0, to_s = 0.0, at_s = 0.0;           ///< window and instant [s]
-  std::int64_t from_tick = 0, to_tick = 0, at_tick = 0;  ///< the same in ticks, inclusive
-  SignalRef ref;  ///< scalar and text signals (not per-joint ones)
-
-  // kLatency: the trigger, a time or the first tick in the window a condition holds.
-  bool since_is_condition = false;
-  double since_s = 0.0;
-  std::int64_t since_tick = 0;
-  Condition since;
-  double within_s = 0.0;              ///< the latency's limit [s]
-  Condition when;                     ///< kEntersOnlyWhen's guard
-  std::vector<std::string> sequence;  ///< kInOrder's names
-};
-
-/// The numeric condition of a spec, or the text one (equals) as a Condition.
-Condition mainCondition(const ExpectationSpec& spec);
-
-/// Per-joint signals: following_error (qd - q, in the same row), q, qd, tau.
-bool isPerJointSignal(const std::string& signal);
-
-struct ExpectationResult {
-  std::string name;
-  bool passed = false;
-  double value = 0.0;      ///< the statistic [SI]; nan when it could not be computed
-  double limit = 0.0;      ///< [SI]
-  std::string unit;        ///< SI unit of value and limit ("" dimensionless)
-  bool text = false;       ///< the limit is a name (text_limit), not a number
-  std::string text_limit;  ///< text signals: the name looked for
-  std::string detail;      ///< e.g. "worst joint 3"
-};
+/// The value of a scalar signal in a row (nan for a text signal).
+double signalValue(const SignalRef& ref, const LogRow& row);
+/// The code of a text signal in a row (LogRow::state_code or fault_code).
+int signalCode(const SignalRef& ref, const LogRow& row);
+/// Whether the condition holds in a row.
+bool conditionHolds(const Condition& c, const LogRow& row);
 
 /// Accumulates every expectation of a scenario over the run.
 class ExpectationChecker {
@@ -149,8 +49,8 @@ class ExpectationChecker {
     Condition cond;
     std::int64_t trigger = -1, reached = -1, broken = -1, entries = 0, bad = 0, first_bad = -1;
     bool prev = false;
-    std::size_t next = 0;              // kInOrder: index of the next name
-    std::array<char, 64> last_text{};  // kInOrder: the value at the previous tick
+    std::size_t next = 0;  // kInOrder: index of the next name
+    int last_code = 0;     // kInOrder: the value's code at the previous tick
   };
   void updateCondition(const ExpectationSpec& s, Acc& a, std::int64_t tick, const LogRow& row,
                        bool in_window);
