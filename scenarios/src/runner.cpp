@@ -213,10 +213,7 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
     for (std::size_t i = 0; i < sc_.timeline.size(); ++i) {
       const TimedEvent& e = sc_.timeline[i];
       if (!needsPlant(e.action)) continue;
-      const char* type = std::holds_alternative<InputEvent>(e.action)  ? "input"
-                         : std::holds_alternative<PushEvent>(e.action) ? "push"
-                         : std::holds_alternative<ToolEvent>(e.action) ? "tool"
-                                                                       : "fault";
+      const char* type = eventName(e.action);
       throw InputError(sc_.source + (e.line > 0 ? ":" + std::to_string(e.line) : "") +
                        ": timeline[" + std::to_string(i) +
                        "].event: expected events a board without the simulated plant can run "

@@ -51,11 +51,6 @@ const char* toString(FaultType f) {
   return "?";
 }
 
-bool needsPlant(const EventAction& a) {
-  return std::holds_alternative<InputEvent>(a) || std::holds_alternative<PushEvent>(a) ||
-         std::holds_alternative<ToolEvent>(a) || std::holds_alternative<FaultEvent>(a);
-}
-
 namespace detail {
 
 int countJoints(JointMask m) {

@@ -2,6 +2,7 @@
 // every default written out and SI units, so that `remedi run DIR/scenario.yaml` replays it.
 // Numbers are written in their shortest form that reads back to the same double.
 #include <cmath>
+#include <span>
 #include <type_traits>
 
 #include "remedi/scenarios/scenario.hpp"
@@ -104,91 +105,71 @@ void emitMaster(YAML::Emitter& out, const MasterSpec& spec) {
   out << YAML::EndMap;
 }
 
+// Writes the fields a struct's serialize() declares, SI units in the keys' suffixes.
+class EventWriter {
+ public:
+  explicit EventWriter(YAML::Emitter& out) : out_(out) {}
+
+  void joints(const Key&, JointMask m) { emitJoints(out_, m); }
+  void perJoint(const Key& k, const Vector7d& v, JointMask joints) {
+    emitPerJoint(out_, siKey(k), v, joints);
+  }
+  void boolean(const Key& k, bool b) {
+    out_ << YAML::Key << k.name << YAML::Value << (b ? "true" : "false");
+  }
+  void flag(const Key& k, std::int8_t f) { emitFlag(out_, k.name, f); }
+  void number(const Key& k, double v) { emitNumber(out_, k.name, v); }
+  void time(const Key& k, double v) {
+    if (k.presence == Presence::kOptional && !(v > 0.0)) return;
+    out_ << YAML::Key << k.name << YAML::Value << num(v);
+  }
+  void quantity(const Key& k, double v) {
+    if (k.presence == Presence::kOptional && v == 0.0) return;
+    out_ << YAML::Key << siKey(k) << YAML::Value << num(v);
+  }
+  void jointNumber(const Key& k, int joint) {
+    if (joint >= 0) out_ << YAML::Key << k.name << YAML::Value << joint + 1;
+  }
+  void vector3(const Key& k, const Vector3d& v) { emitVector(out_, siKey(k), v); }
+  void quaternion(const Key& k, const Eigen::Quaterniond& q) {
+    out_ << YAML::Key << k.name << YAML::Value << YAML::Flow << YAML::BeginSeq << num(q.w())
+         << num(q.x()) << num(q.y()) << num(q.z()) << YAML::EndSeq;
+  }
+  template <class T>
+  void choice(const Key& k, const T& v, std::span<const Named<T>> choices) {
+    for (const auto& c : choices) {
+      if (c.value == v) {
+        out_ << YAML::Key << k.name << YAML::Value << c.name;
+        return;
+      }
+    }
+  }
+  template <class M, class F>
+  void when(const M& mode, M value, F&& fields) {
+    if (mode == value) fields();
+  }
+  template <class F>
+  void writtenIf(bool written, F&& fields) {
+    if (written) fields();
+  }
+
+ private:
+  // The key with the SI unit's suffix ("q_rad"); a bare key without a dimension.
+  static std::string siKey(const Key& k) {
+    return k.dim == Dimension::kNone || k.dim == Dimension::kTime
+               ? std::string(k.name)
+               : std::string(k.name) + "_" + siSuffix(k.dim);
+  }
+  YAML::Emitter& out_;
+};
+
 void emitAction(YAML::Emitter& out, const EventAction& action) {
+  out << YAML::Key << "event" << YAML::Value << eventName(action);
   std::visit(
       [&out](const auto& e) {
-        using T = std::decay_t<decltype(e)>;
-        if constexpr (std::is_same_v<T, JointHoldEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "joint_hold";
-          emitJoints(out, e.joints);
-        } else if constexpr (std::is_same_v<T, JointMoveEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "joint_move";
-          emitJoints(out, e.joints);
-          emitPerJoint(out, "q_rad", e.q, e.joints);
-          out << YAML::Key << "relative" << YAML::Value << (e.relative ? "true" : "false");
-          out << YAML::Key << "duration" << YAML::Value << num(e.duration_s);
-          out << YAML::Key << "profile" << YAML::Value << "quintic";
-        } else if constexpr (std::is_same_v<T, JointSineEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "joint_sine";
-          emitJoints(out, e.joints);
-          emitPerJoint(out, "amplitude_rad", e.amplitude, e.joints);
-          emitPerJoint(out, "frequency_hz", e.frequency_hz, e.joints);
-          emitPerJoint(out, "phase_rad", e.phase, e.joints);
-          if (e.around_current) {
-            out << YAML::Key << "around" << YAML::Value << "current";
-          } else {
-            emitPerJoint(out, "center_rad", e.center, e.joints);
-          }
-        } else if constexpr (std::is_same_v<T, JointCommandEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "joint_command";
-          out << YAML::Key << "mode" << YAML::Value << toString(e.mode);
-        } else if constexpr (std::is_same_v<T, FeaturesEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "features";
-          emitFlag(out, "friction_compensation", e.friction_compensation);
-          emitFlag(out, "gravity_compensation", e.gravity_compensation);
-        } else if constexpr (std::is_same_v<T, InputEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "input";
-          emitFlag(out, "arm_secured", e.arm_secured);
-          emitFlag(out, "emergency_button", e.emergency_button);
-        } else if constexpr (std::is_same_v<T, RccsEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "rccs";
-          out << YAML::Key << "command" << YAML::Value << toString(e.command);
-        } else if constexpr (std::is_same_v<T, ReferenceEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "reference";
-          using P = ReferenceEvent::Position;
-          using R = ReferenceEvent::Rotation;
-          if (e.position_mode == P::kAbsolute) emitVector(out, "position_m", e.position);
-          if (e.position_mode == P::kOffset) emitVector(out, "offset_m", e.position);
-          if (e.rotation_mode == R::kRelative) emitVector(out, "rotation_rad", e.rotation);
-          if (e.rotation_mode == R::kAbsolute) {
-            const Eigen::Quaterniond& q = e.orientation;
-            out << YAML::Key << "orientation" << YAML::Value << YAML::Flow << YAML::BeginSeq
-                << num(q.w()) << num(q.x()) << num(q.y()) << num(q.z()) << YAML::EndSeq;
-          }
-          out << YAML::Key << "duration" << YAML::Value << num(e.duration_s);
-          out << YAML::Key << "profile" << YAML::Value << "quintic";
-        } else if constexpr (std::is_same_v<T, AdmittanceEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "admittance";
-          emitFlag(out, "enabled", e.enabled);
-          emitNumber(out, "mass_kg", e.mass);
-          emitNumber(out, "damping_Ns_m", e.damping);
-          emitNumber(out, "stiffness_N_m", e.stiffness);
-          emitNumber(out, "inertia_kgm2", e.inertia_o);
-          emitNumber(out, "damping_Nms_rad", e.damping_o);
-          emitNumber(out, "stiffness_Nm_rad", e.stiffness_o);
-        } else if constexpr (std::is_same_v<T, PushEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "push";
-          emitVector(out, "force_N", e.force);
-          if (e.duration_s > 0.0)
-            out << YAML::Key << "duration" << YAML::Value << num(e.duration_s);
-        } else if constexpr (std::is_same_v<T, ToolEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "tool";
-          out << YAML::Key << "mass_kg" << YAML::Value << num(e.mass);
-          emitVector(out, "com_m", e.com);
-          out << YAML::Key << "declare" << YAML::Value << (e.declare ? "true" : "false");
-        } else if constexpr (std::is_same_v<T, FaultEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "fault";
-          out << YAML::Key << "type" << YAML::Value << toString(e.type);
-          if (e.joint >= 0) out << YAML::Key << "joint" << YAML::Value << e.joint + 1;
-          if (e.type == FaultType::kEncoderJump) {
-            out << YAML::Key << "jump_rad" << YAML::Value << num(e.jump_rad);
-          }
-        } else if constexpr (std::is_same_v<T, LinkEvent>) {
-          out << YAML::Key << "event" << YAML::Value << "link";
-          out << YAML::Key << "outage" << YAML::Value << num(e.outage_s);
-        } else {
-          static_assert(!sizeof(T), "every event type must be written back");
-        }
+        EventWriter w(out);
+        auto copy = e;  // serialize() takes its fields by reference
+        copy.serialize(w);
       },
       action);
 }

@@ -137,9 +137,12 @@ double readScalarNumber(const Source& src, const YAML::Node& node, const std::st
 
 MapReader::MapReader(const Source& src, const YAML::Node& node, std::string path,
                      std::initializer_list<const char*> keys)
+    : MapReader(src, node, std::move(path), std::vector<std::string>(keys.begin(), keys.end())) {}
+
+MapReader::MapReader(const Source& src, const YAML::Node& node, std::string path,
+                     const std::vector<std::string>& keys)
     : src_(src), node_(node), path_(std::move(path)) {
-  for (const char* spec : keys) {
-    const std::string s(spec);
+  for (const std::string& s : keys) {
     const auto at = s.find('@');
     Allowed a{s.substr(0, at), Kind::kPlain, Dimension::kNone};
     if (at != std::string::npos) {

@@ -58,6 +58,8 @@ class MapReader {
  public:
   MapReader(const Source& src, const YAML::Node& node, std::string path,
             std::initializer_list<const char*> keys);
+  MapReader(const Source& src, const YAML::Node& node, std::string path,
+            const std::vector<std::string>& keys);
 
   const Source& source() const { return src_; }
   const YAML::Node& node() const { return node_; }

@@ -1,0 +1,549 @@
+// The timeline's events: one struct per event type, its fields declared once in its
+// serialize() (scenario_fields.hpp), and one row per type in kEventRegistry: its name, the
+// PC side it needs, whether it needs the simulated plant, and what it does (the docs). The
+// registry is the list of types: EventAction is the variant of its rows' structs.
+//
+// Adding an event type: its struct here with serialize(), its row in kEventRegistry, and
+// its handler in the runner (ScenarioRun's visitor of EventAction, which does not compile
+// without it). Rules that tie its keys together (one of two keys, a range that depends on
+// another key) go into a check() overload in scenario_timeline.cpp. The reader, the writer
+// of the resolved scenario.yaml, the unknown-key check, the PC-side check and the docs'
+// table (docs/scenarios.md, checked by tests/scenarios/test_scenario_docs.cpp) follow.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <span>
+#include <tuple>
+#include <variant>
+
+#include "remedi/controller/decision_maker.hpp"
+#include "remedi/controller/joint_command.hpp"
+#include "remedi/controller/types.hpp"
+#include "remedi/scenarios/scenario_fields.hpp"
+
+namespace remedi::scenarios {
+
+/// Joints an event applies to: bit i is joint i+1.
+using JointMask = std::uint8_t;
+inline constexpr JointMask kAllJoints = 0x7f;
+
+namespace event_keys {
+inline constexpr double kPi = std::numbers::pi;
+inline constexpr double kDay = 86400.0;  ///< the longest time a key takes [s]
+inline const Key kJoints{.name = "joints",
+                         .doc = "`all` (the default), a joint number or a list of them"};
+inline const Key kProfile{.name = "profile", .doc = "`quintic` (the default, the only one)"};
+}  // namespace event_keys
+
+enum class MoveProfile : std::uint8_t { kQuintic };
+const char* toString(MoveProfile p);
+inline constexpr Named<MoveProfile> kMoveProfiles[] = {{"quintic", MoveProfile::kQuintic}};
+
+// ---- Events of the joint level (pc_side: joint_level) -------------------------------------
+
+/// Keep the reference of the selected joints where it is, at rest.
+struct JointHoldEvent {
+  JointMask joints = kAllJoints;
+  template <class A>
+  void serialize(A& a) {
+    a.joints(event_keys::kJoints, joints);
+  }
+};
+
+/// Move the reference of the selected joints to q (or by q) over `duration_s`, at rest at
+/// both ends.
+struct JointMoveEvent {
+  JointMask joints = kAllJoints;
+  Vector7d q = Vector7d::Zero();  ///< target, or offset when relative [rad]
+  bool relative = false;
+  double duration_s = 1.0;  ///< [s]
+  MoveProfile profile = MoveProfile::kQuintic;
+  template <class A>
+  void serialize(A& a) {
+    using namespace event_keys;
+    a.joints(kJoints, joints);
+    a.perJoint({.name = "q",
+                .dim = Dimension::kAngle,
+                .presence = Presence::kRequired,
+                .min = -2 * kPi,
+                .max = 2 * kPi,
+                .missing = "the target angles (q_deg or q_rad)",
+                .doc = "per joint (required; within the limits unless relative)"},
+               q, joints);
+    a.boolean({.name = "relative", .doc = "bool (false: q is the target, true: an offset)"},
+              relative);
+    a.number({.name = "duration",
+              .presence = Presence::kRequired,
+              .max = kDay,
+              .min_one_tick = true,
+              .missing = "the move's duration in s",
+              .doc = "s ≥ 0.001 (required)"},
+             duration_s);
+    a.choice(kProfile, profile, std::span<const Named<MoveProfile>>(kMoveProfiles));
+  }
+};
+
+/// q_ref = center + amplitude sin(2 pi f (t - t0) + phase) on the selected joints.
+struct JointSineEvent {
+  JointMask joints = kAllJoints;
+  Vector7d amplitude = Vector7d::Zero();     ///< [rad]
+  Vector7d frequency_hz = Vector7d::Zero();  ///< [Hz]
+  Vector7d phase = Vector7d::Zero();         ///< [rad]
+  bool around_current = true;                ///< center = the reference when the event starts
+  Vector7d center = Vector7d::Zero();        ///< otherwise [rad]
+  static constexpr Named<bool> kAround[] = {{"current", true}, {"init", false}};
+  template <class A>
+  void serialize(A& a) {
+    using namespace event_keys;
+    a.joints(kJoints, joints);
+    a.perJoint({.name = "amplitude",
+                .dim = Dimension::kAngle,
+                .presence = Presence::kRequired,
+                .min = 0.0,
+                .max = kPi,
+                .missing = "amplitude_deg or amplitude_rad",
+                .doc = "per joint, 0 … π rad (required)"},
+               amplitude, joints);
+    a.perJoint({.name = "frequency_hz",
+                .presence = Presence::kRequired,
+                .min = 1e-6,
+                .max = 100.0,
+                .doc = "per joint, > 0 … 100 (required)"},
+               frequency_hz, joints);
+    a.perJoint({.name = "phase",
+                .dim = Dimension::kAngle,
+                .min = -2 * kPi,
+                .max = 2 * kPi,
+                .doc = "per joint (0)"},
+               phase, joints);
+    a.writtenIf(around_current, [&] {
+      a.choice({.name = "around",
+                .doc = "`current` (the default: the reference when the event starts) or "
+                       "`init` (q_init)"},
+               around_current, std::span<const Named<bool>>(kAround));
+    });
+    a.when(around_current, false, [&] {
+      a.perJoint({.name = "center",
+                  .dim = Dimension::kAngle,
+                  .min = -2 * kPi,
+                  .max = 2 * kPi,
+                  .doc = "per joint, instead of `around`; with it or `init` both extremes "
+                         "must lie within the limits"},
+                 center, joints);
+    });
+  }
+};
+
+/// Change the joint-space command c_js sent to the board.
+struct JointCommandEvent {
+  JointSpaceCommand mode = JointSpaceCommand::kTrack;
+  static constexpr Named<JointSpaceCommand> kModes[] = {
+      {"drives_off", JointSpaceCommand::kDrivesOff},
+      {"relax", JointSpaceCommand::kRelax},
+      {"hold", JointSpaceCommand::kHold},
+      {"track", JointSpaceCommand::kTrack},
+      {"homing", JointSpaceCommand::kHoming}};
+  template <class A>
+  void serialize(A& a) {
+    a.choice({.name = "mode",
+              .presence = Presence::kRequired,
+              .doc = "`drives_off`, `relax`, `hold`, `track`, `homing` (required)"},
+             mode, std::span<const Named<JointSpaceCommand>>(kModes));
+  }
+};
+
+/// Switch features of the board's cascade (JointsCommand::features). -1 leaves it as is.
+struct FeaturesEvent {
+  std::int8_t friction_compensation = -1;
+  std::int8_t gravity_compensation = -1;
+  template <class A>
+  void serialize(A& a) {
+    a.flag({.name = "friction_compensation", .presence = Presence::kOptional, .doc = "bool"},
+           friction_compensation);
+    a.flag({.name = "gravity_compensation",
+            .presence = Presence::kOptional,
+            .doc = "bool (at least one of the two; a key left out keeps its value)"},
+           gravity_compensation);
+  }
+};
+
+/// Set digital inputs of the arm (plant side). -1 leaves it as is.
+struct InputEvent {
+  std::int8_t arm_secured = -1;
+  std::int8_t emergency_button = -1;
+  template <class A>
+  void serialize(A& a) {
+    a.flag({.name = "arm_secured", .presence = Presence::kOptional, .doc = "bool"}, arm_secured);
+    a.flag({.name = "emergency_button",
+            .presence = Presence::kOptional,
+            .doc = "bool (at least one of the two)"},
+           emergency_button);
+  }
+};
+
+// ---- Events of the arm manager (pc_side: arm_manager) -------------------------------------
+
+/// An RCCS command for the decision maker (RCCS_CMD).
+struct RccsEvent {
+  RccsCommand command = RccsCommand::kHold;
+  /// Every command but kNone, by its toString() name.
+  static std::span<const Named<RccsCommand>> commands();
+  template <class A>
+  void serialize(A& a) {
+    a.choice({.name = "command",
+              .presence = Presence::kRequired,
+              .what = "an RCCS command",
+              .doc = "`STARTUP`, `SHUTDOWN`, `FAILURE`, `RESET`, `HOLD`, `GOTO_INIT_POSE`, "
+                     "`HAND_LEAD`, `TOOL_CHANGE`, `TOOL_CHANGE_DONE`, `REMOTE_EXAMINATION`, "
+                     "`PARKING` (required)"},
+             command, commands());
+  }
+};
+
+/// A Cartesian reference x_d, R_d for the probe tip (S0), reached over `duration_s` by a
+/// quintic (rest to rest) or at once (duration 0). Position and orientation are each
+/// unchanged, absolute, or relative to the current reference.
+struct ReferenceEvent {
+  enum class Position : std::uint8_t { kKeep, kAbsolute, kOffset } position_mode = Position::kKeep;
+  Vector3d position = Vector3d::Zero();  ///< the target, or the offset, in S0 [m]
+  enum class Rotation : std::uint8_t {
+    kKeep,
+    kRelative,
+    kAbsolute
+  } rotation_mode = Rotation::kKeep;
+  /// kRelative: rotation vector about the probe's own axes (the current reference's frame)
+  /// [rad]; R_1 = R_0 Exp(rotation).
+  Vector3d rotation = Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< kAbsolute: R_d itself
+  double duration_s = 0.0;                                          ///< [s]; 0 = a step
+  MoveProfile profile = MoveProfile::kQuintic;
+  template <class A>
+  void serialize(A& a) {
+    using namespace event_keys;
+    a.when(position_mode, Position::kAbsolute, [&] {
+      a.vector3({.name = "position",
+                 .dim = Dimension::kLength,
+                 .min = -3.0,
+                 .max = 3.0,
+                 .doc = "[x, y, z] (absolute, S0)"},
+                position);
+    });
+    a.when(position_mode, Position::kOffset, [&] {
+      a.vector3({.name = "offset",
+                 .dim = Dimension::kLength,
+                 .min = -2.0,
+                 .max = 2.0,
+                 .doc = "[dx, dy, dz] (relative to the current reference, S0; not with "
+                        "position)"},
+                position);
+    });
+    a.when(rotation_mode, Rotation::kRelative, [&] {
+      a.vector3({.name = "rotation",
+                 .dim = Dimension::kAngle,
+                 .min = -kPi,
+                 .max = kPi,
+                 .doc = "[rx, ry, rz] (a rotation vector about the probe's own axes x_P, y_P, "
+                        "z_P of the current reference: R₁ = R₀ Exp(r), at most 180°)"},
+                rotation);
+    });
+    a.when(rotation_mode, Rotation::kAbsolute, [&] {
+      a.quaternion({.name = "orientation",
+                    .what = "a unit quaternion [w, x, y, z] (R_d in S0)",
+                    .doc = "[w, x, y, z] (absolute R_d, a unit quaternion within 0.001, as the "
+                           "log's ref_q* columns; not with rotation); at least one of "
+                           "position, offset, rotation, orientation"},
+                   orientation);
+    });
+    a.time({.name = "duration",
+            .presence = Presence::kRequired,
+            .min = 0.0,
+            .max = kDay,
+            .missing = "the motion's duration in s (0: a step)",
+            .doc = "s ≥ 0 (required; 0 is a step)"},
+           duration_s);
+    a.choice(kProfile, profile, std::span<const Named<MoveProfile>>(kMoveProfiles));
+  }
+};
+
+/// Admittance on/off and parameter changes; NaN (or -1 for `enabled`) leaves a value as is.
+struct AdmittanceEvent {
+  std::int8_t enabled = -1;
+  double mass = std::numeric_limits<double>::quiet_NaN();         ///< M [kg]
+  double damping = std::numeric_limits<double>::quiet_NaN();      ///< D [N s/m]
+  double stiffness = std::numeric_limits<double>::quiet_NaN();    ///< K [N/m]
+  double inertia_o = std::numeric_limits<double>::quiet_NaN();    ///< M_o [kg m^2]
+  double damping_o = std::numeric_limits<double>::quiet_NaN();    ///< D_o [N m s/rad]
+  double stiffness_o = std::numeric_limits<double>::quiet_NaN();  ///< K_o [N m/rad]
+  template <class A>
+  void serialize(A& a) {
+    a.flag({.name = "enabled", .presence = Presence::kOptional, .doc = "bool"}, enabled);
+    const auto value = [&a](const char* name, const char* doc, double& member) {
+      a.number({.name = name,
+                .presence = Presence::kOptional,
+                .min = 0.0,
+                .max = 1e6,
+                .open_min = true,
+                .doc = doc},
+               member);
+    };
+    value("mass_kg", "M, > 0", mass);
+    value("damping_Ns_m", "D, > 0", damping);
+    value("stiffness_N_m", "K, > 0", stiffness);
+    value("inertia_kgm2", "M_o, > 0", inertia_o);
+    value("damping_Nms_rad", "D_o, > 0", damping_o);
+    value("stiffness_Nm_rad", "K_o, > 0 (at least one key; a key left out keeps its value)",
+          stiffness_o);
+  }
+};
+
+// ---- Plant-side events (the assistant, faults) --------------------------------------------
+
+/// The assistant pushes the probe tip with a force (S0) for `duration_s` (0: until the next
+/// push event).
+struct PushEvent {
+  Vector3d force = Vector3d::Zero();  ///< [N]
+  double duration_s = 0.0;            ///< [s]
+  template <class A>
+  void serialize(A& a) {
+    using namespace event_keys;
+    a.vector3({.name = "force",
+               .dim = Dimension::kForce,
+               .presence = Presence::kRequired,
+               .min = -200.0,
+               .max = 200.0,
+               .missing = "the push force [fx, fy, fz] in S0",
+               .doc = "[fx, fy, fz] (S0, each within ±200 N, required)"},
+              force);
+    a.time({.name = "duration",
+            .presence = Presence::kOptional,
+            .max = kDay,
+            .min_one_tick = true,
+            .doc = "s (without one, until the next `push`)"},
+           duration_s);
+  }
+};
+
+/// The assistant mounts another probe: its mass and centre of mass in the F/T frame.
+/// `declare`: the controller is told (ArmController::setNextTool; TOOL_CHANGE_DONE applies
+/// it); false only to show what a wrong tool model does.
+struct ToolEvent {
+  double mass = 0.35;               ///< [kg]
+  Vector3d com = Vector3d::Zero();  ///< [m], F/T frame
+  bool declare = true;
+  template <class A>
+  void serialize(A& a) {
+    a.number({.name = "mass_kg",
+              .presence = Presence::kRequired,
+              .min = 0.0,
+              .max = 5.0,
+              .open_min = true,
+              .missing = "the new probe's mass in kg",
+              .doc = "(0 … 5, required)"},
+             mass);
+    a.vector3({.name = "com",
+               .dim = Dimension::kLength,
+               .presence = Presence::kRequired,
+               .min = -0.5,
+               .max = 0.5,
+               .missing = "the centre of mass [x, y, z] in the F/T frame",
+               .doc = "[x, y, z] (the centre of mass in the F/T frame, required)"},
+              com);
+    a.boolean({.name = "declare", .doc = "bool (true)"}, declare);
+  }
+};
+
+enum class FaultType : std::uint8_t {
+  kDrive,
+  kOverCurrent,
+  kEncoderFrozen,
+  kEncoderJump,
+  kFtSaturated,
+  kFtNan,
+  kFtFrozen,
+  kFtError,
+  kBoardSilent,
+};
+const char* toString(FaultType f);
+/// Faults of one joint (the event names it).
+inline bool isJointFault(FaultType t) {
+  return t == FaultType::kDrive || t == FaultType::kOverCurrent || t == FaultType::kEncoderFrozen ||
+         t == FaultType::kEncoderJump;
+}
+
+/// A fault injected into the simulated hardware, from this tick on.
+struct FaultEvent {
+  FaultType type = FaultType::kDrive;
+  int joint = -1;         ///< 0-based, for the joint faults; -1 otherwise
+  double jump_rad = 0.0;  ///< kEncoderJump [rad]
+  /// Every type by its toString() name.
+  static std::span<const Named<FaultType>> types();
+  template <class A>
+  void serialize(A& a) {
+    using namespace event_keys;
+    a.choice({.name = "type",
+              .presence = Presence::kRequired,
+              .what = "a fault type",
+              .doc = "`drive`, `over_current`, `encoder_frozen`, `encoder_jump`, "
+                     "`ft_saturated`, `ft_nan`, `ft_frozen`, `ft_error`, `board_silent` "
+                     "(required)"},
+             type, types());
+    a.jointNumber({.name = "joint",
+                   .presence = Presence::kOptional,
+                   .doc = "1 … 7: required with drive, over_current, encoder_frozen, "
+                          "encoder_jump, refused with the others"},
+                  joint);
+    a.quantity({.name = "jump",
+                .dim = Dimension::kAngle,
+                .presence = Presence::kOptional,
+                .min = -kPi,
+                .max = kPi,
+                .doc = "≠ 0, required with encoder_jump and only with it"},
+               jump_rad);
+  }
+};
+
+/// The master link goes down (both directions lose every message) for `outage_s`: the
+/// doctor's side and the arm stop hearing each other. Needs a `master:` section.
+struct LinkEvent {
+  double outage_s = 0.0;  ///< [s]
+  template <class A>
+  void serialize(A& a) {
+    using namespace event_keys;
+    a.time({.name = "outage",
+            .presence = Presence::kRequired,
+            .max = kDay,
+            .min_one_tick = true,
+            .missing = "the outage's length in s",
+            .doc = "s (required)"},
+           outage_s);
+  }
+};
+
+// ---- The registry -------------------------------------------------------------------------
+
+/// The PC side an event type needs (docs/scenarios.md, "PC side").
+enum class EventSide : std::uint8_t {
+  kEither,      ///< both PC sides
+  kJointLevel,  ///< pc_side: joint_level
+  kArmManager,  ///< pc_side: arm_manager (the default)
+};
+
+/// One event type, as the format knows it.
+struct EventInfo {
+  const char* name;  ///< `event:` in the file
+  EventSide side;    ///< the PC side it needs
+  bool needs_plant;  ///< acts on the simulated plant (a board behind --hal has none)
+  const char* doc;   ///< what it does (the docs' table)
+};
+
+template <class E>
+struct EventRow {
+  using Event = E;
+  EventInfo info;
+};
+
+/// One row per event type, in the order of EventAction's alternatives.
+inline constexpr std::tuple kEventRegistry{
+    EventRow<JointHoldEvent>{
+        {"joint_hold", EventSide::kJointLevel, false, "keep the reference where it is, at rest"}},
+    EventRow<JointMoveEvent>{
+        {"joint_move", EventSide::kJointLevel, false,
+         "move rest to rest: q(τ) = q₀ + (q₁ − q₀)(10τ³ − 15τ⁴ + 6τ⁵), τ = (t − t₀)/duration"}},
+    EventRow<JointSineEvent>{
+        {"joint_sine", EventSide::kJointLevel, false,
+         "q(t) = c + A sin(2π f (t − t₀) + φ), dq_ff its derivative; c is the reference when "
+         "the event starts (`current`), q_init (`init`), or the given center"}},
+    EventRow<JointCommandEvent>{
+        {"joint_command", EventSide::kJointLevel, false,
+         "the joint-space command c_js. `drives_off`: drives off, brakes on. `relax`: drives "
+         "off, brakes released. `hold`: the board holds where it is. `track`: follow q_sd; on "
+         "entering it the reference restarts at rest from the measured angles (bumpless). "
+         "`homing`: track slowly, encoder offsets latch at the home switches"}},
+    EventRow<FeaturesEvent>{
+        {"features", EventSide::kEither, false,
+         "the board's feature flags (JointsCommand::features; with the arm manager "
+         "`ArmController::setFeatures`). Both start on"}},
+    EventRow<InputEvent>{
+        {"input", EventSide::kEither, true,
+         "the arm's digital inputs (plant side); the log shows them one tick later, as the "
+         "board reads them"}},
+    EventRow<RccsEvent>{
+        {"rccs", EventSide::kArmManager, false,
+         "an RCCS command for the decision maker, this tick; docs/decision-maker.md says what "
+         "each does in which state (a command that does not apply is rejected and counted, "
+         "row 28)"}},
+    EventRow<ReferenceEvent>{
+        {"reference", EventSide::kArmManager, false,
+         "the Cartesian reference x_d, R_d of the probe tip: from the current reference to "
+         "the target, rest to rest, x = x₀ + (x₁ − x₀) s, R = Exp(s φ) R₀ with s the quintic "
+         "of (t − t₀)/duration (s = 1 from t₀ for a step). The current reference is the last "
+         "one the scenario set, else the controller's x_d while it has one (Remote "
+         "Examination), else the measured tip pose. From the first reference event on, the "
+         "runner sets the reference every tick; teleoperation (Remote Examination) follows "
+         "it through the 40 N cap, the admittance and the IK"}},
+    EventRow<AdmittanceEvent>{
+        {"admittance", EventSide::kArmManager, false,
+         "admittance on or off (off: f_s is ignored and eqs (8)-(9) are the pure filter of "
+         "eqs (4)-(5)), and parameters M, D, K, M_o, D_o, K_o"}},
+    EventRow<PushEvent>{
+        {"push", EventSide::kEither, true,
+         "the assistant's hand on the probe: a force at the tip (`TissueContact::setPush`) "
+         "from t, zero again after `duration`"}},
+    EventRow<ToolEvent>{
+        {"tool", EventSide::kEither, true,
+         "the assistant mounts another probe: the simulated probe body's mass and centre of "
+         "mass change (its inertia keeps its shape, scaled by mass), and with `declare` the "
+         "controller is told (`ArmController::setNextTool`), so that `TOOL_CHANGE_DONE` "
+         "applies it; `declare: false` shows what a wrong tool model does"}},
+    EventRow<FaultEvent>{
+        {"fault", EventSide::kEither, true,
+         "a hardware fault from t on: a drive reports a fault or trips on over-current (and "
+         "stops driving), an encoder freezes (and reports it) or jumps, the F/T saturates, "
+         "delivers NaN, stops delivering (frozen), or reports an error; `board_silent`: the "
+         "board stops answering (read() returns no new data and hides its state from the PC "
+         "side) while it still receives the PC's commands and the plant keeps stepping"}},
+    EventRow<LinkEvent>{
+        {"link", EventSide::kArmManager, false,
+         "the master link goes down in both directions for that long: every message is lost "
+         "(counted in summary.json's link counters); needs a `master:` section. Shorter than "
+         "`monitoring.master_timeout_ticks` the arm holds the last reference; longer, "
+         "monitoring reports `master_silent` (scenarios/teleop_link_loss.yaml)"}},
+};
+
+namespace detail {
+template <class T>
+struct VariantOfRows;
+template <class... E>
+struct VariantOfRows<std::tuple<EventRow<E>...>> {
+  using type = std::variant<E...>;
+};
+}  // namespace detail
+
+/// An event of the timeline: one of the registry's structs.
+using EventAction = detail::VariantOfRows<std::remove_cv_t<decltype(kEventRegistry)>>::type;
+inline constexpr std::size_t kNumEventTypes = std::variant_size_v<EventAction>;
+
+/// The registry's rows, indexed like EventAction's alternatives.
+inline constexpr std::array<EventInfo, kNumEventTypes> kEventInfos = std::apply(
+    [](auto... row) { return std::array<EventInfo, sizeof...(row)>{row.info...}; }, kEventRegistry);
+
+inline const EventInfo& eventInfo(const EventAction& a) {
+  return kEventInfos[a.index()];
+}
+inline const char* eventName(const EventAction& a) {
+  return eventInfo(a).name;
+}
+/// Events that need the simulated plant (a real board has no PlantSide).
+inline bool needsPlant(const EventAction& a) {
+  return eventInfo(a).needs_plant;
+}
+/// The index of the event type `name` in the registry, -1 when there is none.
+int findEventType(std::string_view name);
+/// A default event of the registry's type `index`.
+EventAction makeEvent(std::size_t index);
+
+}  // namespace remedi::scenarios
