@@ -1,6 +1,6 @@
 file(GLOB REMEDI_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/remedi/*.cpp)
 add_executable(remedi ${REMEDI_APP_SOURCES})
-target_link_libraries(remedi PRIVATE remedi::scenarios remedi::sim remedi::controller
+target_link_libraries(remedi PRIVATE remedi::scenario_run remedi::sim remedi::controller
   CLI11::CLI11 nlohmann_json::nlohmann_json remedi_warnings)
 target_compile_definitions(remedi PRIVATE
   REMEDI_VERSION="${PROJECT_VERSION}"

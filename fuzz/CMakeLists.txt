@@ -28,7 +28,8 @@ endif()
 # branches and ASan/UBSan check them. Whatever else links them then links the sanitizers.
 option(REMEDI_FUZZ_INSTRUMENT_LIBS "Instrument the project libraries for libFuzzer" OFF)
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND REMEDI_FUZZ_INSTRUMENT_LIBS)
-  foreach(lib remedi_controller remedi_hal remedi_scenarios)
+  foreach(lib remedi_controller remedi_hal remedi_scenario_format remedi_scenario_eval
+      remedi_scenario_run)
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
       -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
     target_link_options(${lib} INTERFACE -fsanitize=address,undefined)
@@ -38,7 +39,7 @@ endif()
 # The scenario reader: YAML text -> loadScenario() (validation, defaults, parameter merge).
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_executable(remedi_fuzz_scenario_reader fuzz_scenario_reader.cpp)
-  target_link_libraries(remedi_fuzz_scenario_reader PRIVATE remedi::scenarios remedi_warnings)
+  target_link_libraries(remedi_fuzz_scenario_reader PRIVATE remedi::scenario_format remedi_warnings)
   target_compile_definitions(remedi_fuzz_scenario_reader PRIVATE
     REMEDI_SOURCE_DIR="${REMEDI_SOURCE_DIR}")
   target_compile_options(remedi_fuzz_scenario_reader PRIVATE -fsanitize=fuzzer,address,undefined

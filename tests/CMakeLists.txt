@@ -19,7 +19,7 @@ function(remedi_test_folder folder)
   endif()
   set(target remedi_tests_${folder})
   add_executable(${target} ${sources})
-  target_link_libraries(${target} PRIVATE remedi_test_support remedi::scenarios remedi::hal
+  target_link_libraries(${target} PRIVATE remedi_test_support remedi::scenario_run remedi::hal
     urdfdom::urdfdom_model nlohmann_json::nlohmann_json remedi_warnings)
   add_dependencies(${target} remedi)
   # --warn NoTests: a registered name that matches no test case fails instead of passing.

@@ -192,20 +192,6 @@ constexpr std::size_t kSummaryReserveBytes = 64 * 1024;
 
 }  // namespace
 
-const char* toString(PlantSide::Divergence d) {
-  switch (d) {
-    case PlantSide::Divergence::kNone:
-      return "";
-    case PlantSide::Divergence::kPhysicsWarning:
-      return "physics_warning";
-    case PlantSide::Divergence::kNonFiniteState:
-      return "non_finite_state";
-    case PlantSide::Divergence::kPlantReset:
-      return "plant_reset";
-  }
-  return "";
-}
-
 ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
                          const RunOptions& options)
     : sc_(sc), board_(board), plant_(plant), options_(options), checker_(sc.expectations) {

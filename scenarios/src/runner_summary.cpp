@@ -2,7 +2,7 @@
 // real-time factor live here, never in log.csv, which must be byte-identical across runs.
 #include <nlohmann/json.hpp>
 
-#include "remedi/scenarios/runner.hpp"
+#include "remedi/scenarios/run_result.hpp"
 
 namespace remedi::scenarios {
 namespace {
@@ -174,7 +174,7 @@ nlohmann::json summaryObject(const Scenario& sc, const RunResult& r) {
   out["pc_side"] = toString(sc.pc_side);
   out["finished"] = true;
   out["divergence"] = nullptr;
-  if (r.divergence.kind != PlantSide::Divergence::kNone) {
+  if (r.divergence.kind != Divergence::kNone) {
     out["divergence"] = {{"kind", toString(r.divergence.kind)},
                          {"t_s", r.divergence.t_s},
                          {"message", r.divergence.message}};
@@ -197,6 +197,20 @@ nlohmann::json summaryObject(const Scenario& sc, const RunResult& r) {
 }
 
 }  // namespace
+
+const char* toString(Divergence d) {
+  switch (d) {
+    case Divergence::kNone:
+      return "";
+    case Divergence::kPhysicsWarning:
+      return "physics_warning";
+    case Divergence::kNonFiniteState:
+      return "non_finite_state";
+    case Divergence::kPlantReset:
+      return "plant_reset";
+  }
+  return "";
+}
 
 std::string summaryJson(const Scenario& sc, const RunResult& r) {
   return summaryObject(sc, r).dump(2) + "\n";

@@ -5,7 +5,7 @@
 #include <regex>
 
 #include "remedi/controller/monitoring.hpp"
-#include "remedi/scenarios/runner.hpp"
+#include "remedi/scenarios/run_result.hpp"
 #include "remedi/scenarios/runner_state.hpp"
 #include "remedi/scenarios/scenario_parse.hpp"
 #include "remedi/scenarios/yaml_util.hpp"

@@ -4,7 +4,8 @@
 //
 // Later issues add vocabulary by addition: a new event is one more struct with its row in
 // the registry (scenario_events.hpp) and its handler in the runner; a new parameter section
-// is one more row in the section table (scenario_params.cpp).
+// is one more row in the section table (scenario_params.cpp). Plain data and YAML: no MuJoCo
+// (the library remedi_scenario_format is built without it).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -25,8 +26,8 @@
 #include "remedi/scenarios/expectation_spec.hpp"
 #include "remedi/scenarios/scenario_events.hpp"
 #include "remedi/scenarios/teleop.hpp"
-#include "remedi/sim/sim_joints_controller.hpp"
-#include "remedi/sim/tissue.hpp"
+#include "remedi/sim/plant_params.hpp"
+#include "remedi/sim/tissue_params.hpp"
 
 namespace remedi::scenarios {
 

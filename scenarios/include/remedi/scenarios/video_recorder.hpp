@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "remedi/scenarios/video_result.hpp"
 #include "remedi/sim/overlay.hpp"
 #include "remedi/sim/plant.hpp"
 #include "remedi/sim/renderer.hpp"
@@ -23,14 +24,6 @@ struct VideoRecordOptions {
   /// (build/bench/remedi_bench measures it); off by default to keep video runs near 2x.
   int multisamples = 0;
   bool shadows = false;
-};
-
-/// The MP4 of a run, as it ended.
-struct VideoResult {
-  std::string path;
-  int frames = 0;         ///< frames ffmpeg accepted
-  bool complete = false;  ///< every frame taken and ffmpeg exited with 0: a finished MP4
-  std::string error;      ///< why not, when not complete (ffmpeg's last words included)
 };
 
 /// What the overlay shows at one tick.
