@@ -52,11 +52,6 @@ bool conditionHolds(const Condition& c, const LogRow& row) {
   return compareHolds(c.compare, signalValue(c.ref, row), c.limit, c.tolerance);
 }
 
-bool isConditionStat(Stat s) {
-  return s == Stat::kLatency || s == Stat::kStays || s == Stat::kEntersOnlyWhen ||
-         s == Stat::kInOrder;
-}
-
 ExpectationChecker::ExpectationChecker(const std::vector<ExpectationSpec>& specs)
     : specs_(specs), acc_(specs.size()) {
   for (std::size_t e = 0; e < specs.size(); ++e) {

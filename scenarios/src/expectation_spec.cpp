@@ -5,43 +5,7 @@
 namespace remedi::scenarios {
 
 const char* toString(Stat s) {
-  switch (s) {
-    case Stat::kMax:
-      return "max";
-    case Stat::kMin:
-      return "min";
-    case Stat::kMaxAbs:
-      return "max_abs";
-    case Stat::kP2p:
-      return "p2p";
-    case Stat::kMean:
-      return "mean";
-    case Stat::kRms:
-      return "rms";
-    case Stat::kFinal:
-      return "final";
-    case Stat::kAt:
-      return "at";
-    case Stat::kVisits:
-      return "visits";
-    case Stat::kReaches:
-      return "reaches";
-    case Stat::kNever:
-      return "never";
-    case Stat::kAlways:
-      return "always";
-    case Stat::kTextAt:
-      return "at";
-    case Stat::kLatency:
-      return "latency";
-    case Stat::kStays:
-      return "stays";
-    case Stat::kEntersOnlyWhen:
-      return "enters_only_when";
-    case Stat::kInOrder:
-      return "in_order";
-  }
-  return "?";
+  return statInfo(s).name;
 }
 
 Condition mainCondition(const ExpectationSpec& s) {

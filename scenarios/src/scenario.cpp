@@ -144,6 +144,33 @@ void checkJointLimits(const MapReader& r, const std::string& base, const Vector7
   }
 }
 
+std::vector<KeyDoc> topLevelKeys() {
+  std::vector<KeyDoc> out = {
+      {"name", nullptr, "string of `A-Z a-z 0-9 _ - .`", "the file name without `.yaml`",
+       "names the default output folder `renders/<name>/`"},
+      {"description", nullptr, "string", "`\"\"`", "free text"},
+      {"seed", nullptr, "whole number 0 … 2⁶⁴−1", "1",
+       "seeds the simulated sensors' noise and the encoders' power-up counts; `--seed N` "
+       "overrides it"},
+      {"duration", nullptr, "s, 0.001 … 86400", "required", "the run covers t = 0 … duration"},
+      {"log", nullptr, "mapping", "`{decimate: 1}`",
+       "`decimate`: write every n-th tick to log.csv (1 … 10⁶); `--decimate N` overrides it"},
+      {"pc_side", nullptr, "`arm_manager` or `joint_level`", "`arm_manager`",
+       "what runs on the PC side of the seam, below"},
+      {"initial", nullptr, "name or mapping", "`q_init_homed_enabled`",
+       "the initial condition, below"},
+      {"initial_state", nullptr, "a decision maker state", "from `initial`",
+       "`arm_manager` only: the state to start in, below"},
+  };
+  for (const KeyDoc& k : parameterSectionKeys()) out.push_back(k);
+  out.push_back({"master", nullptr, "mapping", "none",
+                 "the doctor on the haptic master: hand, pedal, channel, setpoint method "
+                 "(below); `arm_manager` only"});
+  out.push_back({"timeline", nullptr, "list of events", "`[]`", "in time order"});
+  out.push_back({"expect", nullptr, "list of expectations", "`[]`", "judged at the end"});
+  return out;
+}
+
 }  // namespace detail
 
 namespace {
@@ -244,10 +271,7 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options) {
                        "--decimate " + std::to_string(*options.decimate));
     }
   }
-  const MapReader top(
-      src, doc, "",
-      {"name", "description", "seed", "duration", "log", "pc_side", "initial", "initial_state",
-       "plant", "firmware", "patient", "controller", "master", "timeline", "expect"});
+  const MapReader top(src, doc, "", specsOf(detail::topLevelKeys()));
   Scenario sc;
   sc.source = path;
   sc.root = options.root;

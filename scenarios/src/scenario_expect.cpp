@@ -219,8 +219,7 @@ void readCondition(const MapReader& r, Condition& c, const Scenario& sc) {
 // `since: {signal: ..., above: ...}` or `when: {...}`: a condition on a scalar or text signal.
 Condition parseSubCondition(const Source& src, const YAML::Node& node, const std::string& path,
                             const Scenario& sc) {
-  const MapReader r(src, node, path,
-                    {"signal", "below@any", "above@any", "equals@any", "tolerance@any"});
+  const MapReader r(src, node, path, specsOf(conditionKeys()));
   Condition c;
   if (!r.has("signal")) r.failMissing("signal", "a scalar or text signal");
   c.signal = r.string("signal");
@@ -234,16 +233,72 @@ Condition parseSubCondition(const Source& src, const YAML::Node& node, const std
   return c;
 }
 
-bool isConditionStat(Stat s) {
-  return s == Stat::kLatency || s == Stat::kStays || s == Stat::kEntersOnlyWhen ||
-         s == Stat::kInOrder;
+// `stat:` one of `names` (the stats of the signal's kind) as its Stat.
+Stat statFrom(const MapReader& r, const std::vector<const char*>& names, bool text) {
+  std::string list;
+  for (const char* n : names) list += (list.empty() ? "" : ", ") + std::string(n);
+  const YAML::Node n = r.get("stat");
+  if (n.IsScalar()) {
+    for (const StatInfo& st : kStats) {
+      if ((text ? st.text : st.numeric) && n.Scalar() == st.name) return st.stat;
+    }
+  }
+  r.fail("stat", "one of: " + list, describe(n));
 }
+
+// The keys, declared once for the reader (MapReader) and the docs.
+constexpr KeyDoc kExpectationKeys[] = {
+    {"name", nullptr, "string", "generated from the other keys",
+     "shown in the report and summary.json"},
+    {"signal", nullptr, "see below", "required", "what is checked"},
+    {"joints", nullptr, "joints", "`all`", "only for per-joint signals"},
+    {"stat", nullptr, "see below", "required", "the statistic"},
+    {"at", nullptr, "s", "required with `stat: at`", "the instant"},
+    {"from", nullptr, "s", "0", "the window's start, included (not with `stat: at`)"},
+    {"to", nullptr, "s", "duration", "the window's end, included (not with `stat: at`)"},
+    {"below@any", "`below_<unit>`", "number",
+     "exactly one of below, above, equals for "
+     "numeric signals",
+     "value < limit"},
+    {"above@any", "`above_<unit>`", "number", "—", "value > limit"},
+    {"equals@any", "`equals_<unit>`, `equals`", "number; a name for text signals",
+     "required for text signals",
+     "\\|value − limit\\| ≤ tolerance; the state or fault looked for (a list of names with "
+     "`in_order`)"},
+    {"tolerance@any", "`tolerance_<unit>`", "number ≥ 0", "0", "only with `equals`"},
+    {"since", nullptr, "s, or a condition", "required with `latency`",
+     "the trigger: a time, or the first tick in the window at which a condition holds"},
+    {"within", nullptr, "s", "required with `latency`", "the largest latency allowed"},
+    {"when", nullptr, "a condition", "required with `enters_only_when`", "the guard"},
+};
+constexpr KeyDoc kSummaryExpectationKeys[] = {
+    {"name", nullptr, "string", "`summary PATH max N`", "as above"},
+    {"summary", nullptr, "path", "required",
+     "keys joined by dots, array elements by `[i]` from 0: `rccs.refused`, "
+     "`metrics.hal_errors`, `teleop.couplings`, `teleop.forward_link.lost`, "
+     "`teleop.feedback_saturated_ticks`, `metrics.tau_max_abs_Nm[2]`, `link.timeouts`"},
+    {"max", nullptr, "number", "exactly one of max, min, equals",
+     "value ≤ max (inclusive: counters)"},
+    {"min", nullptr, "number", "—", "value ≥ min"},
+    {"equals", nullptr, "number", "—", "\\|value − equals\\| ≤ tolerance"},
+    {"tolerance", nullptr, "number ≥ 0", "0", "only with `equals`"},
+};
+constexpr KeyDoc kConditionKeys[] = {
+    {"signal", nullptr, "a scalar or text signal", "required",
+     "not a per-joint one (name a joint's column: `q3`)"},
+    {"below@any", "`below_<unit>`", "number", "exactly one of below, above, equals",
+     "value < limit"},
+    {"above@any", "`above_<unit>`", "number", "—", "value > limit"},
+    {"equals@any", "`equals_<unit>`, `equals`", "number; a name for text signals", "—",
+     "\\|value − limit\\| ≤ tolerance; the state or fault"},
+    {"tolerance@any", "`tolerance_<unit>`", "number ≥ 0", "0", "only with `equals`"},
+};
 
 // `summary: PATH` with exactly one of max, min, equals (+ tolerance), inclusive, in the units
 // the summary's key names (counts, _s, _N, _mm ...): a value of summary.json after the run.
 ExpectationSpec parseSummary(const Source& src, const YAML::Node& node, const std::string& path,
                              const Scenario& sc) {
-  const MapReader r(src, node, path, {"name", "summary", "max", "min", "equals", "tolerance"});
+  const MapReader r(src, node, path, specsOf(summaryExpectationKeys()));
   ExpectationSpec e;
   const YAML::Node p = r.get("summary");
   if (!p.IsScalar() || p.Scalar().empty()) {
@@ -297,9 +352,7 @@ ExpectationSpec parseSummary(const Source& src, const YAML::Node& node, const st
 ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::string& path,
                          const Scenario& sc) {
   if (node.IsMap() && node["summary"].IsDefined()) return parseSummary(src, node, path, sc);
-  const MapReader r(src, node, path,
-                    {"name", "signal", "joints", "stat", "at", "from", "to", "below@any",
-                     "above@any", "equals@any", "tolerance@any", "since", "within", "when"});
+  const MapReader r(src, node, path, specsOf(expectationKeys()));
   ExpectationSpec e;
   if (!r.has("signal")) r.failMissing("signal", signalList());
   e.signal = r.string("signal");
@@ -320,40 +373,19 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
            describe(r.get("joints")));
   }
 
+  // The stats of the signal's kind, from the table of stats (expectation_spec.hpp).
+  std::vector<const char*> stats;
+  for (const StatInfo& st : kStats) {
+    if (e.text ? st.text : st.numeric) stats.push_back(st.name);
+  }
   if (!r.has("stat")) {
-    r.failMissing("stat", e.text
-                              ? "visits, reaches, never, always, at, latency, stays, "
-                                "enters_only_when or in_order"
-                              : "max, min, max_abs, p2p, mean, rms, final, at, latency, stays or "
-                                "enters_only_when");
+    std::string list;
+    for (std::size_t i = 0; i < stats.size(); ++i) {
+      list += (i == 0 ? "" : i + 1 == stats.size() ? " or " : ", ") + std::string(stats[i]);
+    }
+    r.failMissing("stat", list);
   }
-  if (e.text) {
-    const std::string s = r.choice("stat", {"visits", "reaches", "never", "always", "at", "latency",
-                                            "stays", "enters_only_when", "in_order"});
-    e.stat = s == "visits"             ? Stat::kVisits
-             : s == "reaches"          ? Stat::kReaches
-             : s == "never"            ? Stat::kNever
-             : s == "always"           ? Stat::kAlways
-             : s == "latency"          ? Stat::kLatency
-             : s == "stays"            ? Stat::kStays
-             : s == "enters_only_when" ? Stat::kEntersOnlyWhen
-             : s == "in_order"         ? Stat::kInOrder
-                                       : Stat::kTextAt;
-  } else {
-    const std::string s = r.choice("stat", {"max", "min", "max_abs", "p2p", "mean", "rms", "final",
-                                            "at", "latency", "stays", "enters_only_when"});
-    e.stat = s == "max"                ? Stat::kMax
-             : s == "min"              ? Stat::kMin
-             : s == "max_abs"          ? Stat::kMaxAbs
-             : s == "p2p"              ? Stat::kP2p
-             : s == "mean"             ? Stat::kMean
-             : s == "rms"              ? Stat::kRms
-             : s == "final"            ? Stat::kFinal
-             : s == "latency"          ? Stat::kLatency
-             : s == "stays"            ? Stat::kStays
-             : s == "enters_only_when" ? Stat::kEntersOnlyWhen
-                                       : Stat::kAt;
-  }
+  e.stat = statFrom(r, stats, e.text);
   if (per_joint && isConditionStat(e.stat)) {
     r.fail("stat",
            "max, min, max_abs, p2p, mean, rms, final or at for a per-joint signal (name one "
@@ -446,6 +478,16 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
 }
 
 }  // namespace
+
+std::span<const KeyDoc> expectationKeys() {
+  return kExpectationKeys;
+}
+std::span<const KeyDoc> summaryExpectationKeys() {
+  return kSummaryExpectationKeys;
+}
+std::span<const KeyDoc> conditionKeys() {
+  return kConditionKeys;
+}
 
 std::vector<ExpectationSpec> parseExpectations(const Source& src, const YAML::Node& node,
                                                const Scenario& sc) {

@@ -25,7 +25,10 @@ const char* dimensionName(Dimension d) {
 
 std::string keyDisplay(const Key& k) {
   const char* dim = dimensionName(k.dim);
-  return dim[0] ? std::string(k.name) + "_<" + dim + ">" : std::string(k.name);
+  if (!dim[0]) return k.name;
+  const auto units = unitsOf(k.dim);  // one unit only: the key itself ("force_N")
+  return std::string(k.name) + "_" +
+         (units.size() == 1 ? units[0].suffix : "<" + std::string(dim) + ">");
 }
 
 std::string keySpec(const Key& k) {
@@ -36,6 +39,12 @@ std::string keySpec(const Key& k) {
 std::vector<std::string> KeyLister::specs(std::initializer_list<const char*> leading) const {
   std::vector<std::string> out(leading.begin(), leading.end());
   for (const Key& k : keys) out.push_back(keySpec(k));
+  return out;
+}
+
+std::vector<std::string> specsOf(std::span<const KeyDoc> keys) {
+  std::vector<std::string> out;
+  for (const KeyDoc& k : keys) out.emplace_back(k.spec);
   return out;
 }
 

@@ -15,13 +15,16 @@ namespace {
 // resolveParameters().
 struct SectionDef {
   const char* name;
-  const char* file;  // in models/; nullptr while the section has no parameters yet
+  const char* file;     // in models/; nullptr while the section has no parameters yet
+  const char* meaning;  // the docs' top-level table
 };
 constexpr SectionDef kSections[] = {
-    {"plant", "plant.yaml"},
-    {"firmware", "firmware.yaml"},
-    {"patient", "patient.yaml"},
-    {"controller", "controller.yaml"},
+    {"plant", "plant.yaml", "overrides of `models/plant.yaml`"},
+    {"firmware", "firmware.yaml", "overrides of `models/firmware.yaml`"},
+    {"patient", "patient.yaml", "overrides of `models/patient.yaml` (tissue law, breathing)"},
+    {"controller", "controller.yaml",
+     "overrides of `models/controller.yaml` (admittance, IK, 40 N cap, F/T, monitoring, hand "
+     "lead, trajectories)"},
 };
 
 // A node with the same content and no marks (so messages name the --set, not a line).
@@ -116,6 +119,14 @@ void merge(const Source& src, YAML::Node target, const YAML::Node& over, const s
 }
 
 }  // namespace
+
+std::vector<KeyDoc> parameterSectionKeys() {
+  std::vector<KeyDoc> out;
+  for (const SectionDef& def : kSections) {
+    out.push_back({def.name, nullptr, "mapping", "`{}`", def.meaning});
+  }
+  return out;
+}
 
 void applySet(YAML::Node& doc, const std::string& assignment, Source& src,
               const std::string& origin_in) {

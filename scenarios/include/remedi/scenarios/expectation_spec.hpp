@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,47 @@ enum class Stat : std::uint8_t {
   kInOrder,  ///< the names of `equals: [a, b, ...]` are reached in this order
 };
 const char* toString(Stat s);
+
+/// The stats, declared once: name, and the kinds of signal they apply to. A condition stat
+/// judges a condition tick by tick (below, above, equals) rather than a value's statistic.
+struct StatInfo {
+  Stat stat;
+  const char* name;
+  bool numeric, text, condition;
+};
+inline constexpr StatInfo kStats[] = {
+    {Stat::kMax, "max", true, false, false},
+    {Stat::kMin, "min", true, false, false},
+    {Stat::kMaxAbs, "max_abs", true, false, false},
+    {Stat::kP2p, "p2p", true, false, false},
+    {Stat::kMean, "mean", true, false, false},
+    {Stat::kRms, "rms", true, false, false},
+    {Stat::kFinal, "final", true, false, false},
+    {Stat::kAt, "at", true, false, false},
+    {Stat::kVisits, "visits", false, true, false},
+    {Stat::kReaches, "reaches", false, true, false},
+    {Stat::kNever, "never", false, true, false},
+    {Stat::kAlways, "always", false, true, false},
+    {Stat::kTextAt, "at", false, true, false},
+    {Stat::kLatency, "latency", true, true, true},
+    {Stat::kStays, "stays", true, true, true},
+    {Stat::kEntersOnlyWhen, "enters_only_when", true, true, true},
+    {Stat::kInOrder, "in_order", false, true, true},
+};
+static_assert(
+    [] {
+      for (std::size_t i = 0; i < std::size(kStats); ++i) {
+        if (static_cast<std::size_t>(kStats[i].stat) != i) return false;
+      }
+      return true;
+    }(),
+    "kStats lists the stats in the enum's order");
+inline constexpr const StatInfo& statInfo(Stat s) {
+  return kStats[static_cast<int>(s)];
+}
+inline constexpr bool isConditionStat(Stat s) {
+  return statInfo(s).condition;
+}
 
 enum class Compare : std::uint8_t { kBelow, kAbove, kEquals };
 const char* toString(Compare c);

@@ -35,7 +35,7 @@ namespace event_keys {
 inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kDay = 86400.0;  ///< the longest time a key takes [s]
 inline const Key kJoints{.name = "joints",
-                         .doc = "`all` (the default), a joint number or a list of them"};
+                         .doc = "(`all`, the default; a joint number; or a list of them)"};
 inline const Key kProfile{.name = "profile", .doc = "`quintic` (the default, the only one)"};
 }  // namespace event_keys
 
@@ -342,7 +342,7 @@ struct ToolEvent {
               .max = 5.0,
               .open_min = true,
               .missing = "the new probe's mass in kg",
-              .doc = "(0 … 5, required)"},
+              .doc = "0 … 5 (required)"},
              mass);
     a.vector3({.name = "com",
                .dim = Dimension::kLength,

@@ -125,6 +125,18 @@ class KeyLister {
   std::vector<std::string> specs(std::initializer_list<const char*> leading = {}) const;
 };
 
+/// A key of a mapping whose reader is written by hand (the top level, an expectation),
+/// declared once for the unknown-key check (MapReader) and the docs' table.
+struct KeyDoc {
+  const char* spec;      ///< as MapReader takes it: "name", "name@angle", "name@any"
+  const char* shown;     ///< the docs' key column ("`below_<unit>`"); nullptr: `name`
+  const char* type;      ///< the docs' type column
+  const char* fallback;  ///< the docs' default column
+  const char* meaning;   ///< the docs' meaning column
+};
+/// The specs of `keys`, in order, for MapReader.
+std::vector<std::string> specsOf(std::span<const KeyDoc> keys);
+
 /// The keys of a struct with a visitor.
 template <class S>
 std::vector<Key> keysOf() {

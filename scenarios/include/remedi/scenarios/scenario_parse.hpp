@@ -2,6 +2,7 @@
 // the library: include scenario.hpp.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,16 @@ void applySet(YAML::Node& doc, const std::string& assignment, Source& src,
 /// Loads models/<section>.yaml for every section, merges the scenario's overrides into it,
 /// and loads the typed parameters (plant, firmware) from the merged trees.
 void resolveParameters(const Source& src, const MapReader& top, Scenario& sc);
+
+/// The top level's keys (the parameter sections among them), declared once for the reader
+/// and the docs.
+std::vector<KeyDoc> topLevelKeys();
+/// One key per parameter section (plant, firmware, patient, controller).
+std::vector<KeyDoc> parameterSectionKeys();
+/// An expectation's keys: a signal's, a summary value's, a condition's (since, when).
+std::span<const KeyDoc> expectationKeys();
+std::span<const KeyDoc> summaryExpectationKeys();
+std::span<const KeyDoc> conditionKeys();
 
 /// The `master:` section (undefined or null: disabled), scenarios/src/scenario_master.cpp.
 MasterSpec parseMaster(const Source& src, const YAML::Node& node);
