@@ -18,6 +18,7 @@ add_library(remedi_scenario_format
   src/params_yaml.cpp
   src/runner_summary.cpp
   src/scenario.cpp
+  src/scenario_docs.cpp
   src/scenario_emit.cpp
   src/scenario_events.cpp
   src/scenario_expect.cpp
@@ -60,3 +61,9 @@ target_link_libraries(remedi_scenario_run
   PUBLIC remedi::scenario_eval remedi::scenario_format remedi::sim remedi::controller
   PRIVATE remedi_warnings)
 
+# The docs' key tables from the registry (docs/scenarios.md; `--check` fails when they
+# differ, `--write` rewrites them). Links the format alone, which proves that it stands
+# alone.
+add_executable(remedi_scenario_keys tools/scenario_keys.cpp)
+target_link_libraries(remedi_scenario_keys PRIVATE remedi::scenario_format remedi_warnings)
+remedi_mujoco_free(remedi_scenario_keys)
