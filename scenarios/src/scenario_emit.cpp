@@ -152,6 +152,11 @@ class EventWriter {
   void writtenIf(bool written, F&& fields) {
     if (written) fields();
   }
+  template <class F>
+  void onlyIf(bool there, F&& fields) {
+    if (there) fields();
+  }
+  void exclusive(const char*, const char*, const char*) {}
 
  private:
   // The key with the SI unit's suffix ("q_rad"); a bare key without a dimension.

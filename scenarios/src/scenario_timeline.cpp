@@ -179,6 +179,13 @@ class EventReader {
   void writtenIf(bool, F&& fields) {
     fields();
   }
+  template <class F>
+  void onlyIf(bool cond, F&& fields) {
+    if (cond) fields();
+  }
+  void exclusive(const char* key, const char* other, const char* expected) const {
+    if (r_.has(key) && r_.has(other)) r_.fail(r_.quantityKey(key), expected, "both");
+  }
 
  private:
   double min(const Key& k) const { return k.min_one_tick ? kTickSeconds : k.min; }
@@ -244,9 +251,6 @@ void check(JointMoveEvent& e, const EventContext& c) {
 
 void precheck(JointSineEvent&, const EventContext& c) {
   requireMotionMode(c);
-  if (c.r.has("around") && c.r.has("center")) {
-    c.r.fail("around", "either around or center_<unit>", "both");
-  }
 }
 void check(JointSineEvent& e, const EventContext& c) {
   const MapReader& r = c.r;
@@ -285,12 +289,6 @@ void check(InputEvent& e, const EventContext& c) {
 
 void precheck(ReferenceEvent&, const EventContext& c) {
   const MapReader& r = c.r;
-  if (r.has("position") && r.has("offset")) {
-    r.fail(r.quantityKey("offset"), "either position_<unit> (absolute) or offset_<unit>", "both");
-  }
-  if (r.has("rotation") && r.has("orientation")) {
-    r.fail("orientation", "either rotation_<unit> (relative) or orientation (absolute)", "both");
-  }
   if (!r.has("position") && !r.has("offset") && !r.has("rotation") && !r.has("orientation")) {
     r.failMissing("position_<unit>",
                   "at least one of position_<unit>, offset_<unit>, rotation_<unit>, orientation");
@@ -314,13 +312,10 @@ void check(AdmittanceEvent& e, const EventContext& c) {
 void check(FaultEvent& e, const EventContext& c) {
   const MapReader& r = c.r;
   const std::string type = toString(e.type);
-  if (isJointFault(e.type)) {
-    if (!r.has("joint")) r.failMissing("joint", "the joint (1..7) of a " + type + " fault");
-  } else if (r.has("joint")) {
+  if (!isJointFault(e.type) && r.has("joint")) {
     r.fail("joint", "no joint for a " + type + " fault", describe(r.get("joint")));
   }
   if (e.type == FaultType::kEncoderJump) {
-    if (!r.has("jump")) r.failMissing("jump_<unit>", "the encoder jump (jump_deg or jump_rad)");
     if (e.jump_rad == 0.0) r.fail(r.quantityKey("jump"), "a jump other than 0", "0");
   } else if (r.has("jump")) {
     r.fail(r.quantityKey("jump"), "jump_<unit> only with type: encoder_jump",

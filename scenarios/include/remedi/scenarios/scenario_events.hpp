@@ -17,6 +17,7 @@
 #include <limits>
 #include <numbers>
 #include <span>
+#include <string>
 #include <tuple>
 #include <variant>
 
@@ -120,6 +121,7 @@ struct JointSineEvent {
                 .max = 2 * kPi,
                 .doc = "per joint (0)"},
                phase, joints);
+    a.exclusive("around", "center", "either around or center_<unit>");
     a.writtenIf(around_current, [&] {
       a.choice({.name = "around",
                 .doc = "`current` (the default: the reference when the event starts) or "
@@ -224,6 +226,9 @@ struct ReferenceEvent {
   template <class A>
   void serialize(A& a) {
     using namespace event_keys;
+    a.exclusive("offset", "position", "either position_<unit> (absolute) or offset_<unit>");
+    a.exclusive("orientation", "rotation",
+                "either rotation_<unit> (relative) or orientation (absolute)");
     a.when(position_mode, Position::kAbsolute, [&] {
       a.vector3({.name = "position",
                  .dim = Dimension::kLength,
@@ -391,18 +396,28 @@ struct FaultEvent {
                      "`ft_saturated`, `ft_nan`, `ft_frozen`, `ft_error`, `board_silent` "
                      "(required)"},
              type, types());
-    a.jointNumber({.name = "joint",
-                   .presence = Presence::kOptional,
-                   .doc = "1 … 7: required with drive, over_current, encoder_frozen, "
-                          "encoder_jump, refused with the others"},
-                  joint);
-    a.quantity({.name = "jump",
-                .dim = Dimension::kAngle,
-                .presence = Presence::kOptional,
-                .min = -kPi,
-                .max = kPi,
-                .doc = "≠ 0, required with encoder_jump and only with it"},
-               jump_rad);
+    // The joint of a joint's fault, the jump of encoder_jump; refused with the other types
+    // (check() in scenario_timeline.cpp).
+    const std::string joint_missing =
+        std::string("the joint (1..7) of a ") + toString(type) + " fault";
+    a.onlyIf(isJointFault(type), [&] {
+      a.jointNumber({.name = "joint",
+                     .presence = Presence::kRequired,
+                     .missing = joint_missing.c_str(),
+                     .doc = "1 … 7: required with drive, over_current, encoder_frozen, "
+                            "encoder_jump, refused with the others"},
+                    joint);
+    });
+    a.onlyIf(type == FaultType::kEncoderJump, [&] {
+      a.quantity({.name = "jump",
+                  .dim = Dimension::kAngle,
+                  .presence = Presence::kRequired,
+                  .min = -kPi,
+                  .max = kPi,
+                  .missing = "the encoder jump (jump_deg or jump_rad)",
+                  .doc = "≠ 0, required with encoder_jump and only with it"},
+                 jump_rad);
+    });
   }
 };
 

@@ -12,7 +12,10 @@
 // unit, range and presence, with the "FILE:LINE: KEY: expected X, got Y" errors), the writer
 // of the resolved scenario.yaml (scenario_emit.cpp), the unknown-key checker (KeyLister, for
 // MapReader) and the docs' key tables (scenario_docs.cpp). An archive offers one method per
-// kind of value below; `when` and `writtenIf` say when a field is there.
+// kind of value below, and says when a field is there: `when(mode, value, fields)` (the
+// fields select a mode), `writtenIf(cond, fields)` (written back only when cond),
+// `onlyIf(cond, fields)` (read and written only when cond, which earlier fields decide),
+// `exclusive(key, other, expected)` (not both; reported on `key`).
 #pragma once
 
 #include <cstdint>
@@ -120,6 +123,11 @@ class KeyLister {
   void writtenIf(bool, F&& fields) {
     fields();
   }
+  template <class F>
+  void onlyIf(bool, F&& fields) {
+    fields();
+  }
+  void exclusive(const char*, const char*, const char*) {}
 
   /// keySpec() of every key, after `leading` ("t", "event").
   std::vector<std::string> specs(std::initializer_list<const char*> leading = {}) const;
