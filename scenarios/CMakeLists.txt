@@ -15,6 +15,7 @@ add_library(remedi_scenario_format
   src/controller_params_yaml.cpp
   src/expectation_spec.cpp
   src/log_columns.cpp
+  src/param_fields.cpp
   src/params_yaml.cpp
   src/runner_summary.cpp
   src/scenario.cpp
