@@ -5,10 +5,11 @@
 //
 // Adding an event type: its struct here with serialize(), its row in kEventRegistry, and
 // its handler in the runner (ScenarioRun's visitor of EventAction, which does not compile
-// without it). Rules that tie its keys together (one of two keys, a range that depends on
-// another key) go into a check() overload in scenario_timeline.cpp. The reader, the writer
-// of the resolved scenario.yaml, the unknown-key check, the PC-side check and the docs'
-// table (docs/scenarios.md, checked by tests/scenarios/test_scenario_docs.cpp) follow.
+// without it). Keys that exclude or depend on each other say so in serialize()
+// (exclusive, onlyIf, when); other rules between keys (a range that depends on another key,
+// at least one of several) are a check() overload in scenario_timeline.cpp. The reader, the
+// writer of the resolved scenario.yaml, the unknown-key check, the PC-side check and the
+// docs' table (docs/scenarios.md, checked by tests/scenarios/test_scenario_docs.cpp) follow.
 #pragma once
 
 #include <array>
