@@ -188,20 +188,6 @@ constexpr std::size_t kSummaryReserveBytes = 64 * 1024;
 
 }  // namespace
 
-const char* toString(PlantSide::Divergence d) {
-  switch (d) {
-    case PlantSide::Divergence::kNone:
-      return "";
-    case PlantSide::Divergence::kPhysicsWarning:
-      return "physics_warning";
-    case PlantSide::Divergence::kNonFiniteState:
-      return "non_finite_state";
-    case PlantSide::Divergence::kPlantReset:
-      return "plant_reset";
-  }
-  return "";
-}
-
 ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
                          const RunOptions& options)
     : sc_(sc), board_(board), plant_(plant), options_(options), checker_(sc.expectations) {
@@ -209,10 +195,7 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
     for (std::size_t i = 0; i < sc_.timeline.size(); ++i) {
       const TimedEvent& e = sc_.timeline[i];
       if (!needsPlant(e.action)) continue;
-      const char* type = std::holds_alternative<InputEvent>(e.action)  ? "input"
-                         : std::holds_alternative<PushEvent>(e.action) ? "push"
-                         : std::holds_alternative<ToolEvent>(e.action) ? "tool"
-                                                                       : "fault";
+      const char* type = eventName(e.action);
       throw InputError(sc_.source + (e.line > 0 ? ":" + std::to_string(e.line) : "") +
                        ": timeline[" + std::to_string(i) +
                        "].event: expected events a board without the simulated plant can run "
@@ -416,8 +399,13 @@ void ScenarioRun::fillRow() {
   v[col::kBrakes] = !std::isnan(truth_.brakes) ? truth_.brakes
                     : state_.anyBrakeEngaged() ? 1.0
                                                : 0.0;
-  row_.state = arm_ ? arm_->stateName() : driver_.stateName();
-  row_.setFault(arm_ ? arm_->faultText() : "");
+  if (arm_) {
+    row_.setState(arm_->controller().outputs().state);
+    row_.setFault(arm_->faultText(), faultCode(arm_->controller().outputs().fault));
+  } else {
+    row_.setJointLevelState();
+    row_.setFault("", kNoFaultCode);
+  }
 }
 
 void ScenarioRun::halError() {

@@ -5,7 +5,7 @@
 #include <regex>
 
 #include "remedi/controller/monitoring.hpp"
-#include "remedi/scenarios/runner.hpp"
+#include "remedi/scenarios/run_result.hpp"
 #include "remedi/scenarios/runner_state.hpp"
 #include "remedi/scenarios/scenario_parse.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
@@ -136,27 +136,34 @@ std::string defaultName(const ExpectationSpec& e) {
 }
 
 // The names a text value may take: the PC side's states, or a fault code with its joint.
-void checkTextValue(const Source& src, const YAML::Node& v, const std::string& key,
-                    const std::string& signal, const Scenario& sc) {
+// Returns the name's code (log_columns.hpp), which the log rows are compared with.
+int textCode(const Source& src, const YAML::Node& v, const std::string& key,
+             const std::string& signal, const Scenario& sc) {
   const std::string& name = v.Scalar();
   if (signal == "state") {
-    if (isStateName(name, sc.pc_side)) return;
+    if (isStateName(name, sc.pc_side)) {
+      if (sc.pc_side == PcSide::kJointLevel) return kJointLevelStateCode;
+      for (int i = 0; i < kNumArmStates; ++i) {
+        if (name == stateName(static_cast<ArmState>(i))) return stateCode(static_cast<ArmState>(i));
+      }
+    }
     std::string names;
     for (const char* n : stateNames(sc.pc_side))
       names += (names.empty() ? "" : ", ") + std::string(n);
     src.fail(v, key, "a state name of pc_side " + std::string(toString(sc.pc_side)) + ": " + names,
              describe(v));
   }
-  if (name.empty()) return;  // no fault
+  if (name.empty()) return kNoFaultCode;  // no fault
   const auto colon = name.find(':');
   const std::string code = name.substr(0, colon);
-  bool known = false;
-  for (int i = 1; i < kNumFaultCodes; ++i)
-    known = known || code == toString(static_cast<FaultCode>(i));
+  int known = -1;
+  for (int i = 1; i < kNumFaultCodes; ++i) {
+    if (code == toString(static_cast<FaultCode>(i))) known = i;
+  }
   const bool joint_ok =
       colon == std::string::npos || (name.size() == colon + 3 && name[colon + 1] == 'j' &&
                                      name[colon + 2] >= '1' && name[colon + 2] <= '7');
-  if (!known || !joint_ok) {
+  if (known < 0 || !joint_ok) {
     std::string codes;
     for (int i = 1; i < kNumFaultCodes; ++i) {
       codes += (codes.empty() ? "" : ", ") + std::string(toString(static_cast<FaultCode>(i)));
@@ -164,6 +171,8 @@ void checkTextValue(const Source& src, const YAML::Node& v, const std::string& k
     src.fail(v, key, "'' (no fault) or a fault code, ':jN' (N = 1..7) for a joint's: " + codes,
              describe(v));
   }
+  const int joint = colon == std::string::npos ? -1 : name[colon + 2] - '1';
+  return faultCode(static_cast<FaultCode>(known), joint);
 }
 
 // below/above/equals (+ tolerance) of a numeric signal, or equals of a text one, into `c`.
@@ -182,7 +191,7 @@ void readCondition(const MapReader& r, Condition& c, const Scenario& sc) {
     }
     const YAML::Node v = r.node()["equals"];
     if (!v.IsScalar()) r.source().fail(v, r.keyPath("equals"), "a name", describe(v));
-    checkTextValue(r.source(), v, r.keyPath("equals"), c.signal, sc);
+    c.text_code = textCode(r.source(), v, r.keyPath("equals"), c.signal, sc);
     c.text_value = v.Scalar();
     return;
   }
@@ -210,8 +219,7 @@ void readCondition(const MapReader& r, Condition& c, const Scenario& sc) {
 // `since: {signal: ..., above: ...}` or `when: {...}`: a condition on a scalar or text signal.
 Condition parseSubCondition(const Source& src, const YAML::Node& node, const std::string& path,
                             const Scenario& sc) {
-  const MapReader r(src, node, path,
-                    {"signal", "below@any", "above@any", "equals@any", "tolerance@any"});
+  const MapReader r(src, node, path, specsOf(conditionKeys()));
   Condition c;
   if (!r.has("signal")) r.failMissing("signal", "a scalar or text signal");
   c.signal = r.string("signal");
@@ -225,16 +233,72 @@ Condition parseSubCondition(const Source& src, const YAML::Node& node, const std
   return c;
 }
 
-bool isConditionStat(Stat s) {
-  return s == Stat::kLatency || s == Stat::kStays || s == Stat::kEntersOnlyWhen ||
-         s == Stat::kInOrder;
+// `stat:` one of `names` (the stats of the signal's kind) as its Stat.
+Stat statFrom(const MapReader& r, const std::vector<const char*>& names, bool text) {
+  std::string list;
+  for (const char* n : names) list += (list.empty() ? "" : ", ") + std::string(n);
+  const YAML::Node n = r.get("stat");
+  if (n.IsScalar()) {
+    for (const StatInfo& st : kStats) {
+      if ((text ? st.text : st.numeric) && n.Scalar() == st.name) return st.stat;
+    }
+  }
+  r.fail("stat", "one of: " + list, describe(n));
 }
+
+// The keys, declared once for the reader (MapReader) and the docs.
+constexpr KeyDoc kExpectationKeys[] = {
+    {"name", nullptr, "string", "generated from the other keys",
+     "shown in the report and summary.json"},
+    {"signal", nullptr, "see below", "required", "what is checked"},
+    {"joints", nullptr, "joints", "`all`", "only for per-joint signals"},
+    {"stat", nullptr, "see below", "required", "the statistic"},
+    {"at", nullptr, "s", "required with `stat: at`", "the instant"},
+    {"from", nullptr, "s", "0", "the window's start, included (not with `stat: at`)"},
+    {"to", nullptr, "s", "duration", "the window's end, included (not with `stat: at`)"},
+    {"below@any", "`below_<unit>`", "number",
+     "exactly one of below, above, equals for "
+     "numeric signals",
+     "value < limit"},
+    {"above@any", "`above_<unit>`", "number", "—", "value > limit"},
+    {"equals@any", "`equals_<unit>`, `equals`", "number; a name for text signals",
+     "required for text signals",
+     "\\|value − limit\\| ≤ tolerance; the state or fault looked for (a list of names with "
+     "`in_order`)"},
+    {"tolerance@any", "`tolerance_<unit>`", "number ≥ 0", "0", "only with `equals`"},
+    {"since", nullptr, "s, or a condition", "required with `latency`",
+     "the trigger: a time, or the first tick in the window at which a condition holds"},
+    {"within", nullptr, "s", "required with `latency`", "the largest latency allowed"},
+    {"when", nullptr, "a condition", "required with `enters_only_when`", "the guard"},
+};
+constexpr KeyDoc kSummaryExpectationKeys[] = {
+    {"name", nullptr, "string", "`summary PATH max N`", "as above"},
+    {"summary", nullptr, "path", "required",
+     "keys joined by dots, array elements by `[i]` from 0: `rccs.refused`, "
+     "`metrics.hal_errors`, `teleop.couplings`, `teleop.forward_link.lost`, "
+     "`teleop.feedback_saturated_ticks`, `metrics.tau_max_abs_Nm[2]`, `link.timeouts`"},
+    {"max", nullptr, "number", "exactly one of max, min, equals",
+     "value ≤ max (inclusive: counters)"},
+    {"min", nullptr, "number", "—", "value ≥ min"},
+    {"equals", nullptr, "number", "—", "\\|value − equals\\| ≤ tolerance"},
+    {"tolerance", nullptr, "number ≥ 0", "0", "only with `equals`"},
+};
+constexpr KeyDoc kConditionKeys[] = {
+    {"signal", nullptr, "a scalar or text signal", "required",
+     "not a per-joint one (name a joint's column: `q3`)"},
+    {"below@any", "`below_<unit>`", "number", "exactly one of below, above, equals",
+     "value < limit"},
+    {"above@any", "`above_<unit>`", "number", "—", "value > limit"},
+    {"equals@any", "`equals_<unit>`, `equals`", "number; a name for text signals", "—",
+     "\\|value − limit\\| ≤ tolerance; the state or fault"},
+    {"tolerance@any", "`tolerance_<unit>`", "number ≥ 0", "0", "only with `equals`"},
+};
 
 // `summary: PATH` with exactly one of max, min, equals (+ tolerance), inclusive, in the units
 // the summary's key names (counts, _s, _N, _mm ...): a value of summary.json after the run.
 ExpectationSpec parseSummary(const Source& src, const YAML::Node& node, const std::string& path,
                              const Scenario& sc) {
-  const MapReader r(src, node, path, {"name", "summary", "max", "min", "equals", "tolerance"});
+  const MapReader r(src, node, path, specsOf(summaryExpectationKeys()));
   ExpectationSpec e;
   const YAML::Node p = r.get("summary");
   if (!p.IsScalar() || p.Scalar().empty()) {
@@ -288,9 +352,7 @@ ExpectationSpec parseSummary(const Source& src, const YAML::Node& node, const st
 ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::string& path,
                          const Scenario& sc) {
   if (node.IsMap() && node["summary"].IsDefined()) return parseSummary(src, node, path, sc);
-  const MapReader r(src, node, path,
-                    {"name", "signal", "joints", "stat", "at", "from", "to", "below@any",
-                     "above@any", "equals@any", "tolerance@any", "since", "within", "when"});
+  const MapReader r(src, node, path, specsOf(expectationKeys()));
   ExpectationSpec e;
   if (!r.has("signal")) r.failMissing("signal", signalList());
   e.signal = r.string("signal");
@@ -299,6 +361,10 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
   if (per_joint) {
     e.joints = parseJoints(r, "joints");
     e.dim = e.signal == "tau" ? Dimension::kTorque : Dimension::kAngle;
+    // The first joint's column; the checker adds the joint's index.
+    e.ref.kind =
+        e.signal == "following_error" ? SignalRef::Kind::kFollowing : SignalRef::Kind::kColumn;
+    e.ref.a = e.signal == "qd" ? col::kQd : e.signal == "tau" ? col::kTau : col::kQ;
   } else if (!resolveSignal(e.signal, e.ref, e.dim)) {
     r.fail("signal", signalList(), describe(r.get("signal")));
   }
@@ -307,40 +373,19 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
            describe(r.get("joints")));
   }
 
+  // The stats of the signal's kind, from the table of stats (expectation_spec.hpp).
+  std::vector<const char*> stats;
+  for (const StatInfo& st : kStats) {
+    if (e.text ? st.text : st.numeric) stats.push_back(st.name);
+  }
   if (!r.has("stat")) {
-    r.failMissing("stat", e.text
-                              ? "visits, reaches, never, always, at, latency, stays, "
-                                "enters_only_when or in_order"
-                              : "max, min, max_abs, p2p, mean, rms, final, at, latency, stays or "
-                                "enters_only_when");
+    std::string list;
+    for (std::size_t i = 0; i < stats.size(); ++i) {
+      list += (i == 0 ? "" : i + 1 == stats.size() ? " or " : ", ") + std::string(stats[i]);
+    }
+    r.failMissing("stat", list);
   }
-  if (e.text) {
-    const std::string s = r.choice("stat", {"visits", "reaches", "never", "always", "at", "latency",
-                                            "stays", "enters_only_when", "in_order"});
-    e.stat = s == "visits"             ? Stat::kVisits
-             : s == "reaches"          ? Stat::kReaches
-             : s == "never"            ? Stat::kNever
-             : s == "always"           ? Stat::kAlways
-             : s == "latency"          ? Stat::kLatency
-             : s == "stays"            ? Stat::kStays
-             : s == "enters_only_when" ? Stat::kEntersOnlyWhen
-             : s == "in_order"         ? Stat::kInOrder
-                                       : Stat::kTextAt;
-  } else {
-    const std::string s = r.choice("stat", {"max", "min", "max_abs", "p2p", "mean", "rms", "final",
-                                            "at", "latency", "stays", "enters_only_when"});
-    e.stat = s == "max"                ? Stat::kMax
-             : s == "min"              ? Stat::kMin
-             : s == "max_abs"          ? Stat::kMaxAbs
-             : s == "p2p"              ? Stat::kP2p
-             : s == "mean"             ? Stat::kMean
-             : s == "rms"              ? Stat::kRms
-             : s == "final"            ? Stat::kFinal
-             : s == "latency"          ? Stat::kLatency
-             : s == "stays"            ? Stat::kStays
-             : s == "enters_only_when" ? Stat::kEntersOnlyWhen
-                                       : Stat::kAt;
-  }
+  e.stat = statFrom(r, stats, e.text);
   if (per_joint && isConditionStat(e.stat)) {
     r.fail("stat",
            "max, min, max_abs, p2p, mean, rms, final or at for a per-joint signal (name one "
@@ -413,7 +458,7 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
     for (std::size_t i = 0; i < v.size(); ++i) {
       const std::string key = r.keyPath("equals") + "[" + std::to_string(i) + "]";
       if (!v[i].IsScalar()) src.fail(v[i], key, "a name", describe(v[i]));
-      checkTextValue(src, v[i], key, e.signal, sc);
+      e.sequence_codes.push_back(textCode(src, v[i], key, e.signal, sc));
       e.sequence.push_back(v[i].Scalar());
     }
   } else {
@@ -426,12 +471,23 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
     e.limit = c.limit;
     e.tolerance = c.tolerance;
     e.text_value = c.text_value;
+    e.text_code = c.text_code;
   }
   e.name = r.has("name") ? r.string("name") : defaultName(e);
   return e;
 }
 
 }  // namespace
+
+std::span<const KeyDoc> expectationKeys() {
+  return kExpectationKeys;
+}
+std::span<const KeyDoc> summaryExpectationKeys() {
+  return kSummaryExpectationKeys;
+}
+std::span<const KeyDoc> conditionKeys() {
+  return kConditionKeys;
+}
 
 std::vector<ExpectationSpec> parseExpectations(const Source& src, const YAML::Node& node,
                                                const Scenario& sc) {
