@@ -1,5 +1,7 @@
 #include <benchmark/benchmark.h>
 
+#include "exam_window.hpp"
+
 #include "remedi/controller/kinematics.hpp"
 
 using namespace remedi;
@@ -7,7 +9,7 @@ using namespace remedi;
 namespace {
 const RobotModel& model() {
   static const RobotModel m =
-      RobotModel::fromUrdfFile(std::string(REMEDI_BENCH_ROOT) + "/models/remedi_arm.urdf");
+      RobotModel::fromUrdfFile(bench::projectRoot() + "/models/remedi_arm.urdf");
   return m;
 }
 }  // namespace

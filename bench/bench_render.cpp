@@ -1,10 +1,13 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <string>
 
+#include "exam_window.hpp"
 #include "remedi/sim/plant.hpp"
 #include "remedi/sim/renderer.hpp"
 #include "remedi/sim/video_writer.hpp"
@@ -23,18 +26,23 @@ double childCpuSeconds() {
 }
 }  // namespace
 
-// One video frame as the runner makes it: render with overlay from the probe_track camera,
-// read the pixels, pipe them to ffmpeg (H.264, veryfast). Args: width, height, multisamples
-// (-1: the model's), shadows (0/1). Between frames (not timed) the arm swings so that the
-// encoder sees motion. ffmpeg's CPU time per frame is reported separately because it runs
-// in parallel in its own process; `taskset -c 0` puts both on one core.
+// One video frame as the runner makes it: render with overlay from the overview camera (the
+// main job's), read the pixels, pipe them to ffmpeg (H.264, veryfast). Args: width, height,
+// multisamples (-1: the model's), shadows (0/1). Between frames (not timed) the arm swings so
+// that the encoder sees motion. ffmpeg's CPU time per frame is reported separately because it
+// runs in parallel in its own process; `taskset -c 0` puts both on one core. The counters
+// split the frame's wall time into its stages [ms/frame] (sim::RenderTimings; `pipe` is the
+// write to ffmpeg, which blocks when ffmpeg lags).
 static void BM_VideoFrame(benchmark::State& state) {
   const int w = int(state.range(0)), h = int(state.range(1));
-  sim::Plant plant(std::string(REMEDI_BENCH_ROOT) + "/models/remedi_scene.xml");
+  sim::Plant plant(bench::projectRoot() + "/models/remedi_scene.xml");
   plant.reset(kContactPose);
   sim::Renderer renderer(plant.model(), w, h,
                          {.multisamples = int(state.range(2)), .shadows = state.range(3) != 0});
-  renderer.setCamera("probe_track");
+  renderer.setCamera("overview");
+  sim::RenderTimings timings;
+  renderer.setTimings(&timings);
+  double pipe_s = 0.0;
   sim::OverlayInfo info;
   info.state = "RemoteExamination";
   info.contact_force = 10.0;
@@ -55,10 +63,20 @@ static void BM_VideoFrame(benchmark::State& state) {
       info.t = plant.time();
       state.ResumeTiming();
       renderer.render(plant.model(), plant.data(), &info);
+      const auto before = std::chrono::steady_clock::now();
       writer.write(renderer.rgb());
+      pipe_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
     }
     writer.close();
   }
+  const double per_frame = 1e3 / double(std::max(timings.frames, 1));
+  state.counters["scene_ms"] = timings.scene * per_frame;
+  state.counters["draw_ms"] = timings.draw * per_frame;
+  state.counters["overlay_ms"] = timings.overlay * per_frame;
+  state.counters["raster_ms"] = timings.raster * per_frame;
+  state.counters["readback_ms"] = timings.readback * per_frame;
+  state.counters["flip_ms"] = timings.flip * per_frame;
+  state.counters["pipe_ms"] = pipe_s * per_frame;
   state.counters["ffmpeg_cpu_ms_per_frame"] =
       1e3 * (childCpuSeconds() - child_cpu_before) / double(state.iterations());
   std::filesystem::remove(path);
@@ -66,9 +84,8 @@ static void BM_VideoFrame(benchmark::State& state) {
 BENCHMARK(BM_VideoFrame)
     ->ArgNames({"w", "h", "samples", "shadows"})
     ->Args({1280, 720, -1, 1})
-    ->Args({1280, 720, 0, 1})
+    ->Args({1280, 720, -1, 0})
     ->Args({1280, 720, 0, 0})
-    ->Args({640, 480, -1, 1})
     ->Args({640, 480, 0, 0})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()

@@ -3,6 +3,7 @@
 #include <GL/osmesa.h>
 #include <png.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 
@@ -118,8 +119,29 @@ void Renderer::setCamera(const std::string& name) {
   throw RenderError("camera '" + name + "': expected one of " + names + ", got no such camera");
 }
 
+namespace {
+// Adds the time since the last mark to `stage` when timing.
+class StageClock {
+ public:
+  explicit StageClock(RenderTimings* timings) : timings_(timings) {
+    if (timings_) last_ = std::chrono::steady_clock::now();
+  }
+  void mark(double RenderTimings::*stage) {
+    if (!timings_) return;
+    const auto now = std::chrono::steady_clock::now();
+    timings_->*stage += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  RenderTimings* timings_;
+  std::chrono::steady_clock::time_point last_{};
+};
+}  // namespace
+
 void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* overlay) {
   makeCurrent();
+  StageClock clock(timings_);
   // site_xpos comes from the same kinematics pass as the geom poses the scene is built from,
   // so the camera and the arrow sit exactly on the drawn tip.
   const mjtNum* tip = tip_site_ >= 0 ? data->site_xpos + 3 * tip_site_ : nullptr;
@@ -129,14 +151,24 @@ void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* ove
     addForceArrow(scene_, Vector3d(tip[0], tip[1], tip[2]), overlay->f_S0_contact,
                   overlay->force_limit);
   }
+  clock.mark(&RenderTimings::scene);
   const mjrRect rect = viewport();
   mjr_render(rect, &scene_, &context_);
+  clock.mark(&RenderTimings::draw);
   if (overlay) drawOverlay(*overlay, rect, context_);
+  clock.mark(&RenderTimings::overlay);
+  if (timings_) {
+    glFinish();
+    clock.mark(&RenderTimings::raster);
+  }
   mjr_readPixels(flipped_.data(), nullptr, rect, &context_);
+  clock.mark(&RenderTimings::readback);
   const size_t row = static_cast<size_t>(width_) * 3;
   for (int y = 0; y < height_; ++y) {  // OpenGL rows are bottom-up
     std::memcpy(rgb_.data() + y * row, flipped_.data() + (height_ - 1 - y) * row, row);
   }
+  clock.mark(&RenderTimings::flip);
+  if (timings_) ++timings_->frames;
 }
 
 void writePng(const std::string& path, const std::vector<unsigned char>& rgb, int width,

@@ -28,6 +28,19 @@ struct RenderOptions {
   bool shadows = true;    ///< shadow mapping for the lights that cast shadows
 };
 
+/// Where a frame's time goes, accumulated over frames while enabled (Renderer::setTimings):
+/// wall time [s] of each stage. To tell the rasteriser's work from the readback, a timed
+/// frame waits for the GL to finish before reading (glFinish: the same total).
+struct RenderTimings {
+  double scene = 0.0;     ///< mjv_updateScene and the force arrow
+  double draw = 0.0;      ///< mjr_render: GL calls (llvmpipe queues most of the work)
+  double overlay = 0.0;   ///< the 2D overlay
+  double raster = 0.0;    ///< glFinish: the rasteriser finishing the frame
+  double readback = 0.0;  ///< glReadPixels into memory
+  double flip = 0.0;      ///< rows bottom-up to top-down
+  int frames = 0;
+};
+
 class Renderer {
  public:
   /// Creates an OSMesa context of width x height pixels for `model`. Throws RenderError when
@@ -58,6 +71,8 @@ class Renderer {
   /// probe tip in the scene, and text and a force bar over it (see overlay.hpp).
   void render(const mjModel* model, mjData* data, const OverlayInfo* overlay);
   const std::vector<unsigned char>& rgb() const { return rgb_; }
+  /// Accumulates the stages of every following render() into `timings` (null: stop).
+  void setTimings(RenderTimings* timings) { timings_ = timings; }
   int width() const { return width_; }
   int height() const { return height_; }
   mjvScene& scene() { return scene_; }
@@ -81,6 +96,7 @@ class Renderer {
   int tip_site_ = -1;      // the probe tip, -1 when the model has none
   bool tracking_ = false;  // probe_track selected: lookat follows the tip
   std::vector<unsigned char> rgb_, flipped_;
+  RenderTimings* timings_ = nullptr;
 };
 
 /// Writes an RGB image (top row first) as a PNG file (libpng). Throws RenderError when the
