@@ -43,6 +43,16 @@
       <geom contype="2" conaffinity="0" material="arm_white" condim="3" friction="0.6 0.005 0.0001"/>
       <joint limited="true"/>
       <motor ctrllimited="true"/>
+      <!-- Links 1 and 2 cannot reach anything that collides, at any joint angles, so they are
+           kept out of the collision stage. Link 1 lies within 0.078 m of joint 1's axis (the
+           z axis) and above z = 0; every point of link 2 lies within 0.265 m of joint 2's
+           centre (0, 0, 0.35), so above z = 0.085 and within 0.265 m of the z axis. The bed
+           is below z = -0.17, the floor at z = -0.85, and every patient geom at least 0.325 m
+           from the z axis (x >= 0.325: the left upper arm; breathing only raises the skin).
+           tests/sim/test_contact_gate.cpp checks it over the joints' whole circle. -->
+      <default class="arm_unreachable">
+        <geom contype="0" conaffinity="0"/>
+      </default>
     </default>
     <default class="env">
       <geom contype="1" conaffinity="6" condim="3"/>
@@ -115,14 +125,14 @@
       <joint name="joint1" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604"
              armature="0.35" damping="3.0" frictionloss="4.0"/>
       <inertial pos="0 0 0.175" mass="4.0" diaginertia="0.04443333333333333 0.04443333333333333 0.0072"/>
-      <geom type="cylinder" fromto="0 0 0 0 0 0.29" size="0.06"/>
-      <geom type="cylinder" fromto="0 0 0 0 0 0.04" size="0.078" material="arm_joint"/>
+      <geom class="arm_unreachable" type="cylinder" fromto="0 0 0 0 0 0.29" size="0.06"/>
+      <geom class="arm_unreachable" type="cylinder" fromto="0 0 0 0 0 0.04" size="0.078" material="arm_joint"/>
       <body name="link2" pos="0 0 0.35" euler="1.5707963267948966 0 0">
         <joint name="joint2" axis="0 0 1" range="-2.0943951023931953 2.0943951023931953"
                armature="0.35" damping="3.0" frictionloss="4.0"/>
         <inertial pos="0 0 -0.13" mass="3.0" diaginertia="0.01916875 0.01916875 0.0045375"/>
-        <geom type="cylinder" fromto="0 0 0.06 0 0 -0.06" size="0.07" material="arm_joint"/>
-        <geom type="capsule" fromto="0 0 -0.05 0 0 -0.21" size="0.055"/>
+        <geom class="arm_unreachable" type="cylinder" fromto="0 0 0.06 0 0 -0.06" size="0.07" material="arm_joint"/>
+        <geom class="arm_unreachable" type="capsule" fromto="0 0 -0.05 0 0 -0.21" size="0.055"/>
         <body name="link3" pos="0 0 -0.26" euler="-1.5707963267948966 0 0">
           <joint name="joint3" axis="0 0 1" range="-2.9670597283903604 2.9670597283903604"
                  armature="0.2" damping="2.0" frictionloss="2.5"/>

@@ -108,7 +108,8 @@ Plant Plant::fromXmlString(const std::string& mjcf, const std::string& source) {
   return Plant(model, source);
 }
 
-Plant::Plant(mjModel* model, const std::string& source) : model_(model), source_(source) {
+Plant::Plant(mjModel* model, const std::string& source)
+    : model_(model), gate_(std::make_unique<ContactGate>(model)), source_(source) {
   data_ = mj_makeData(model_);
   scratch_ = mj_makeData(model_);
   try {
@@ -156,6 +157,7 @@ Plant::Plant(Plant&& other) noexcept
       data_(other.data_),
       scratch_(other.scratch_),
       hook_(other.hook_),
+      gate_(std::move(other.gate_)),
       source_(std::move(other.source_)),
       qpos_adr_(other.qpos_adr_),
       dof_adr_(other.dof_adr_),
@@ -198,14 +200,16 @@ void Plant::setJointTorque(const Vector7d& tau) {
 }
 
 void Plant::step() {
+  gate_->beforeStep(model_, data_);
   if (!hook_) {
     mj_step(model_, data_);
-    return;
+  } else {
+    // Positions and velocities first, then the hook's forces, then dynamics and integration.
+    mj_step1(model_, data_);
+    hook_->beforeStep(*this);
+    mj_step2(model_, data_);
   }
-  // Positions and velocities first, then the hook's forces, then dynamics and integration.
-  mj_step1(model_, data_);
-  hook_->beforeStep(*this);
-  mj_step2(model_, data_);
+  gate_->afterStep(model_);
 }
 
 void Plant::setBrake(int joint, bool engaged, double holding_torque) {

@@ -4,12 +4,14 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include <mujoco/mujoco.h>
 
 #include "remedi/controller/types.hpp"
+#include "remedi/sim/contact_gate.hpp"
 
 namespace remedi::sim {
 
@@ -88,6 +90,9 @@ class Plant {
   /// A readable list of the warnings raised, empty when there are none.
   std::string warningSummary() const;
 
+  /// The collision stage's gate (contact_gate.hpp): its counters.
+  const ContactGate& contactGate() const { return *gate_; }
+
   const mjModel* model() const { return model_; }
   mjData* data() { return data_; }
   const mjData* data() const { return data_; }
@@ -102,6 +107,7 @@ class Plant {
   mjData* data_ = nullptr;
   mjData* scratch_ = nullptr;  // for gravityTorque()
   StepHook* hook_ = nullptr;
+  std::unique_ptr<ContactGate> gate_;  // skips the collision stage where nothing can touch
   std::string source_;
   std::array<int, kNumJoints> qpos_adr_{};
   std::array<int, kNumJoints> dof_adr_{};
