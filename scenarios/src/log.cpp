@@ -1,5 +1,7 @@
 #include "remedi/scenarios/log.hpp"
 
+#include "remedi/scenarios/log_number.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -62,13 +64,10 @@ std::array<ColumnInfo, col::kCount> makeColumns() {
   return c;
 }
 
-// %.9g without printf: shortest-path formatting of at most 9 significant digits.
-char* appendNumber(char* p, char* end, double v) {
-  if (std::isnan(v)) {
-    std::memcpy(p, "nan", 3);
-    return p + 3;
-  }
-  return std::to_chars(p, end, v, std::chars_format::general, 9).ptr;
+// %.9g without printf, as std::to_chars(general, 9) writes it (log_number.hpp); the row's
+// room (kMaxRowBytes) covers the formatter's scratch past each number.
+char* appendNumber(char* p, char* /*end*/, double v) {
+  return formatLogNumber(p, v);
 }
 
 char* appendText(char* p, const char* s) {

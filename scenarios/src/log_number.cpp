@@ -1,0 +1,146 @@
+#include "remedi/scenarios/log_number.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+namespace remedi::scenarios {
+namespace {
+
+// 10^0 .. 10^22: every one exact in a double.
+constexpr int kExactPowers = 22;
+constexpr std::array<double, kExactPowers + 1> makePowers() {
+  std::array<double, kExactPowers + 1> p{};
+  p[0] = 1.0;
+  for (int i = 1; i <= kExactPowers; ++i) p[i] = p[i - 1] * 10.0;
+  return p;
+}
+constexpr std::array<double, kExactPowers + 1> kPowers = makePowers();
+
+constexpr char kPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+// The scaled value s = |v| 10^k (nine digits before the point) comes from at most two
+// correctly rounded operations on exact powers of ten: its relative error is below 2^-52,
+// i.e. below 2.3e-7 for s < 1e9. Where its fraction is nearer one half than this window, the
+// product cannot tell which way the ninth digit rounds: the standard library decides.
+constexpr double kTieWindow = 5e-7;
+
+char* fallback(char* p, double v) {
+  return std::to_chars(p, p + 32, v, std::chars_format::general, 9).ptr;
+}
+
+// a 10^k by one or two exact powers; false beyond them (|k| > 44).
+bool scaled(double a, int k, double& s) {
+  if (k >= 0) {
+    if (k <= kExactPowers) {
+      s = a * kPowers[static_cast<std::size_t>(k)];
+    } else if (k <= 2 * kExactPowers) {
+      s = (a * kPowers[kExactPowers]) * kPowers[static_cast<std::size_t>(k - kExactPowers)];
+    } else {
+      return false;
+    }
+  } else {
+    if (-k <= kExactPowers) {
+      s = a / kPowers[static_cast<std::size_t>(-k)];
+    } else if (-k <= 2 * kExactPowers) {
+      s = (a / kPowers[kExactPowers]) / kPowers[static_cast<std::size_t>(-k - kExactPowers)];
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+char* formatLogNumber(char* p, double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  const int biased = static_cast<int>((bits >> 52) & 0x7ffu);
+  if (biased == 0x7ff) {  // NaN or infinity
+    if ((bits & ((std::uint64_t{1} << 52) - 1)) != 0) {
+      std::memcpy(p, "nan", 3);
+      return p + 3;
+    }
+    return fallback(p, v);
+  }
+  if (biased == 0) {  // zero or subnormal
+    if ((bits << 1) == 0) {
+      if (bits >> 63) *p++ = '-';
+      *p++ = '0';
+      return p;
+    }
+    return fallback(p, v);
+  }
+  const double a = std::abs(v);
+  // The decimal exponent: floor(log10 2^e) from the binary exponent e (78913 / 2^18 is
+  // log10 2 to 6 digits), then put right by the scaled value.
+  int e10 = ((biased - 1023) * 78913) >> 18;
+  double s = 0.0;
+  if (!scaled(a, 8 - e10, s)) return fallback(p, v);
+  if (s < 1e8) {
+    --e10;
+    if (!scaled(a, 8 - e10, s)) return fallback(p, v);
+  } else if (s >= 1e9) {
+    ++e10;
+    if (!scaled(a, 8 - e10, s)) return fallback(p, v);
+  }
+  if (s < 1e8 || s >= 1e9) return fallback(p, v);
+  auto digits = static_cast<std::uint32_t>(s);              // floor: s is positive
+  const double fraction = s - static_cast<double>(digits);  // exact
+  if (std::abs(fraction - 0.5) < kTieWindow) return fallback(p, v);
+  if (fraction > 0.5) ++digits;
+  if (digits == 1000000000u) {  // 999999999.5 and up: one more decade
+    digits = 100000000u;
+    ++e10;
+  }
+  // The nine digits, two at a time.
+  char d[16];
+  const std::uint32_t hi = digits / 10000u, lo = digits % 10000u;  // 5 and 4 digits
+  d[0] = static_cast<char>('0' + hi / 10000u);
+  std::memcpy(d + 1, kPairs + 2 * ((hi % 10000u) / 100u), 2);
+  std::memcpy(d + 3, kPairs + 2 * (hi % 100u), 2);
+  std::memcpy(d + 5, kPairs + 2 * (lo / 100u), 2);
+  std::memcpy(d + 7, kPairs + 2 * (lo % 100u), 2);
+  std::memset(d + 9, '0', 7);
+  int last = 8;  // the last significant digit (trailing zeros dropped)
+  while (last > 0 && d[last] == '0') --last;
+
+  // Fixed-size copies (a few bytes past the returned end get written, see the header).
+  if (bits >> 63) *p++ = '-';
+  if (e10 >= -4 && e10 < 9) {  // fixed notation, like %f with 8 - e10 decimals
+    if (e10 >= 0) {
+      std::memcpy(p, d, 9);
+      if (last > e10) {
+        char tail[8];
+        std::memcpy(tail, d + e10 + 1, 8);
+        p[e10 + 1] = '.';
+        std::memcpy(p + e10 + 2, tail, 8);
+        return p + last + 2;
+      }
+      return p + e10 + 1;
+    }
+    std::memcpy(p, "0.0000", 6);  // "0." and -e10 - 1 zeros
+    p += 1 - e10;
+    std::memcpy(p, d, 9);
+    return p + last + 1;
+  }
+  // d.ddddddddde+XX, at least two exponent digits
+  p[0] = d[0];
+  p[1] = '.';
+  std::memcpy(p + 2, d + 1, 8);
+  p += last > 0 ? last + 2 : 1;
+  *p++ = 'e';
+  *p++ = e10 < 0 ? '-' : '+';
+  const int x = std::abs(e10);
+  if (x >= 100) *p++ = static_cast<char>('0' + x / 100);
+  std::memcpy(p, kPairs + 2 * (x % 100), 2);
+  return p + 2;
+}
+
+}  // namespace remedi::scenarios
