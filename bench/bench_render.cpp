@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "exam_window.hpp"
 #include "remedi/sim/plant.hpp"
@@ -31,8 +32,9 @@ double childCpuSeconds() {
 // multisamples (-1: the model's), shadows (0/1). Between frames (not timed) the arm swings so
 // that the encoder sees motion. ffmpeg's CPU time per frame is reported separately because it
 // runs in parallel in its own process; `taskset -c 0` puts both on one core. The counters
-// split the frame's wall time into its stages [ms/frame] (sim::RenderTimings; `pipe` is the
-// write to ffmpeg, which blocks when ffmpeg lags).
+// split the frame's wall time into its stages, medians over the frames [ms] (sim::RenderTimings;
+// `pipe` is the write to ffmpeg, which blocks when ffmpeg lags). Three frames before the timed
+// ones let llvmpipe compile its shaders.
 static void BM_VideoFrame(benchmark::State& state) {
   const int w = int(state.range(0)), h = int(state.range(1));
   sim::Plant plant(bench::projectRoot() + "/models/remedi_scene.xml");
@@ -40,45 +42,69 @@ static void BM_VideoFrame(benchmark::State& state) {
   sim::Renderer renderer(plant.model(), w, h,
                          {.multisamples = int(state.range(2)), .shadows = state.range(3) != 0});
   renderer.setCamera("overview");
-  sim::RenderTimings timings;
-  renderer.setTimings(&timings);
-  double pipe_s = 0.0;
   sim::OverlayInfo info;
   info.state = "RemoteExamination";
   info.contact_force = 10.0;
   info.f_S0_contact = Vector3d(0.0, 0.0, 10.0);
   info.orientation_method = "mixed";
+  auto swing = [&] {
+    for (int i = 0; i < 33; ++i) {
+      Vector7d tau = plant.gravityTorque(plant.q());
+      tau[0] += 6.0 * std::sin(2.0 * plant.time());
+      plant.setJointTorque(tau);
+      plant.step();
+    }
+    info.t = plant.time();
+  };
   const auto path = std::filesystem::temp_directory_path() / "remedi_bench_render.mp4";
   const double child_cpu_before = childCpuSeconds();
+  std::vector<double> scene, draw, overlay, raster, readback, flip, pipe;
+  int frames = 0;
   {
     sim::VideoWriter writer(path.string(), {.width = w, .height = h});
+    for (int i = 0; i < 3; ++i, ++frames) {  // warm-up: llvmpipe compiles its shaders
+      swing();
+      renderer.render(plant.model(), plant.data(), &info);
+      writer.write(renderer.rgb());
+    }
     for (auto _ : state) {
       state.PauseTiming();
-      for (int i = 0; i < 33; ++i) {
-        Vector7d tau = plant.gravityTorque(plant.q());
-        tau[0] += 6.0 * std::sin(2.0 * plant.time());
-        plant.setJointTorque(tau);
-        plant.step();
-      }
-      info.t = plant.time();
+      swing();
+      sim::RenderTimings t;
+      renderer.setTimings(&t);
       state.ResumeTiming();
       renderer.render(plant.model(), plant.data(), &info);
       const auto before = std::chrono::steady_clock::now();
       writer.write(renderer.rgb());
-      pipe_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+      const auto after = std::chrono::steady_clock::now();
+      state.PauseTiming();
+      renderer.setTimings(nullptr);
+      scene.push_back(t.scene);
+      draw.push_back(t.draw);
+      overlay.push_back(t.overlay);
+      raster.push_back(t.raster);
+      readback.push_back(t.readback);
+      flip.push_back(t.flip);
+      pipe.push_back(std::chrono::duration<double>(after - before).count());
+      ++frames;
+      state.ResumeTiming();
     }
     writer.close();
   }
-  const double per_frame = 1e3 / double(std::max(timings.frames, 1));
-  state.counters["scene_ms"] = timings.scene * per_frame;
-  state.counters["draw_ms"] = timings.draw * per_frame;
-  state.counters["overlay_ms"] = timings.overlay * per_frame;
-  state.counters["raster_ms"] = timings.raster * per_frame;
-  state.counters["readback_ms"] = timings.readback * per_frame;
-  state.counters["flip_ms"] = timings.flip * per_frame;
-  state.counters["pipe_ms"] = pipe_s * per_frame;
+  auto median_ms = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return 1e3 * v[v.size() / 2];
+  };
+  state.counters["scene_ms"] = median_ms(scene);
+  state.counters["draw_ms"] = median_ms(draw);
+  state.counters["overlay_ms"] = median_ms(overlay);
+  state.counters["raster_ms"] = median_ms(raster);
+  state.counters["readback_ms"] = median_ms(readback);
+  state.counters["flip_ms"] = median_ms(flip);
+  state.counters["pipe_ms"] = median_ms(pipe);
   state.counters["ffmpeg_cpu_ms_per_frame"] =
-      1e3 * (childCpuSeconds() - child_cpu_before) / double(state.iterations());
+      1e3 * (childCpuSeconds() - child_cpu_before) / double(frames);
   std::filesystem::remove(path);
 }
 BENCHMARK(BM_VideoFrame)
@@ -87,6 +113,7 @@ BENCHMARK(BM_VideoFrame)
     ->Args({1280, 720, -1, 0})
     ->Args({1280, 720, 0, 0})
     ->Args({640, 480, 0, 0})
+    ->Iterations(30)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();

@@ -8,10 +8,12 @@
 //   BM_FullTick     the whole tick (read, events, teleoperation, ArmController, board and
 //                   plant, log row, expectations, metrics), log: 1 with every row written to
 //                   log.csv, 0 with none
-//   BM_TickStages   the whole tick split by clock reads at the seam (counters, [us/tick])
+//   BM_TickStages   the whole tick split by clock reads at the seam (counters: medians over
+//                   the ticks [us], wall time)
 //   BM_ControllerTick  ArmController::step alone on the states the window's PC side read
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "exam_window.hpp"
@@ -144,11 +146,15 @@ static void BM_TickStages(benchmark::State& state) {
   w.timeStages(true);
   for (auto _ : state) w.tick();
   const bench::TickStages& s = w.stages();
-  const double n = 1e3 * double(std::max<std::int64_t>(s.ticks, 1));
-  state.counters["read_us"] = double(s.read) / n;
-  state.counters["pc_us"] = double(s.pc) / n;
-  state.counters["board_us"] = double(s.board) / n;
-  state.counters["after_us"] = double(s.after) / n;
+  auto median = [](std::vector<std::int64_t> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return 1e-3 * double(v[v.size() / 2]);
+  };
+  state.counters["read_us"] = median(s.read);
+  state.counters["pc_us"] = median(s.pc);
+  state.counters["board_us"] = median(s.board);
+  state.counters["after_us"] = median(s.after);
 }
 BENCHMARK(BM_TickStages)->Iterations(kWindowTicks)->Unit(benchmark::kMicrosecond);
 

@@ -53,7 +53,7 @@ class ExamWindow::Board : public hal::JointsController {
     clock::time_point t_in{};
     if (w_.timing_) {
       t_in = clock::now();
-      if (w_.have_mark_) w_.stages_.after += nanosBetween(w_.mark_, t_in);
+      if (w_.have_mark_) w_.stages_.after.push_back(nanosBetween(w_.mark_, t_in));
     }
     const hal::HalStatus status = w_.sim_board_.read(state);
     if (w_.recording_) {
@@ -63,7 +63,7 @@ class ExamWindow::Board : public hal::JointsController {
     if (w_.timing_) {
       w_.mark_ = clock::now();
       w_.have_mark_ = true;
-      w_.stages_.read += nanosBetween(t_in, w_.mark_);
+      w_.stages_.read.push_back(nanosBetween(t_in, w_.mark_));
     }
     return status;
   }
@@ -72,7 +72,7 @@ class ExamWindow::Board : public hal::JointsController {
     clock::time_point t_in{};
     if (w_.timing_) {
       t_in = clock::now();
-      w_.stages_.pc += nanosBetween(w_.mark_, t_in);
+      w_.stages_.pc.push_back(nanosBetween(w_.mark_, t_in));
     }
     const hal::HalStatus status = w_.sim_board_.write(command);
     if (w_.recording_) {
@@ -89,8 +89,7 @@ class ExamWindow::Board : public hal::JointsController {
     }
     if (w_.timing_) {
       w_.mark_ = clock::now();
-      w_.stages_.board += nanosBetween(t_in, w_.mark_);
-      ++w_.stages_.ticks;
+      w_.stages_.board.push_back(nanosBetween(t_in, w_.mark_));
     }
     return status;
   }

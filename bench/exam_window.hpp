@@ -37,13 +37,13 @@ struct PlantState {
   void restore(const mjModel* m, mjData* d) const;
 };
 
-/// Times spent in the tick's stages, accumulated (steady_clock, [ns]).
+/// Times spent in the tick's stages, one entry per tick (steady_clock, [ns]); the benchmark
+/// reports medians, which a busy machine's preemptions do not move.
 struct TickStages {
-  std::int64_t read = 0;   // board.read()
-  std::int64_t pc = 0;     // from read() to write(): events, teleoperation, the ArmController
-  std::int64_t board = 0;  // board.write(): firmware, drives, the plant step, sensors
-  std::int64_t after = 0;  // from write() to the next read(): log row, checks, metrics, CSV
-  std::int64_t ticks = 0;
+  std::vector<std::int64_t> read;   // board.read()
+  std::vector<std::int64_t> pc;     // from read() to write(): events, teleoperation, ArmController
+  std::vector<std::int64_t> board;  // board.write(): firmware, drives, the plant step, sensors
+  std::vector<std::int64_t> after;  // from write() to the next read(): log row, checks, CSV
 };
 
 class ExamWindow {

@@ -1,11 +1,15 @@
 #include "remedi/sim/renderer.hpp"
 
 #include <GL/osmesa.h>
+#include <dlfcn.h>
 #include <png.h>
 
-#include <chrono>
+#include <time.h>
+
 #include <cstdio>
 #include <cstring>
+#include <string>
+#include <type_traits>
 
 namespace remedi::sim {
 namespace {
@@ -14,6 +18,50 @@ namespace {
 constexpr double kTrackDistance = 0.8;     // [m]
 constexpr double kTrackAzimuth = 225.0;    // [deg], 180 looks along -x
 constexpr double kTrackElevation = -35.0;  // [deg], negative looks down
+}  // namespace
+
+namespace {
+// OSMesa is opened when the first Renderer is made, not linked: it brings in libLLVM, whose
+// loading cost every run of the binary some 80 ms, rendering or not. RTLD_GLOBAL puts its GL
+// entry points where MuJoCo's GL loader (mjr_makeContext) looks them up.
+struct OsMesa {
+  decltype(&OSMesaCreateContextExt) createContextExt = nullptr;
+  decltype(&OSMesaMakeCurrent) makeCurrent = nullptr;
+  decltype(&OSMesaGetCurrentContext) getCurrentContext = nullptr;
+  decltype(&OSMesaDestroyContext) destroyContext = nullptr;
+  decltype(&glFinish) finish = nullptr;
+  std::string error;  // why it could not be loaded; empty when loaded
+};
+
+const OsMesa& osmesa() {
+  static const OsMesa api = [] {
+    OsMesa a;
+    void* lib = nullptr;
+    std::string tried;
+    for (const char* name :
+         {REMEDI_OSMESA_LIBRARY, "libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"}) {
+      lib = dlopen(name, RTLD_NOW | RTLD_GLOBAL);
+      if (lib) break;
+      tried += std::string(tried.empty() ? "" : "; ") + dlerror();
+    }
+    if (!lib) {
+      a.error = "cannot load libOSMesa (" + tried + ")";
+      return a;
+    }
+    auto get = [&](auto& fn, const char* name) {
+      fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(lib, name));
+      if (!fn && a.error.empty()) a.error = std::string("libOSMesa has no ") + name;
+    };
+    get(a.createContextExt, "OSMesaCreateContextExt");
+    get(a.makeCurrent, "OSMesaMakeCurrent");
+    get(a.getCurrentContext, "OSMesaGetCurrentContext");
+    get(a.destroyContext, "OSMesaDestroyContext");
+    get(a.finish, "glFinish");
+    return a;
+  }();
+  if (!api.error.empty()) throw RenderError("OSMesa: " + api.error);
+  return api;
+}
 }  // namespace
 
 struct Renderer::GlContext {
@@ -37,13 +85,14 @@ Renderer::Renderer(const mjModel* model, int width, int height, const RenderOpti
     throw RenderError("render multisamples: expected -1 (the model's) or 0..16, got " +
                       std::to_string(options.multisamples));
   }
-  gl_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
+  const OsMesa& gl = osmesa();
+  gl_->ctx = gl.createContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
   if (!gl_->ctx) throw RenderError("OSMesa: cannot create an offscreen GL context");
   // The default framebuffer must be at least as large as MuJoCo's offscreen buffer.
   const int bw = model->vis.global.offwidth, bh = model->vis.global.offheight;
   gl_->buffer.resize(static_cast<size_t>(bw) * bh * 4);
-  if (!OSMesaMakeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE, bw, bh)) {
-    OSMesaDestroyContext(gl_->ctx);
+  if (!gl.makeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE, bw, bh)) {
+    gl.destroyContext(gl_->ctx);
     throw RenderError("OSMesa: cannot make the context current");
   }
   mjv_defaultScene(&scene_);
@@ -75,14 +124,14 @@ Renderer::~Renderer() {
   makeCurrent();  // the GL objects to free live in this context
   mjr_freeContext(&context_);
   mjv_freeScene(&scene_);
-  if (gl_->ctx) OSMesaDestroyContext(gl_->ctx);
+  if (gl_->ctx) osmesa().destroyContext(gl_->ctx);
 }
 
 void Renderer::makeCurrent() {
   // Several renderers may coexist; GL calls go to whichever context is current.
-  if (gl_->ctx && OSMesaGetCurrentContext() != gl_->ctx) {
-    OSMesaMakeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE, model_->vis.global.offwidth,
-                      model_->vis.global.offheight);
+  if (gl_->ctx && osmesa().getCurrentContext() != gl_->ctx) {
+    osmesa().makeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE,
+                         model_->vis.global.offwidth, model_->vis.global.offheight);
   }
 }
 
@@ -120,22 +169,28 @@ void Renderer::setCamera(const std::string& name) {
 }
 
 namespace {
-// Adds the time since the last mark to `stage` when timing.
+// Adds the process's CPU time since the last mark to `stage` when timing: all of its threads
+// (llvmpipe rasterises in its own), none of another process's (ffmpeg).
 class StageClock {
  public:
   explicit StageClock(RenderTimings* timings) : timings_(timings) {
-    if (timings_) last_ = std::chrono::steady_clock::now();
+    if (timings_) last_ = now();
   }
   void mark(double RenderTimings::*stage) {
     if (!timings_) return;
-    const auto now = std::chrono::steady_clock::now();
-    timings_->*stage += std::chrono::duration<double>(now - last_).count();
-    last_ = now;
+    const double t = now();
+    timings_->*stage += t - last_;
+    last_ = t;
   }
 
  private:
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
   RenderTimings* timings_;
-  std::chrono::steady_clock::time_point last_{};
+  double last_ = 0.0;
 };
 }  // namespace
 
@@ -158,7 +213,7 @@ void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* ove
   if (overlay) drawOverlay(*overlay, rect, context_);
   clock.mark(&RenderTimings::overlay);
   if (timings_) {
-    glFinish();
+    osmesa().finish();
     clock.mark(&RenderTimings::raster);
   }
   mjr_readPixels(flipped_.data(), nullptr, rect, &context_);

@@ -29,8 +29,9 @@ struct RenderOptions {
 };
 
 /// Where a frame's time goes, accumulated over frames while enabled (Renderer::setTimings):
-/// wall time [s] of each stage. To tell the rasteriser's work from the readback, a timed
-/// frame waits for the GL to finish before reading (glFinish: the same total).
+/// the process's CPU time [s] in each stage, llvmpipe's rasteriser threads included. To tell
+/// the rasteriser's work from the readback, a timed frame waits for the GL to finish before
+/// reading (glFinish: the same total).
 struct RenderTimings {
   double scene = 0.0;     ///< mjv_updateScene and the force arrow
   double draw = 0.0;      ///< mjr_render: GL calls (llvmpipe queues most of the work)
