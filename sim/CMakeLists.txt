@@ -13,6 +13,11 @@ file(REAL_PATH "${REMEDI_OSMESA_LIBRARY}" remedi_osmesa_file)
 set_property(SOURCE src/renderer.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   REMEDI_OSMESA_LIBRARY="${remedi_osmesa_file}")
 target_include_directories(remedi_sim PRIVATE ${OSMESA_INCLUDE_DIRS})
+# FXAA's per-pixel passes are loops GCC vectorises at -O3 only (its -O2 cost model is "very
+# cheap"): 2-3 times faster.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set_property(SOURCE src/fxaa.cpp APPEND PROPERTY COMPILE_OPTIONS -O3)
+endif()
 target_link_libraries(remedi_sim
   PUBLIC remedi::controller remedi::hal remedi::sim_params mujoco::mujoco
   PRIVATE PNG::PNG ${CMAKE_DL_LIBS} remedi_warnings)

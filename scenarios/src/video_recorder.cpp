@@ -25,6 +25,9 @@ VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& option
   sim::RenderOptions render;
   render.multisamples = options.multisamples;
   render.shadows = options.shadows;
+  render.fxaa = options.fxaa;
+  render.slices = options.slices;
+  render.plane_grid = options.plane_grid;
   renderer_ = std::make_unique<sim::Renderer>(plant.model(), options.width, options.height, render);
   renderer_->setCamera(options.camera);
   sim::VideoOptions video;

@@ -1,11 +1,14 @@
 #include "remedi/sim/renderer.hpp"
 
+#include "remedi/sim/fxaa.hpp"
+
 #include <GL/osmesa.h>
 #include <dlfcn.h>
 #include <png.h>
 
 #include <time.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -100,15 +103,24 @@ Renderer::Renderer(const mjModel* model, int width, int height, const RenderOpti
   mjv_defaultOption(&option_);
   mjr_defaultContext(&context_);
   mjv_makeScene(model, &scene_, 2000);
-  if (options.multisamples >= 0) {
-    // mjr_makeContext takes the sample count from the model and keeps no pointer to it: a
-    // shallow copy with another count changes only the GL buffers.
-    mjModel tweaked = *model;
-    tweaked.vis.quality.offsamples = options.multisamples;
-    mjr_makeContext(&tweaked, &context_, fontScaleForHeight(height));
-  } else {
-    mjr_makeContext(model, &context_, fontScaleForHeight(height));
+  if (options.slices < 0 || options.slices == 1 || options.slices == 2) {
+    throw RenderError("render slices: expected 0 (the model's) or at least 3, got " +
+                      std::to_string(options.slices));
   }
+  {
+    // mjr_makeContext takes the sample count and the tessellation from the model and keeps no
+    // pointer to it: a shallow copy with other values changes only the GL buffers and the
+    // built-in meshes.
+    mjModel tweaked = *model;
+    if (options.multisamples >= 0) tweaked.vis.quality.offsamples = options.multisamples;
+    if (options.slices > 0) {
+      tweaked.vis.quality.numslices = options.slices;
+      tweaked.vis.quality.numstacks = std::max(2, options.slices / 2);
+    }
+    mjr_makeContext(&tweaked, &context_, fontScaleForHeight(height));
+  }
+  fxaa_ = options.fxaa;
+  plane_grid_ = options.plane_grid;
   scene_.flags[mjRND_SHADOW] = options.shadows ? 1 : 0;
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   if (context_.currentBuffer != mjFB_OFFSCREEN) {
@@ -206,6 +218,12 @@ void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* ove
     addForceArrow(scene_, Vector3d(tip[0], tip[1], tip[2]), overlay->f_S0_contact,
                   overlay->force_limit);
   }
+  if (plane_grid_ > 0.0) {
+    for (int i = 0; i < scene_.ngeom; ++i) {
+      mjvGeom& g = scene_.geoms[i];
+      if (g.type == mjGEOM_PLANE) g.size[2] = std::max(g.size[2], static_cast<float>(plane_grid_));
+    }
+  }
   clock.mark(&RenderTimings::scene);
   const mjrRect rect = viewport();
   mjr_render(rect, &scene_, &context_);
@@ -218,9 +236,13 @@ void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* ove
   }
   mjr_readPixels(flipped_.data(), nullptr, rect, &context_);
   clock.mark(&RenderTimings::readback);
-  const size_t row = static_cast<size_t>(width_) * 3;
-  for (int y = 0; y < height_; ++y) {  // OpenGL rows are bottom-up
-    std::memcpy(rgb_.data() + y * row, flipped_.data() + (height_ - 1 - y) * row, row);
+  if (fxaa_) {
+    fxaaFlip(flipped_.data(), rgb_.data(), width_, height_, luma_);
+  } else {
+    const size_t row = static_cast<size_t>(width_) * 3;
+    for (int y = 0; y < height_; ++y) {  // OpenGL rows are bottom-up
+      std::memcpy(rgb_.data() + y * row, flipped_.data() + (height_ - 1 - y) * row, row);
+    }
   }
   clock.mark(&RenderTimings::flip);
   if (timings_) ++timings_->frames;

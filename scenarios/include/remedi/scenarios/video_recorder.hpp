@@ -19,10 +19,15 @@ struct VideoRecordOptions {
   std::string camera = "overview";  ///< a scene camera or sim::Renderer::kProbeTrackCamera
   int width = 1280, height = 720;   ///< [px]
   int fps = 30;                     ///< [1/s]
-  /// Quality: the model's 4x MSAA and shadows cost ~4x the frame time on a CPU renderer
-  /// (build/bench/remedi_bench measures it); off by default to keep video runs near 2x.
+  /// Quality against speed on a CPU renderer (build/bench/remedi_bench, BM_VideoFrame, has the
+  /// figures): the model's 4x MSAA and shadows would cost 2.5 and 6 times the frame, so the
+  /// video is anti-aliased by FXAA after the readback instead (a few ms), round geoms get 16
+  /// slices instead of 28, and the floor a 50 cm lighting grid instead of 5 cm.
   int multisamples = 0;
   bool shadows = false;
+  bool fxaa = true;
+  int slices = 16;
+  double plane_grid = 0.5;  ///< [m]
 };
 
 /// The MP4 of a run, as it ended.

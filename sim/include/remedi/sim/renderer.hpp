@@ -2,6 +2,7 @@
 // Renderer; frames come back as tightly packed RGB rows, top row first.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -26,9 +27,19 @@ class RenderError : public std::runtime_error {
 struct RenderOptions {
   int multisamples = -1;  ///< MSAA samples [-], 0..16; -1 keeps the model's <quality offsamples>
   bool shadows = true;    ///< shadow mapping for the lights that cast shadows
+  /// FXAA on the CPU after the readback (fxaa.hpp): anti-aliasing for frames rendered
+  /// without multisampling, a few ms at 720p where llvmpipe's 4x MSAA costs some 50 ms.
+  bool fxaa = false;
+  /// Tessellation of spheres, capsules, cylinders and ellipsoids: slices around the axis
+  /// (stacks along it: half as many) [-]; 0 keeps the model's <quality numslices> (28).
+  int slices = 0;
+  /// Spacing of the grid planes are drawn with (for per-vertex lighting) [m], used where it is
+  /// coarser than the model's (the floor's is 5 cm); 0 keeps the model's.
+  double plane_grid = 0.0;
 };
 
 /// Where a frame's time goes, accumulated over frames while enabled (Renderer::setTimings):
+/// `flip` includes FXAA when it is on.
 /// the process's CPU time [s] in each stage, llvmpipe's rasteriser threads included. To tell
 /// the rasteriser's work from the readback, a timed frame waits for the GL to finish before
 /// reading (glFinish: the same total).
@@ -97,6 +108,9 @@ class Renderer {
   int tip_site_ = -1;      // the probe tip, -1 when the model has none
   bool tracking_ = false;  // probe_track selected: lookat follows the tip
   std::vector<unsigned char> rgb_, flipped_;
+  std::vector<std::uint8_t> luma_;  // FXAA's scratch
+  bool fxaa_ = false;
+  double plane_grid_ = 0.0;
   RenderTimings* timings_ = nullptr;
 };
 
