@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -67,9 +66,7 @@ static void BM_VideoFrame(benchmark::State& state) {
   std::vector<double> scene, draw, overlay, raster, readback, flip, pipe;
   int frames = 0;
   {
-    sim::VideoOptions vo{.width = w, .height = h};
-    if (const char* e = std::getenv("REMEDI_EXP_PRESET")) vo.preset = e;
-    sim::VideoWriter writer(path.string(), vo);
+    sim::VideoWriter writer(path.string(), {.width = w, .height = h});
     for (int i = 0; i < 3; ++i, ++frames) {  // warm-up: llvmpipe compiles its shaders
       swing();
       renderer.render(plant.model(), plant.data(), &info);
