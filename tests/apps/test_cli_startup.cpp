@@ -26,7 +26,7 @@ std::string loaderReport(const std::string& args, int& status) {
 
 }  // namespace
 
-TEST_CASE("A run without pictures does not load OSMesa; a snapshot loads it") {
+TEST_CASE("A run without pictures does not load OSMesa, a snapshot loads it") {
   const auto dir =
       std::filesystem::temp_directory_path() / ("remedi_startup_" + std::to_string(::getpid()));
   const std::string scenario = std::string(REMEDI_TEST_ROOT) + "/scenarios/faults_drive.yaml";
