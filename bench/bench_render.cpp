@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -66,7 +67,9 @@ static void BM_VideoFrame(benchmark::State& state) {
   std::vector<double> scene, draw, overlay, raster, readback, flip, pipe;
   int frames = 0;
   {
-    sim::VideoWriter writer(path.string(), {.width = w, .height = h});
+    sim::VideoOptions vo{.width = w, .height = h};
+    if (const char* e = std::getenv("REMEDI_EXP_PRESET")) vo.preset = e;
+    sim::VideoWriter writer(path.string(), vo);
     for (int i = 0; i < 3; ++i, ++frames) {  // warm-up: llvmpipe compiles its shaders
       swing();
       renderer.render(plant.model(), plant.data(), &info);
