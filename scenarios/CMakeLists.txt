@@ -40,6 +40,7 @@ remedi_mujoco_free(remedi_scenario_format)
 add_library(remedi_scenario_eval
   src/expectation.cpp
   src/log.cpp
+  src/log_number.cpp
   src/output_files.cpp
 )
 add_library(remedi::scenario_eval ALIAS remedi_scenario_eval)

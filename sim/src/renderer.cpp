@@ -1,10 +1,18 @@
 #include "remedi/sim/renderer.hpp"
 
+#include "remedi/sim/fxaa.hpp"
+
 #include <GL/osmesa.h>
+#include <dlfcn.h>
 #include <png.h>
 
+#include <time.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <string>
+#include <type_traits>
 
 namespace remedi::sim {
 namespace {
@@ -13,6 +21,50 @@ namespace {
 constexpr double kTrackDistance = 0.8;     // [m]
 constexpr double kTrackAzimuth = 225.0;    // [deg], 180 looks along -x
 constexpr double kTrackElevation = -35.0;  // [deg], negative looks down
+}  // namespace
+
+namespace {
+// OSMesa is opened when the first Renderer is made, not linked: it brings in libLLVM, whose
+// loading cost every run of the binary some 80 ms, rendering or not. RTLD_GLOBAL puts its GL
+// entry points where MuJoCo's GL loader (mjr_makeContext) looks them up.
+struct OsMesa {
+  decltype(&OSMesaCreateContextExt) createContextExt = nullptr;
+  decltype(&OSMesaMakeCurrent) makeCurrent = nullptr;
+  decltype(&OSMesaGetCurrentContext) getCurrentContext = nullptr;
+  decltype(&OSMesaDestroyContext) destroyContext = nullptr;
+  decltype(&glFinish) finish = nullptr;
+  std::string error;  // why it could not be loaded; empty when loaded
+};
+
+const OsMesa& osmesa() {
+  static const OsMesa api = [] {
+    OsMesa a;
+    void* lib = nullptr;
+    std::string tried;
+    for (const char* name :
+         {REMEDI_OSMESA_LIBRARY, "libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"}) {
+      lib = dlopen(name, RTLD_NOW | RTLD_GLOBAL);
+      if (lib) break;
+      tried += std::string(tried.empty() ? "" : "; ") + dlerror();
+    }
+    if (!lib) {
+      a.error = "cannot load libOSMesa (" + tried + ")";
+      return a;
+    }
+    auto get = [&](auto& fn, const char* name) {
+      fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(lib, name));
+      if (!fn && a.error.empty()) a.error = std::string("libOSMesa has no ") + name;
+    };
+    get(a.createContextExt, "OSMesaCreateContextExt");
+    get(a.makeCurrent, "OSMesaMakeCurrent");
+    get(a.getCurrentContext, "OSMesaGetCurrentContext");
+    get(a.destroyContext, "OSMesaDestroyContext");
+    get(a.finish, "glFinish");
+    return a;
+  }();
+  if (!api.error.empty()) throw RenderError("OSMesa: " + api.error);
+  return api;
+}
 }  // namespace
 
 struct Renderer::GlContext {
@@ -36,13 +88,14 @@ Renderer::Renderer(const mjModel* model, int width, int height, const RenderOpti
     throw RenderError("render multisamples: expected -1 (the model's) or 0..16, got " +
                       std::to_string(options.multisamples));
   }
-  gl_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
+  const OsMesa& gl = osmesa();
+  gl_->ctx = gl.createContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
   if (!gl_->ctx) throw RenderError("OSMesa: cannot create an offscreen GL context");
   // The default framebuffer must be at least as large as MuJoCo's offscreen buffer.
   const int bw = model->vis.global.offwidth, bh = model->vis.global.offheight;
   gl_->buffer.resize(static_cast<size_t>(bw) * bh * 4);
-  if (!OSMesaMakeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE, bw, bh)) {
-    OSMesaDestroyContext(gl_->ctx);
+  if (!gl.makeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE, bw, bh)) {
+    gl.destroyContext(gl_->ctx);
     throw RenderError("OSMesa: cannot make the context current");
   }
   mjv_defaultScene(&scene_);
@@ -50,15 +103,24 @@ Renderer::Renderer(const mjModel* model, int width, int height, const RenderOpti
   mjv_defaultOption(&option_);
   mjr_defaultContext(&context_);
   mjv_makeScene(model, &scene_, 2000);
-  if (options.multisamples >= 0) {
-    // mjr_makeContext takes the sample count from the model and keeps no pointer to it: a
-    // shallow copy with another count changes only the GL buffers.
-    mjModel tweaked = *model;
-    tweaked.vis.quality.offsamples = options.multisamples;
-    mjr_makeContext(&tweaked, &context_, fontScaleForHeight(height));
-  } else {
-    mjr_makeContext(model, &context_, fontScaleForHeight(height));
+  if (options.slices < 0 || options.slices == 1 || options.slices == 2) {
+    throw RenderError("render slices: expected 0 (the model's) or at least 3, got " +
+                      std::to_string(options.slices));
   }
+  {
+    // mjr_makeContext takes the sample count and the tessellation from the model and keeps no
+    // pointer to it: a shallow copy with other values changes only the GL buffers and the
+    // built-in meshes.
+    mjModel tweaked = *model;
+    if (options.multisamples >= 0) tweaked.vis.quality.offsamples = options.multisamples;
+    if (options.slices > 0) {
+      tweaked.vis.quality.numslices = options.slices;
+      tweaked.vis.quality.numstacks = std::max(2, options.slices / 2);
+    }
+    mjr_makeContext(&tweaked, &context_, fontScaleForHeight(height));
+  }
+  fxaa_ = options.fxaa;
+  plane_grid_ = options.plane_grid;
   scene_.flags[mjRND_SHADOW] = options.shadows ? 1 : 0;
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   if (context_.currentBuffer != mjFB_OFFSCREEN) {
@@ -74,14 +136,14 @@ Renderer::~Renderer() {
   makeCurrent();  // the GL objects to free live in this context
   mjr_freeContext(&context_);
   mjv_freeScene(&scene_);
-  if (gl_->ctx) OSMesaDestroyContext(gl_->ctx);
+  if (gl_->ctx) osmesa().destroyContext(gl_->ctx);
 }
 
 void Renderer::makeCurrent() {
   // Several renderers may coexist; GL calls go to whichever context is current.
-  if (gl_->ctx && OSMesaGetCurrentContext() != gl_->ctx) {
-    OSMesaMakeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE, model_->vis.global.offwidth,
-                      model_->vis.global.offheight);
+  if (gl_->ctx && osmesa().getCurrentContext() != gl_->ctx) {
+    osmesa().makeCurrent(gl_->ctx, gl_->buffer.data(), GL_UNSIGNED_BYTE,
+                         model_->vis.global.offwidth, model_->vis.global.offheight);
   }
 }
 
@@ -118,8 +180,35 @@ void Renderer::setCamera(const std::string& name) {
   throw RenderError("camera '" + name + "': expected one of " + names + ", got no such camera");
 }
 
+namespace {
+// Adds the process's CPU time since the last mark to `stage` when timing: all of its threads
+// (llvmpipe rasterises in its own), none of another process's (ffmpeg).
+class StageClock {
+ public:
+  explicit StageClock(RenderTimings* timings) : timings_(timings) {
+    if (timings_) last_ = now();
+  }
+  void mark(double RenderTimings::*stage) {
+    if (!timings_) return;
+    const double t = now();
+    timings_->*stage += t - last_;
+    last_ = t;
+  }
+
+ private:
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+  RenderTimings* timings_;
+  double last_ = 0.0;
+};
+}  // namespace
+
 void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* overlay) {
   makeCurrent();
+  StageClock clock(timings_);
   // site_xpos comes from the same kinematics pass as the geom poses the scene is built from,
   // so the camera and the arrow sit exactly on the drawn tip.
   const mjtNum* tip = tip_site_ >= 0 ? data->site_xpos + 3 * tip_site_ : nullptr;
@@ -129,14 +218,34 @@ void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* ove
     addForceArrow(scene_, Vector3d(tip[0], tip[1], tip[2]), overlay->f_S0_contact,
                   overlay->force_limit);
   }
+  if (plane_grid_ > 0.0) {
+    for (int i = 0; i < scene_.ngeom; ++i) {
+      mjvGeom& g = scene_.geoms[i];
+      if (g.type == mjGEOM_PLANE) g.size[2] = std::max(g.size[2], static_cast<float>(plane_grid_));
+    }
+  }
+  clock.mark(&RenderTimings::scene);
   const mjrRect rect = viewport();
   mjr_render(rect, &scene_, &context_);
+  clock.mark(&RenderTimings::draw);
   if (overlay) drawOverlay(*overlay, rect, context_);
-  mjr_readPixels(flipped_.data(), nullptr, rect, &context_);
-  const size_t row = static_cast<size_t>(width_) * 3;
-  for (int y = 0; y < height_; ++y) {  // OpenGL rows are bottom-up
-    std::memcpy(rgb_.data() + y * row, flipped_.data() + (height_ - 1 - y) * row, row);
+  clock.mark(&RenderTimings::overlay);
+  if (timings_) {
+    osmesa().finish();
+    clock.mark(&RenderTimings::raster);
   }
+  mjr_readPixels(flipped_.data(), nullptr, rect, &context_);
+  clock.mark(&RenderTimings::readback);
+  if (fxaa_) {
+    fxaaFlip(flipped_.data(), rgb_.data(), width_, height_, luma_);
+  } else {
+    const size_t row = static_cast<size_t>(width_) * 3;
+    for (int y = 0; y < height_; ++y) {  // OpenGL rows are bottom-up
+      std::memcpy(rgb_.data() + y * row, flipped_.data() + (height_ - 1 - y) * row, row);
+    }
+  }
+  clock.mark(&RenderTimings::flip);
+  if (timings_) ++timings_->frames;
 }
 
 void writePng(const std::string& path, const std::vector<unsigned char>& rgb, int width,
