@@ -31,14 +31,14 @@ for file in "$root"/scenarios/*.yaml; do
     echo "same-logs.sh: $name: no log.csv (remedi exit $rc: $(head -1 "$work/stderr"))" >&2
     exit 2
   fi
-  note=""
+
   if [[ "$mode" == record ]]; then
     cp "$out/log.csv" "$dir/$name.log.csv"
-    echo "$name: recorded (exit $rc)$note"
+    echo "$name: recorded (exit $rc)"
   elif cmp -s "$out/log.csv" "$dir/$name.log.csv"; then
-    echo "$name: same$note"
+    echo "$name: same"
   else
-    echo "$name: DIFFERENT$note"
+    echo "$name: DIFFERENT"
     status=1
   fi
 done
