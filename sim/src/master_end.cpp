@@ -9,35 +9,27 @@
 
 namespace remedi::sim {
 
-namespace {
-
-void check(bool ok, const std::string& what, const char* expected, double got) {
-  if (!ok)
-    throw std::invalid_argument(what + ": expected " + expected + ", got " + paramNumber(got));
-}
-
-}  // namespace
-
 // The links' own fields (and dt) are checked by the DelayLines, as "ChannelParams: forward.loss".
 const ChannelParams& checkChannelParams(const ChannelParams& p) {
   const std::string s = "ChannelParams: ";
-  check(std::isfinite(p.max_delay) && p.max_delay > 0.0 && p.max_delay <= 60.0, s + "max_delay",
-        "in (0, 60] s", p.max_delay);
-  check(p.forward.latency + p.forward.jitter <= p.max_delay, s + "forward.latency + jitter",
-        "<= max_delay", p.forward.latency + p.forward.jitter);
-  check(p.backward.latency + p.backward.jitter <= p.max_delay, s + "backward.latency + jitter",
-        "<= max_delay", p.backward.latency + p.backward.jitter);
-  check(std::isfinite(p.wave_impedance) && p.wave_impedance > 0.0, s + "wave_impedance",
-        "> 0 N s/m", p.wave_impedance);
-  check(std::isfinite(p.drift_gain) && p.drift_gain >= 0.0, s + "drift_gain", ">= 0 1/s",
-        p.drift_gain);
-  check(std::isfinite(p.drift_max_speed) && p.drift_max_speed >= 0.0, s + "drift_max_speed",
-        ">= 0 m/s", p.drift_max_speed);
-  check(p.wave_hold_ticks >= 0, s + "wave_hold_ticks", ">= 0", p.wave_hold_ticks);
-  check(p.feedback_timeout_ticks >= 0, s + "feedback_timeout_ticks", ">= 0",
-        p.feedback_timeout_ticks);
+  requireParam(std::isfinite(p.max_delay) && p.max_delay > 0.0 && p.max_delay <= 60.0,
+               s + "max_delay", "in (0, 60] s", p.max_delay);
+  requireParam(p.forward.latency + p.forward.jitter <= p.max_delay, s + "forward.latency + jitter",
+               "<= max_delay", p.forward.latency + p.forward.jitter);
+  requireParam(p.backward.latency + p.backward.jitter <= p.max_delay,
+               s + "backward.latency + jitter", "<= max_delay",
+               p.backward.latency + p.backward.jitter);
+  requireParam(std::isfinite(p.wave_impedance) && p.wave_impedance > 0.0, s + "wave_impedance",
+               "> 0 N s/m", p.wave_impedance);
+  requireParam(std::isfinite(p.drift_gain) && p.drift_gain >= 0.0, s + "drift_gain", ">= 0 1/s",
+               p.drift_gain);
+  requireParam(std::isfinite(p.drift_max_speed) && p.drift_max_speed >= 0.0, s + "drift_max_speed",
+               ">= 0 m/s", p.drift_max_speed);
+  requireParam(p.wave_hold_ticks >= 0, s + "wave_hold_ticks", ">= 0", p.wave_hold_ticks);
+  requireParam(p.feedback_timeout_ticks >= 0, s + "feedback_timeout_ticks", ">= 0",
+               p.feedback_timeout_ticks);
   const auto m = static_cast<int>(p.mode);
-  check(m == 0 || m == 1, s + "mode", "direct or wave (0, 1)", m);
+  requireParam(m == 0 || m == 1, s + "mode", "direct or wave (0, 1)", m);
   return p;
 }
 

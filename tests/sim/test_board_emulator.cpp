@@ -13,25 +13,14 @@
 #include "remedi/sim/board_emulator.hpp"
 #include "remedi/sim/tissue.hpp"
 #include "support/mujoco_fixture.hpp"
+#include "support/sim_board.hpp"
 
 using namespace remedi;
 
 namespace {
 
-struct Board {
-  RobotModel model = RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
-  sim::Plant plant{test::projectPath("models/remedi_scene.xml")};
-  sim::PlantParams plant_params = scenarios::loadPlantParams(
-      scenarios::loadYamlFile(test::projectPath("models/plant.yaml")), "plant.yaml");
-  FirmwareParams firmware = scenarios::loadFirmwareParams(
-      scenarios::loadYamlFile(test::projectPath("models/firmware.yaml")), "firmware.yaml", model,
-      plant_params);
-  sim::PatientParams patient = scenarios::loadPatientParams(
-      scenarios::loadYamlFile(test::projectPath("models/patient.yaml")), "patient.yaml");
-  sim::TissueContact tissue{plant, patient};
-  sim::SimJointsController board{plant, model, firmware, plant_params, 99};
-  Vector7d q_init = scenarios::loadArmParams(test::projectPath("models/arm_params.yaml")).q_init;
-  Board() { board.reset(q_init, true); }
+struct Board : test::SimBoard {
+  Board() : SimBoard(99) {}
 };
 
 void storePort(std::uint16_t port, void* user) {
@@ -82,7 +71,8 @@ hal::JointsCommand sineCommand(const Vector7d& q0, int k) {
 
 }  // namespace
 
-TEST_CASE_METHOD(test::MujocoTest, "Lockstep over UDP gives the in-process board's states bit for bit") {
+TEST_CASE_METHOD(test::MujocoTest,
+                 "Lockstep over UDP gives the in-process board's states bit for bit") {
   EmulatorThread emu(true);
   hal::UdpJointsControllerConfig cfg;
   cfg.board_port = static_cast<std::uint16_t>(emu.port.load());

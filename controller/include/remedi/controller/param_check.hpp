@@ -24,4 +24,11 @@ inline void requireParam(bool ok, const char* owner, const char* field, const ch
                               ", got " + paramNumber(got));
 }
 
+/// Throws std::invalid_argument("<what>: expected <expected>, got <got>") unless ok; `what`
+/// already names the struct and the field ("ChannelParams: forward.loss").
+inline void requireParam(bool ok, const std::string& what, const char* expected, double got) {
+  if (ok) return;
+  throw std::invalid_argument(what + ": expected " + expected + ", got " + paramNumber(got));
+}
+
 }  // namespace remedi
