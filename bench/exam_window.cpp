@@ -141,9 +141,17 @@ ExamWindow::ExamWindow(double t0, int decimate)
   scenarios::RunOptions options;
   options.out_dir = out_dir_;
   run_ = std::make_unique<scenarios::ScenarioRun>(sc_, *board_, side_.get(), options);
+  // As runLoop() does: the board configured and activated before the run starts (without
+  // it every read fails and the window's ticks do nothing).
+  if (board_->configure() != hal::HalStatus::kOk || board_->activate() != hal::HalStatus::kOk)
+    throw std::runtime_error("the simulated board could not be configured and activated");
   run_->start();
+  if (!run_->tick()) throw std::runtime_error("the examination did not start");
   const auto ticks = static_cast<std::int64_t>(t0 / plant_.timestep() + 0.5);
-  for (std::int64_t k = 0; k < ticks; ++k) run_->tick();
+  for (std::int64_t k = 1; k < ticks; ++k) run_->tick();
+  // A window where the probe is not on the abdomen measures something else.
+  if (plant_.data()->ncon == 0 && !tissue_.truth().in_contact)
+    throw std::runtime_error("the examination window has the probe off the skin");
 }
 
 ExamWindow::~ExamWindow() {
