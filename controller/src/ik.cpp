@@ -129,9 +129,30 @@ const IkStatus& InverseKinematics::stepImpl(const Vector6d& twist_in) {
   }
   // data_ holds FK(q_sd) from the previous tick (or reset): one FK per tick.
   J_ = tipJacobian(data_);
+  // Away from singularities (sigma_min above the threshold, so no damping): J# = J^T (J J^T)^-1
+  // by Cholesky. J J^T - threshold^2 I is positive definite exactly when every singular value
+  // is above the threshold, which its own Cholesky factorisation tells. Only otherwise the
+  // eigenvalues are needed (sigma_min, lambda), and J# comes from them.
+  const Matrix6d JJt = J_ * J_.transpose();
+  const double t2 = params_.sigma_threshold * params_.sigma_threshold;
+  bool regular = false;
+  shifted_.compute(JJt - t2 * Matrix6d::Identity());
+  if (shifted_.info() == Eigen::Success) {
+    cholesky_.compute(JJt);
+    regular = cholesky_.info() == Eigen::Success;
+  }
   double lambda = 0.0;
-  status_.sigma_min = dampedPseudoInverse(J_, params_.sigma_threshold, params_.lambda_max, solver_,
-                                          J_pinv_, lambda);
+  if (regular) {
+    // sigma_min for the status: the Rayleigh quotient of one inverse-iteration step from the
+    // last tick's direction, an upper bound of sigma_min^2 (and above threshold^2 here).
+    const Vector6d w = cholesky_.solve(v_min_);
+    if (w.allFinite() && w.norm() > 0.0) v_min_ = w.normalized();
+    status_.sigma_min = std::sqrt(std::max(v_min_.dot(JJt * v_min_), 0.0));
+  } else {
+    status_.sigma_min = dampedPseudoInverse(J_, params_.sigma_threshold, params_.lambda_max,
+                                            solver_, J_pinv_, lambda);
+    v_min_ = solver_.eigenvectors().col(0);
+  }
   status_.lambda = lambda;
 
   // Secondary objective, capped so it can never dominate the velocity budget.
@@ -148,9 +169,14 @@ const IkStatus& InverseKinematics::stepImpl(const Vector6d& twist_in) {
     dq0 *= cap / ratio0;
   }
 
-  // Eq (1). (I - J# J) dq0 without forming the 7x7 projector.
+  // Eq (1). (I - J# J) dq0 without forming the 7x7 projector: J# twist + dq0 - J# J dq0.
   const Vector6d J_dq0 = J_ * dq0;
-  Vector7d dq = J_pinv_ * twist + dq0 - J_pinv_ * J_dq0;
+  Vector7d dq;
+  if (regular) {
+    dq = J_.transpose() * cholesky_.solve(twist - J_dq0) + dq0;
+  } else {
+    dq = J_pinv_ * twist + dq0 - J_pinv_ * J_dq0;
+  }
   if (!dq.allFinite()) {
     dq.setZero();
     status_.input_rejected = true;

@@ -1,10 +1,11 @@
 // Inverse kinematics (paper section 3.2, eq 1, and the integrator and FK of Fig. 5):
 //   q'_sd = J# X'_sd + (I - J# J) q'_sd0,   q_sd += q'_sd dt,   (x_sd, R_sd) = FK(q_sd)
-// J is the 6x7 tip Jacobian in S0. J# = J^T (J J^T + lambda^2 I)^-1 from the eigenvalues of
-// the 6x6 J J^T (fixed size, no allocation): the Moore-Penrose pseudoinverse (lambda = 0)
-// while the smallest singular value sigma_min of J is at least sigma_threshold, and below
-// it damped least squares with lambda^2 = (1 - (sigma_min/threshold)^2) lambda_max^2
-// (Nakamura & Hanafusa 1986; Maciejewski & Klein 1988). q'_sd0 = -k_l grad H(q) +
+// J is the 6x7 tip Jacobian in S0. J# = J^T (J J^T + lambda^2 I)^-1: the Moore-Penrose
+// pseudoinverse (lambda = 0) while the smallest singular value sigma_min of J is above
+// sigma_threshold, solved by Cholesky of J J^T (a Cholesky of J J^T - threshold^2 I tells that
+// case); below it damped least squares with lambda^2 = (1 - (sigma_min/threshold)^2)
+// lambda_max^2 from the eigenvalues of the 6x6 J J^T (Nakamura & Hanafusa 1986; Maciejewski &
+// Klein 1988). Fixed size, no allocation. q'_sd0 = -k_l grad H(q) +
 // k_p (q_posture - q), H the joint-limit cost of Zghal et al. (1990), scaled so that no
 // joint exceeds nullspace_fraction of its velocity limit. Joint velocity limits are met by
 // scaling the whole q'_sd; the joint position limits clamp q_sd only as a last safety stage.
@@ -12,6 +13,7 @@
 
 #include <cstdint>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "remedi/controller/kinematics.hpp"
@@ -35,7 +37,10 @@ struct IkParams {
 
 /// What the last step() did.
 struct IkStatus {
-  double sigma_min = 0.0;           ///< smallest singular value of J [m/rad, mixed]
+  /// Smallest singular value of J [m/rad, mixed]: exact at or below sigma_threshold (the step
+  /// decomposed J J^T); above it an upper bound that converges to it (one inverse-iteration
+  /// step a tick from the last direction).
+  double sigma_min = 0.0;
   double lambda = 0.0;              ///< damping used [same unit]; 0 = exact pseudoinverse
   double scale = 1.0;               ///< uniform velocity scale applied, (0, 1] [-]
   double max_velocity_ratio = 0.0;  ///< max_i |q'_sd,i| / limit_i after scaling [-]
@@ -97,6 +102,8 @@ class InverseKinematics {
   Matrix67d J_ = Matrix67d::Zero();
   Matrix76d J_pinv_ = Matrix76d::Zero();
   Eigen::SelfAdjointEigenSolver<Matrix6d> solver_;
+  Eigen::LLT<Matrix6d> shifted_, cholesky_;  // of J J^T - threshold^2 I and of J J^T
+  Vector6d v_min_ = Vector6d::Unit(0);       // last estimate of J J^T's lowest eigenvector
   IkStatus status_;
 };
 
