@@ -7,7 +7,8 @@
 //   BM_BareMjStep   the same through mj_step directly (what Plant::step adds is visible)
 //   BM_FullTick     the whole tick (read, events, teleoperation, ArmController, board and
 //                   plant, log row, expectations, metrics), log: 1 with every row written to
-//                   log.csv, 0 with none
+//                   log.csv, 0 with none, 2 every row formatted on the log's writer thread
+//                   (CPU time is the process's: both threads count)
 //   BM_TickStages   the whole tick split by clock reads at the seam (counters: medians over
 //                   the ticks [us], wall time)
 //   BM_ControllerTick  ArmController::step alone on the states the window's PC side read
@@ -15,6 +16,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <ctime>
 
 #include "exam_window.hpp"
 #include "remedi/hal/arm_bridge.hpp"
@@ -23,6 +25,13 @@ using namespace remedi;
 using remedi::bench::ExamWindow;
 
 namespace {
+// CPU time of the calling thread [us] (the tick's, without a log writer thread's).
+double threadCpuMicros() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * double(ts.tv_sec) + 1e-3 * double(ts.tv_nsec);
+}
+
 constexpr double kWindowStart = 20.0;  // [s]
 constexpr int kWindowTicks = 5000;
 
@@ -129,8 +138,16 @@ static void BM_BareMjStep(benchmark::State& state) {
 BENCHMARK(BM_BareMjStep)->Iterations(kWindowTicks)->Unit(benchmark::kMicrosecond);
 
 static void BM_FullTick(benchmark::State& state) {
-  ExamWindow w(kWindowStart, state.range(0) != 0 ? 1 : 0);
+  // log: 0 no rows, 1 every row formatted on the tick's thread, 2 every row formatted on the
+  // log's writer thread (on one core it competes with the tick; on two it runs beside it).
+  const auto log = state.range(0);
+  ExamWindow w(kWindowStart, log != 0 ? 1 : 0,
+               log == 2 ? scenarios::LogThread::kWriter : scenarios::LogThread::kCaller);
+  const double cpu0 = threadCpuMicros();
   for (auto _ : state) w.tick();
+  state.counters["tick_thread_us"] =
+      (threadCpuMicros() - cpu0) /
+      double(std::max<benchmark::IterationCount>(state.iterations(), 1));
   state.counters["sim_s_per_cpu_s"] =
       benchmark::Counter(0.001 * double(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -139,6 +156,14 @@ BENCHMARK(BM_FullTick)
     ->Arg(1)
     ->Arg(0)
     ->Iterations(kWindowTicks)
+    ->Unit(benchmark::kMicrosecond);
+// The writer thread's CPU time counts too (CPU column: both threads' work); the wall time is
+// what the run waits for.
+BENCHMARK(BM_FullTick)
+    ->ArgName("log")
+    ->Arg(2)
+    ->Iterations(kWindowTicks)
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMicrosecond);
 
 static void BM_TickStages(benchmark::State& state) {

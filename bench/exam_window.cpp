@@ -127,7 +127,7 @@ scenarios::Scenario loadExam(int decimate) {
 }
 }  // namespace
 
-ExamWindow::ExamWindow(double t0, int decimate)
+ExamWindow::ExamWindow(double t0, int decimate, scenarios::LogThread log_thread)
     : sc_(loadExam(decimate)),
       plant_(sc_.scene_path),
       tissue_(plant_, sc_.patient),
@@ -140,6 +140,7 @@ ExamWindow::ExamWindow(double t0, int decimate)
   out_dir_ = dir;
   scenarios::RunOptions options;
   options.out_dir = out_dir_;
+  options.log_thread = log_thread;
   run_ = std::make_unique<scenarios::ScenarioRun>(sc_, *board_, side_.get(), options);
   // As runLoop() does: the board configured and activated before the run starts (without
   // it every read fails and the window's ticks do nothing).

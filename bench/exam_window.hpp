@@ -50,7 +50,8 @@ class ExamWindow {
  public:
   /// Loads scenarios/abdominal_exam.yaml (decimate: log every n-th tick, 0: never; the log
   /// goes to a temporary folder) and runs it untimed to t0 [s].
-  ExamWindow(double t0, int decimate = 1);
+  ExamWindow(double t0, int decimate = 1,
+             scenarios::LogThread log_thread = scenarios::LogThread::kCaller);
   ~ExamWindow();
 
   bool tick() { return run_->tick(); }

@@ -11,6 +11,8 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 runs=5
 filter='BM_(PlantStep|BareStep|BareMjStep|FullTick|TickStages|ControllerTick|LogRow)'
+# --cpu takes a taskset list: 1 (one core, the default) or 0,1 (both: a log writer thread then
+# runs beside the tick).
 cpu=1
 bins=()
 while [[ $# -gt 0 ]]; do
@@ -49,7 +51,7 @@ for i in "${!bins[@]}"; do
     function us(v, u) { return u == "ns" ? v / 1000 : u == "ms" ? v * 1000 : u == "s" ? v * 1e6 : v }
     /^BM_/ {
       name = $1; sub(/\/iterations:[0-9]+/, "", name); sub(/\/real_time/, "", name)
-      n[name]++; t[name, n[name]] = us($4, $5)
+      n[name]++; t[name, n[name]] = us($4, $5); wt[name, n[name]] = us($2, $3)
       extra = ""; for (f = 7; f <= NF; ++f) extra = extra " " $f
       x[name, n[name]] = extra
       if (!(name in order)) { order[name] = ++count; names[count] = name }
@@ -57,18 +59,21 @@ for i in "${!bins[@]}"; do
     END {
       for (c = 1; c <= count; ++c) {
         name = names[c]; m = n[name]
-        for (a = 1; a <= m; ++a) { v[a] = t[name, a]; e[a] = x[name, a] }
+        for (a = 1; a <= m; ++a) { v[a] = t[name, a]; e[a] = x[name, a]; ww[a] = wt[name, a] }
+        for (a = 1; a <= m; ++a) for (b = a + 1; b <= m; ++b)
+          if (ww[b] < ww[a]) { tmp = ww[a]; ww[a] = ww[b]; ww[b] = tmp }
         for (a = 1; a <= m; ++a) for (b = a + 1; b <= m; ++b)
           if (v[b] < v[a]) { tmp = v[a]; v[a] = v[b]; v[b] = tmp; tmp = e[a]; e[a] = e[b]; e[b] = tmp }
         mid = int((m + 1) / 2)
         med[name] = v[mid]
-        printf "  %-34s %10.3f us  (min %.3f, max %.3f)%s\n", name, v[mid], v[1], v[m], e[mid]
+        printf "  %-34s %10.3f us  (min %.3f, max %.3f, wall %.3f)%s\n", name, v[mid], v[1], v[m], ww[mid], e[mid]
       }
       bare = med["BM_BareStep"]
       if (bare > 0) {
         printf "  ratios to BM_BareStep (the plant step in contact):\n"
         if ("BM_FullTick/log:1" in med) printf "    full tick, every row logged   %.3f\n", med["BM_FullTick/log:1"] / bare
         if ("BM_FullTick/log:0" in med) printf "    full tick, no log rows        %.3f\n", med["BM_FullTick/log:0"] / bare
+        if ("BM_FullTick/log:2/process_time" in med) printf "    full tick, log writer thread  %.3f (process CPU; tick thread alone: tick_thread_us)\n", med["BM_FullTick/log:2/process_time"] / bare
         if ("BM_ControllerTick" in med) printf "    ArmController::step           %.3f\n", med["BM_ControllerTick"] / bare
       }
       if ("BM_FullTick/log:1" in med)

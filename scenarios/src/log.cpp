@@ -2,6 +2,8 @@
 
 #include "remedi/scenarios/log_number.hpp"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -14,6 +16,18 @@ namespace remedi::scenarios {
 namespace {
 
 constexpr std::size_t kMaxRowBytes = 4096;  // 79 numbers of <= 16 chars, two short names
+// The writer thread's ring: 4096 rows (about 2.7 MB, 4 s of a run at 1 kHz), and the caller
+// wakes a sleeping writer once 256 rows wait (every ~0.25 s of simulated time: one futex
+// call, not one per row). flush() and the destructor wake it whatever is waiting.
+constexpr std::size_t kRingRows = 4096;
+constexpr std::uint64_t kWakeRows = 256;
+
+bool mayRunOnTwoCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return false;
+  return CPU_COUNT(&set) >= 2;
+}
 
 // %.9g without printf, as std::to_chars(general, 9) writes it (log_number.hpp); the row's
 // room (kMaxRowBytes) covers the formatter's scratch past each number.
@@ -52,21 +66,90 @@ void LogRow::setFault(const Fault& f) {
   fault_code = faultCode(f);
 }
 
-CsvLogWriter::CsvLogWriter(const std::string& path, std::size_t buffer_bytes)
+CsvLogWriter::CsvLogWriter(const std::string& path, std::size_t buffer_bytes, LogThread thread)
     : file_(path), buffer_(std::max(buffer_bytes, 2 * kMaxRowBytes)) {
   const std::string header = csvHeader() + "\n";
   std::memcpy(buffer_.data(), header.data(), header.size());
   used_ = header.size();
+  if (thread == LogThread::kWriter || (thread == LogThread::kAuto && mayRunOnTwoCpus())) {
+    ring_.resize(kRingRows);
+    writer_ = std::thread([this] { writerLoop(); });
+  }
 }
 
 CsvLogWriter::~CsvLogWriter() {
+  if (writer_.joinable()) {
+    drain();
+    stop_.store(true);
+    wake_.fetch_add(1);
+    wake_.notify_one();
+    writer_.join();
+  }
   flush();
 }
 
 void CsvLogWriter::write(const LogRow& row) {
   ++rows_;
+  if (!writer_.joinable()) {
+    format(row);
+    return;
+  }
+  const std::uint64_t h = head_.load(std::memory_order_relaxed);
+  std::uint64_t t = tail_.load(std::memory_order_acquire);
+  while (h - t == ring_.size()) {  // full: wait for the writer, never drop a row
+    caller_waiting_.store(true);
+    t = tail_.load();
+    if (h - t == ring_.size()) tail_.wait(t);
+    caller_waiting_.store(false, std::memory_order_relaxed);
+    t = tail_.load(std::memory_order_acquire);
+  }
+  ring_[h % ring_.size()] = row;
+  head_.store(h + 1);
+  if (h + 1 - t >= kWakeRows && writer_sleeping_.load()) {
+    wake_.fetch_add(1);
+    wake_.notify_one();
+  }
+}
+
+void CsvLogWriter::writerLoop() {
+  std::uint64_t t = tail_.load(std::memory_order_relaxed);
+  for (;;) {
+    const std::uint64_t h = head_.load(std::memory_order_acquire);
+    if (t == h) {
+      if (stop_.load()) return;
+      // Sleep until the caller wakes us; the checks after announcing it see any row (or
+      // stop) the caller published before it looked at writer_sleeping_.
+      writer_sleeping_.store(true);
+      const std::uint32_t w = wake_.load();
+      if (head_.load() == t && !stop_.load()) wake_.wait(w);
+      writer_sleeping_.store(false, std::memory_order_relaxed);
+      continue;
+    }
+    for (; t != h; ++t) {
+      format(ring_[t % ring_.size()]);
+      tail_.store(t + 1);
+      if (caller_waiting_.load()) tail_.notify_one();
+    }
+  }
+}
+
+void CsvLogWriter::drain() {
+  const std::uint64_t h = head_.load(std::memory_order_relaxed);
+  wake_.fetch_add(1);
+  wake_.notify_one();
+  for (std::uint64_t t = tail_.load(); t != h; t = tail_.load()) {
+    caller_waiting_.store(true);
+    t = tail_.load();
+    if (t != h) tail_.wait(t);
+    caller_waiting_.store(false, std::memory_order_relaxed);
+  }
+  // The writer has formatted every row and touches buffer_ and file_ again only for rows
+  // given after this (tail_'s release/acquire orders its writes before ours).
+}
+
+void CsvLogWriter::format(const LogRow& row) {
   if (!file_.ok()) return;  // lost: rows() - rowsWritten() says how many
-  if (buffer_.size() - used_ < kMaxRowBytes) flush();
+  if (buffer_.size() - used_ < kMaxRowBytes) flushBuffer();
   char* p = buffer_.data() + used_;
   char* const end = buffer_.data() + buffer_.size();
   p = appendNumber(p, end, row.v[col::kT]);
@@ -84,6 +167,11 @@ void CsvLogWriter::write(const LogRow& row) {
 }
 
 void CsvLogWriter::flush() {
+  if (writer_.joinable()) drain();
+  flushBuffer();
+}
+
+void CsvLogWriter::flushBuffer() {
   if (used_ == 0) return;
   const std::size_t kept = file_.append(buffer_.data(), used_);
   if (kept == used_) {

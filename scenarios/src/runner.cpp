@@ -231,7 +231,8 @@ void ScenarioRun::start() {
   writeFileAtomically((dir / "scenario.yaml").string(), resolvedScenarioYaml(sc_));
   writeFileAtomically((dir / "summary.json").string(), unfinishedSummaryJson(sc_));
   summary_ = std::make_unique<AtomicFile>((dir / "summary.json").string(), kSummaryReserveBytes);
-  csv_ = std::make_unique<CsvLogWriter>((dir / "log.csv").string());
+  csv_ = std::make_unique<CsvLogWriter>((dir / "log.csv").string(), std::size_t{1} << 20,
+                                        options_.log_thread);
   wall_start_ = std::chrono::steady_clock::now();
   cpu_start_ = threadCpuSeconds();
 }

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "remedi/controller/decision_maker.hpp"
@@ -39,23 +41,41 @@ struct LogRow {
   void setFault(const Fault& f);
 };
 
+/// Where CsvLogWriter formats its rows.
+enum class LogThread {
+  kCaller,  ///< in write(), on the tick's thread
+  kWriter,  ///< on a writer thread of its own: write() copies the raw row into a ring
+  kAuto,    ///< kWriter when the process may run on two CPUs or more, else kCaller
+};
+
 /// Buffered writer of log.csv. Numbers are printed like printf's %.9g (std::to_chars,
 /// locale-free), so the same run gives the same bytes. The buffer only ever holds whole
 /// rows and goes to the file through a LineFile (output_files.hpp): a failed write (disk
 /// full) leaves the file ending at its last whole row, and the rows after it are counted as
 /// lost instead of written.
+///
+/// With LogThread::kWriter the formatting and the file writes run on a second thread: write()
+/// copies the raw row into a preallocated ring (no allocation, no system call while the
+/// writer keeps up; when the ring is full it waits, so no row is ever dropped) and the
+/// writer formats with the same code, so the file's bytes are those of kCaller. flush() (and
+/// the destructor) wait until every row given is formatted and written. ok(), error(),
+/// truncateError() and rowsWritten() describe the file as of the last flush().
 class CsvLogWriter {
  public:
   /// Opens `path` and writes the header; throws OutputError when it cannot open it.
-  explicit CsvLogWriter(const std::string& path, std::size_t buffer_bytes = std::size_t{1} << 20);
-  ~CsvLogWriter();  ///< flushes and closes
+  explicit CsvLogWriter(const std::string& path, std::size_t buffer_bytes = std::size_t{1} << 20,
+                        LogThread thread = LogThread::kCaller);
+  ~CsvLogWriter();  ///< flushes (every row given), stops the writer thread, closes
   CsvLogWriter(const CsvLogWriter&) = delete;
   CsvLogWriter& operator=(const CsvLogWriter&) = delete;
 
   /// Appends a row. Allocation-free; an I/O error is remembered for ok().
   void write(const LogRow& row);
-  /// Writes out the buffer (also done when it fills and on destruction).
+  /// Writes out the buffer (also done when it fills and on destruction); with a writer
+  /// thread, first waits until it has formatted every row given.
   void flush();
+  /// Whether rows are formatted on a writer thread (LogThread::kAuto resolved).
+  bool threaded() const { return writer_.joinable(); }
   bool ok() const { return file_.ok(); }
   /// Rows given to write().
   std::uint64_t rows() const { return rows_; }
@@ -67,8 +87,20 @@ class CsvLogWriter {
   int truncateError() const { return file_.truncateError(); }
 
  private:
+  void format(const LogRow& row);  // into buffer_ (flushing it first when it is nearly full)
+  void writerLoop();
+  void drain();  // with a writer thread: waits until it has formatted every row given
+  void flushBuffer();
+
   LineFile file_;
   std::vector<char> buffer_;
+  // The writer thread's ring: rows [tail_, head_) are waiting; head_ is the caller's,
+  // tail_ the writer's. wake_ changes whenever the caller wakes a sleeping writer.
+  std::vector<LogRow> ring_;
+  std::atomic<std::uint64_t> head_{0}, tail_{0};
+  std::atomic<std::uint32_t> wake_{0};
+  std::atomic<bool> writer_sleeping_{false}, caller_waiting_{false}, stop_{false};
+  std::thread writer_;
   std::size_t used_ = 0;
   std::uint64_t rows_ = 0;
   std::uint64_t buffered_rows_ = 0;

@@ -107,6 +107,9 @@ struct RunOptions {
     int width = 1280, height = 720;  ///< [px]
   };
   std::optional<Snapshot> snapshot;
+  /// Where log.csv's rows are formatted (log.hpp): by default on a writer thread when the
+  /// process may use a second CPU. The file's bytes are the same either way.
+  LogThread log_thread = LogThread::kAuto;
 };
 
 /// The board could not be brought up: configure() or activate() failed (nothing written).
