@@ -33,6 +33,9 @@ struct OsMesa {
   decltype(&OSMesaGetCurrentContext) getCurrentContext = nullptr;
   decltype(&OSMesaDestroyContext) destroyContext = nullptr;
   decltype(&glFinish) finish = nullptr;
+  decltype(&glBindTexture) bindTexture = nullptr;
+  decltype(&glTexParameteri) texParameteri = nullptr;
+  decltype(&glTexParameterf) texParameterf = nullptr;
   std::string error;  // why it could not be loaded; empty when loaded
 };
 
@@ -60,6 +63,9 @@ const OsMesa& osmesa() {
     get(a.getCurrentContext, "OSMesaGetCurrentContext");
     get(a.destroyContext, "OSMesaDestroyContext");
     get(a.finish, "glFinish");
+    get(a.bindTexture, "glBindTexture");
+    get(a.texParameteri, "glTexParameteri");
+    get(a.texParameterf, "glTexParameterf");
     return a;
   }();
   if (!api.error.empty()) throw RenderError("OSMesa: " + api.error);
@@ -118,6 +124,16 @@ Renderer::Renderer(const mjModel* model, int width, int height, const RenderOpti
       tweaked.vis.quality.numstacks = std::max(2, options.slices / 2);
     }
     mjr_makeContext(&tweaked, &context_, fontScaleForHeight(height));
+  }
+  if (options.linear_textures) {
+    constexpr GLenum kMaxAnisotropy = 0x84FE;  // GL_TEXTURE_MAX_ANISOTROPY(_EXT)
+    for (int i = 0; i < context_.ntexture; ++i) {
+      if (context_.textureType[i] != mjTEXTURE_2D) continue;
+      gl.bindTexture(GL_TEXTURE_2D, context_.texture[i]);
+      gl.texParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      gl.texParameterf(GL_TEXTURE_2D, kMaxAnisotropy, 1.0f);
+    }
+    gl.bindTexture(GL_TEXTURE_2D, 0);
   }
   fxaa_ = options.fxaa;
   plane_grid_ = options.plane_grid;
@@ -207,6 +223,15 @@ class StageClock {
 }  // namespace
 
 void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* overlay) {
+  drawFrame(model, data, overlay, flipped_.data());
+  StageClock clock(timings_);
+  finishFrame(flipped_.data(), rgb_.data(), luma_);
+  clock.mark(&RenderTimings::flip);
+  if (timings_) ++timings_->frames;
+}
+
+void Renderer::drawFrame(const mjModel* model, mjData* data, const OverlayInfo* overlay,
+                         unsigned char* gl_rows) {
   makeCurrent();
   StageClock clock(timings_);
   // site_xpos comes from the same kinematics pass as the geom poses the scene is built from,
@@ -234,18 +259,20 @@ void Renderer::render(const mjModel* model, mjData* data, const OverlayInfo* ove
     osmesa().finish();
     clock.mark(&RenderTimings::raster);
   }
-  mjr_readPixels(flipped_.data(), nullptr, rect, &context_);
+  mjr_readPixels(gl_rows, nullptr, rect, &context_);
   clock.mark(&RenderTimings::readback);
+}
+
+void Renderer::finishFrame(const unsigned char* gl_rows, unsigned char* rgb,
+                           std::vector<std::uint8_t>& luma) const {
   if (fxaa_) {
-    fxaaFlip(flipped_.data(), rgb_.data(), width_, height_, luma_);
+    fxaaFlip(gl_rows, rgb, width_, height_, luma);
   } else {
     const size_t row = static_cast<size_t>(width_) * 3;
     for (int y = 0; y < height_; ++y) {  // OpenGL rows are bottom-up
-      std::memcpy(rgb_.data() + y * row, flipped_.data() + (height_ - 1 - y) * row, row);
+      std::memcpy(rgb + y * row, gl_rows + (height_ - 1 - y) * row, row);
     }
   }
-  clock.mark(&RenderTimings::flip);
-  if (timings_) ++timings_->frames;
 }
 
 void writePng(const std::string& path, const std::vector<unsigned char>& rgb, int width,

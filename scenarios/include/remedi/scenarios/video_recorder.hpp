@@ -2,10 +2,25 @@
 // next 1/fps instant, rendered offscreen from the chosen camera with the overlay (time,
 // state, contact force, pedal, coupling, orientation method, fault). Rendering only reads
 // mjData, so the log is the same with or without video.
+//
+// A frame goes through two stages. On the run's thread (onTick): the scene, the draw calls,
+// the overlay and the readback (sim::Renderer::drawFrame, the GL context and mjData are
+// there). On the recorder's encoder thread: FXAA and the flip (Renderer::finishFrame), the
+// compositor (setCompositor: an extra image drawn into the finished frame), and the write
+// to ffmpeg, which blocks while ffmpeg encodes. Two readback buffers: frame n is finished
+// and written while the run ticks on and draws frame n + 1; onTick waits only when frame
+// n - 1 is still being written when frame n + 1 is due.
 #pragma once
 
+#include <array>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "remedi/scenarios/video_result.hpp"
 #include "remedi/sim/overlay.hpp"
@@ -29,6 +44,9 @@ struct VideoRecordOptions {
   bool fxaa = true;
   int slices = 16;
   double plane_grid = 0.5;  ///< [m]
+  /// The floor's checker sampled linearly, without mipmaps and anisotropic filtering:
+  /// llvmpipe's rasterisation 27.9 -> 22.9 ms a frame (BM_VideoFrame lin:1).
+  bool linear_textures = true;
 };
 
 /// What the overlay shows at one tick.
@@ -43,6 +61,11 @@ struct VideoTick {
 /// The overlay's fields for one tick (the orientation method and limit are left alone).
 void fillOverlay(const VideoTick& tick, sim::OverlayInfo& overlay);
 
+/// Draws into a finished frame before it is encoded: `rgb` is width * height * 3 bytes, top
+/// row first; `t` the frame's simulated time [s]. Runs on the encoder thread, so it must read
+/// only what it owns (e.g. an image it copied at that time), never mjData.
+using FrameCompositor = std::function<void(double t, unsigned char* rgb, int width, int height)>;
+
 class VideoRecorder {
  public:
   /// Checks camera, size and output path and starts ffmpeg. Throws sim::RenderError or
@@ -55,8 +78,16 @@ class VideoRecorder {
   /// when ffmpeg dies (or rendering fails) the recording stops and result() says why, while
   /// the run goes on.
   void onTick(const VideoTick& tick);
-  /// Finishes the file (ends the stream and waits for ffmpeg). Never throws; see result().
+  /// An extra image composited into every frame from now on (see FrameCompositor); empty:
+  /// none. Set it before the first frame (it is read on the encoder thread).
+  void setCompositor(FrameCompositor compositor);
+  /// Finishes the file (the frames still on the encoder thread, then ends the stream and
+  /// waits for ffmpeg). Never throws; see result().
   void close();
+  ~VideoRecorder();  ///< close()
+  VideoRecorder(const VideoRecorder&) = delete;
+  VideoRecorder& operator=(const VideoRecorder&) = delete;
+  /// Frames drawn so far (written, or on their way to ffmpeg).
   int frames() const { return frames_; }
   /// The outcome; complete only after close().
   VideoResult result() const;
@@ -67,9 +98,23 @@ class VideoRecorder {
   std::unique_ptr<sim::Renderer> renderer_;
   std::unique_ptr<sim::VideoWriter> writer_;
   sim::OverlayInfo overlay_;
-  int frames_ = 0;
+  int frames_ = 0;  // drawn and handed to the encoder thread
   bool closed_ = false;
   std::string error_;  // the first failure, empty while none
+
+  void encodeLoop();
+  // Frame n is drawn into raw_[n % 2] and finished into rgb_ by the encoder thread.
+  std::array<std::vector<unsigned char>, 2> raw_;
+  std::array<double, 2> raw_t_{};
+  std::vector<unsigned char> rgb_;
+  std::vector<std::uint8_t> luma_;
+  FrameCompositor compositor_;
+  std::thread encoder_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  int encoded_ = 0;            // frames the encoder thread is done with (under mutex_)
+  bool stop_ = false;          // under mutex_
+  std::string encoder_error_;  // the encoder thread's failure (under mutex_)
 };
 
 }  // namespace remedi::scenarios

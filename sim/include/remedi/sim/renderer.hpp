@@ -36,6 +36,10 @@ struct RenderOptions {
   /// Spacing of the grid planes are drawn with (for per-vertex lighting) [m], used where it is
   /// coarser than the model's (the floor's is 5 cm); 0 keeps the model's.
   double plane_grid = 0.0;
+  /// The model's 2D textures (the floor's checker) sampled with plain linear filtering
+  /// instead of MuJoCo's trilinear mipmapping with anisotropic filtering, which is what
+  /// llvmpipe spends most on for the floor seen at a grazing angle; false keeps MuJoCo's.
+  bool linear_textures = false;
 };
 
 /// Where a frame's time goes, accumulated over frames while enabled (Renderer::setTimings):
@@ -83,6 +87,17 @@ class Renderer {
   /// probe tip in the scene, and text and a force bar over it (see overlay.hpp).
   void render(const mjModel* model, mjData* data, const OverlayInfo* overlay);
   const std::vector<unsigned char>& rgb() const { return rgb_; }
+  /// render() in two halves, so that a recorder can finish one frame on another thread
+  /// while the next is drawn: drawFrame() does everything that needs the GL context and
+  /// `data` (scene, draw calls, overlay, the readback into `gl_rows`: rawFrameBytes(), RGB,
+  /// bottom row first, as OpenGL has it); finishFrame() only reads `gl_rows` and writes
+  /// `rgb` (top row first; FXAA when enabled; `luma` its scratch), so it may run on any
+  /// thread, one call at a time per `luma`. render() is the two in turn.
+  void drawFrame(const mjModel* model, mjData* data, const OverlayInfo* overlay,
+                 unsigned char* gl_rows);
+  void finishFrame(const unsigned char* gl_rows, unsigned char* rgb,
+                   std::vector<std::uint8_t>& luma) const;
+  std::size_t rawFrameBytes() const { return rgb_.size(); }
   /// Accumulates the stages of every following render() into `timings` (null: stop).
   void setTimings(RenderTimings* timings) { timings_ = timings; }
   int width() const { return width_; }
