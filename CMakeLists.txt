@@ -49,6 +49,7 @@ add_subdirectory(hal)
 add_subdirectory(sim)
 add_subdirectory(scenarios)
 add_subdirectory(report)
+add_subdirectory(sweep)
 add_subdirectory(apps)
 add_subdirectory(fuzz)
 

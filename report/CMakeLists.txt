@@ -2,7 +2,9 @@
 # scenario.yaml. The page's own HTML, CSS and JavaScript (web/) are compiled in; the
 # libraries it uses come from Debian's libjs-* packages, read when a report is written.
 set(REPORT_WEB ${CMAKE_CURRENT_SOURCE_DIR}/web/report.html ${CMAKE_CURRENT_SOURCE_DIR}/web/report.css
-  ${CMAKE_CURRENT_SOURCE_DIR}/web/report.js)
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/report.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/sweep.html ${CMAKE_CURRENT_SOURCE_DIR}/web/sweep.css
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/sweep.js)
 set(REPORT_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/generated/report_assets.cpp)
 add_custom_command(OUTPUT ${REPORT_ASSETS}
   COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${CMAKE_CURRENT_SOURCE_DIR}/web -DOUT=${REPORT_ASSETS}

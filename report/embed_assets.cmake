@@ -1,9 +1,10 @@
-# Writes OUT, a C++ file holding report/web/{report.html,report.css,report.js} as string
+# Writes OUT, a C++ file holding report/web/{report,sweep}.{html,css,js} as string
 # constants (report/src/report_assets.hpp). Run by the build whenever one of them changes.
 set(delim "remedi_asset")
 set(body "// Generated from report/web/ by report/embed_assets.cmake: do not edit.\n")
 string(APPEND body "#include \"report_assets.hpp\"\nnamespace remedi::report::assets {\n")
-foreach(pair "kReportHtml;report.html" "kReportCss;report.css" "kReportJs;report.js")
+foreach(pair "kReportHtml;report.html" "kReportCss;report.css" "kReportJs;report.js"
+        "kSweepHtml;sweep.html" "kSweepCss;sweep.css" "kSweepJs;sweep.js")
   list(GET pair 0 name)
   list(GET pair 1 file)
   file(READ ${WEB_DIR}/${file} text)
