@@ -37,3 +37,6 @@ endforeach()
 # The report's tests call its down-sampler and decode the browser's PNG screenshots.
 find_package(PNG REQUIRED)
 target_link_libraries(remedi_tests_report PRIVATE remedi::report PNG::PNG)
+# The sweep library's own tests (stats, planning, the sweep file); the CLI's are in apps/.
+remedi_test_folder(sweep)
+target_link_libraries(remedi_tests_sweep PRIVATE remedi::sweep remedi::scenario_format)

@@ -215,7 +215,7 @@ std::string arrayList(const std::vector<std::size_t>& idx) {
 struct SweepOptions {
   std::string file, out;
   int jobs = 0;
-  bool slurm = false, wait = false, quiet = false, no_run_reports = false;
+  bool slurm = false, wait = false, quiet = false, no_run_reports = false, dry_run = false;
   std::string partition, time, binary, sbatch = "sbatch";
   std::vector<std::string> sbatch_args;
 };
@@ -316,6 +316,8 @@ void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selecte
   cmd->add_flag("--wait", o->wait,
                 "with --slurm: wait for the job array (sbatch --wait), then collect");
   cmd->add_flag("--quiet", o->quiet, "no progress line and no summary");
+  cmd->add_flag("--dry-run", o->dry_run,
+                "check the sweep file and print its runs' count and cells; run and write nothing");
   cmd->add_flag("--no-run-reports", o->no_run_reports,
                 "do not write the failed runs' own report.html");
 
@@ -379,6 +381,18 @@ void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selecte
       }
       const sweep::SweepSpec spec = sweep::loadSweep(o->file, global.root);
       const sweep::Plan plan = sweep::planSweep(spec);
+      if (o->dry_run) {
+        std::cout << "sweep " << spec.name << ": " << plan.runs.size() << " runs in " << plan.cells
+                  << " cells";
+        for (const auto& a : plan.cell_axes) std::cout << (&a == &plan.cell_axes[0] ? " over " : " x ") << a;
+        std::cout << "\n";
+        if (!plan.runs.empty()) {
+          std::cout << "first run: remedi run";
+          for (const auto& a : plan.runs[0].args()) std::cout << " " << shellQuote(a);
+          std::cout << "\n";
+        }
+        return kExitOk;
+      }
       std::string dir = o->out.empty() ? global.root + "/renders/sweeps/" + spec.name : o->out;
       fs::create_directories(dir);
       dir = fs::absolute(dir).lexically_normal().string();
