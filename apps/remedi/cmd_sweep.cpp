@@ -384,7 +384,8 @@ void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selecte
       if (o->dry_run) {
         std::cout << "sweep " << spec.name << ": " << plan.runs.size() << " runs in " << plan.cells
                   << " cells";
-        for (const auto& a : plan.cell_axes) std::cout << (&a == &plan.cell_axes[0] ? " over " : " x ") << a;
+        for (const auto& a : plan.cell_axes)
+          std::cout << (&a == &plan.cell_axes[0] ? " over " : " x ") << a;
         std::cout << "\n";
         if (!plan.runs.empty()) {
           std::cout << "first run: remedi run";

@@ -37,7 +37,10 @@ std::string scenario(const std::string& name) {
 TEST_CASE("Wilson 95 % interval: the closed form, and published values") {
   // Published: Newcombe (1998), Statistics in Medicine 17, table I (Wilson "score" method):
   // 81/263 -> 0.2553-0.3662; 15/148 -> 0.0624-0.1605; 0/20 -> 0-0.1611; 1/29 -> 0.0061-0.1718.
-  struct Case { std::size_t k, n; double lo, hi; };
+  struct Case {
+    std::size_t k, n;
+    double lo, hi;
+  };
   for (const Case c : {Case{81, 263, 0.2553, 0.3662}, Case{15, 148, 0.0624, 0.1605},
                        Case{0, 20, 0.0, 0.1611}, Case{1, 29, 0.0061, 0.1718}}) {
     const Interval w = wilsonInterval(c.k, c.n);
@@ -51,8 +54,10 @@ TEST_CASE("Wilson 95 % interval: the closed form, and published values") {
       const double kk = static_cast<double>(k), nn = static_cast<double>(n);
       const double root = z * std::sqrt(z * z + 4.0 * kk * (nn - kk) / nn);
       const Interval w = wilsonInterval(k, n);
-      CHECK(w.lo == Approx(std::max(0.0, (2 * kk + z * z - root) / (2 * (nn + z * z)))).margin(1e-12));
-      CHECK(w.hi == Approx(std::min(1.0, (2 * kk + z * z + root) / (2 * (nn + z * z)))).margin(1e-12));
+      CHECK(w.lo ==
+            Approx(std::max(0.0, (2 * kk + z * z - root) / (2 * (nn + z * z)))).margin(1e-12));
+      CHECK(w.hi ==
+            Approx(std::min(1.0, (2 * kk + z * z + root) / (2 * (nn + z * z)))).margin(1e-12));
     }
   }
 }
@@ -108,20 +113,21 @@ TEST_CASE("the random axes' draws have their distributions' moments, and repeat 
     sn2 += n * n;
     slog += std::log10(l);
   }
-  CHECK(su / kN == Approx(3.0).margin(0.02));           // sd of the mean: 0.0041
-  CHECK(sn / kN == Approx(1.0).margin(0.02));           // 0.0035
+  CHECK(su / kN == Approx(3.0).margin(0.02));  // sd of the mean: 0.0041
+  CHECK(sn / kN == Approx(1.0).margin(0.02));  // 0.0035
   CHECK(std::sqrt(sn2 / kN - (sn / kN) * (sn / kN)) == Approx(0.5).margin(0.01));
-  CHECK(slog / kN == Approx(-1.0).margin(0.02));        // log10 uniform on [-2, 0]
+  CHECK(slog / kN == Approx(-1.0).margin(0.02));  // log10 uniform on [-2, 0]
 }
 
 TEST_CASE("the plan: cells are the grid's product, ids stable, every run's --set exact") {
-  const fs::path p = writeSweep("plan.yaml", "name: p\nscenario: " + scenario("joint_hold.yaml") +
-                                                 "\nset: {duration: 1.2}\nseeds: [3, 4]\n"
-                                                 "grid:\n"
-                                                 "  - {key: plant.ft.noise_force, values: [0.1, 0.2, 0.3]}\n"
-                                                 "  - {key: firmware.kp_position, range: {from: 10, to: 30, step: 10}}\n"
-                                                 "random:\n  samples: 2\n  axes:\n"
-                                                 "    - {key: plant.ft.noise_torque, uniform: [0.001, 0.002]}\n");
+  const fs::path p = writeSweep(
+      "plan.yaml", "name: p\nscenario: " + scenario("joint_hold.yaml") +
+                       "\nset: {duration: 1.2}\nseeds: [3, 4]\n"
+                       "grid:\n"
+                       "  - {key: plant.ft.noise_force, values: [0.1, 0.2, 0.3]}\n"
+                       "  - {key: firmware.kp_position, range: {from: 10, to: 30, step: 10}}\n"
+                       "random:\n  samples: 2\n  axes:\n"
+                       "    - {key: plant.ft.noise_torque, uniform: [0.001, 0.002]}\n");
   const SweepSpec spec = loadSweep(p.string(), REMEDI_TEST_ROOT);
   const Plan plan = planSweep(spec);
   CHECK(plan.cells == 9);
@@ -153,17 +159,28 @@ TEST_CASE("the plan: cells are the grid's product, ids stable, every run's --set
 
 TEST_CASE("a bad sweep file names its line and key: FILE:LINE: KEY: expected X, got Y") {
   const std::string head = "scenario: " + scenario("joint_hold.yaml") + "\n";
-  struct Case { const char* body; const char* message; };
+  struct Case {
+    const char* body;
+    const char* message;
+  };
   for (const Case c : {
            Case{"seeds: [1, -2]\n", ":2: seeds[1]: expected a whole number"},
-           Case{"grid:\n  - {key: duration, values: []}\n", ":3: grid[0].values: expected a non-empty list"},
-           Case{"grid:\n  - {key: duration, range: {from: 1, to: 2}}\n", ":3: grid[0].range: expected a step or a count"},
-           Case{"grid:\n  - {key: duration, range: {from: 1, to: 2, step: 0}}\n", ":3: grid[0].range.step: expected a number > 0"},
-           Case{"grid:\n  - {key: seed, values: [1]}\n", ":3: grid[0].key: expected a scenario key"},
-           Case{"grid:\n  - {key: firmware.nope, values: [1]}\n", ":3: grid[0].key: expected a key and value that joint_hold accepts"},
-           Case{"random:\n  samples: 2\n  axes:\n    - {key: duration, log_uniform: [0, 1]}\n", ":5: random.axes[0].log_uniform: expected [low, high] with 0 < low < high"},
-           Case{"metrics:\n  - {summary: metrics.nope}\n", ":3: metrics[0].summary: expected a number or boolean"},
-           Case{"metrics:\n  - {name: x, expectation: no such}\n", ":3: metrics[0].expectation: expected the name of an expectation"},
+           Case{"grid:\n  - {key: duration, values: []}\n",
+                ":3: grid[0].values: expected a non-empty list"},
+           Case{"grid:\n  - {key: duration, range: {from: 1, to: 2}}\n",
+                ":3: grid[0].range: expected a step or a count"},
+           Case{"grid:\n  - {key: duration, range: {from: 1, to: 2, step: 0}}\n",
+                ":3: grid[0].range.step: expected a number > 0"},
+           Case{"grid:\n  - {key: seed, values: [1]}\n",
+                ":3: grid[0].key: expected a scenario key"},
+           Case{"grid:\n  - {key: firmware.nope, values: [1]}\n",
+                ":3: grid[0].key: expected a key and value that joint_hold accepts"},
+           Case{"random:\n  samples: 2\n  axes:\n    - {key: duration, log_uniform: [0, 1]}\n",
+                ":5: random.axes[0].log_uniform: expected [low, high] with 0 < low < high"},
+           Case{"metrics:\n  - {summary: metrics.nope}\n",
+                ":3: metrics[0].summary: expected a number or boolean"},
+           Case{"metrics:\n  - {name: x, expectation: no such}\n",
+                ":3: metrics[0].expectation: expected the name of an expectation"},
            Case{"sweeps: 1\n", ":2: sweeps: expected one of name"},
        }) {
     const fs::path p = writeSweep("bad.yaml", head + c.body);
