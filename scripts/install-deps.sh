@@ -23,6 +23,7 @@ packages=(
   libsodium-dev          # the board link's optional MAC (HMAC-SHA512-256) and session ids
   libjs-dygraphs libjs-three  # the run report's plots and 3D replay, inlined (docs/report.md)
   chromium               # the report's tests open it headless (and scripts/report-screenshot.sh)
+  slurm-wlm munge        # remedi sweep --slurm: a one-node Slurm for its test (scripts/slurm-local.sh)
 )
 
 missing=()

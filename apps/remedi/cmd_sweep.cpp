@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -255,7 +256,6 @@ int submitSlurm(const GlobalOptions& global, const std::string& dir, const sweep
   }
   fs::permissions(script, fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
   std::string cmd = shellQuote(o.sbatch) + " --parsable --array=" + arrayList(todo);
-  if (o.wait) cmd += " --wait";
   for (const auto& a : o.sbatch_args) cmd += " " + shellQuote(a);
   cmd += " " + shellQuote(script.string());
   if (!o.quiet) {
@@ -287,6 +287,18 @@ int submitSlurm(const GlobalOptions& global, const std::string& dir, const sweep
                 << dir << "\n";
     }
     return kExitOk;
+  }
+  // Wait until squeue no longer lists the job (sbatch --wait polls at up to 32 s apart).
+  // A node that died leaves its runs without status: collect reports them as not run.
+  const std::string poll = "squeue -h -j " + job + " -o %i 2>/dev/null";
+  while (!g_sweep_stop.load()) {
+    FILE* q = ::popen(poll.c_str(), "r");
+    if (!q) break;
+    std::string listed;
+    while (std::fgets(buf, sizeof buf, q)) listed += buf;
+    const int qs = ::pclose(q);
+    if (qs != 0 || listed.find_first_not_of(" \n") == std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   return collectAll(global, dir, plan, !o.no_run_reports, o.quiet);
 }
@@ -400,7 +412,10 @@ void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selecte
       if (!dir.empty() && dir.back() == '/') dir.pop_back();
       scenarios::FolderLock lock(dir);  // one sweep command per folder at a time
       writeOrCheckPlan(dir, plan);
-      if (o->slurm) return submitSlurm(global, dir, plan, *o);
+      if (o->slurm) {
+        SweepSignals signals;  // a Ctrl-C ends --wait (the job array runs on)
+        return submitSlurm(global, dir, plan, *o);
+      }
       sweep::ExecOptions e;
       e.binary = selfExe();
       e.root = global.root;
