@@ -32,7 +32,8 @@ alive_pid() {
   local file=$1 name=$2 pid
   [ -f "$file" ] || return 0
   pid=$(tr -dc '0-9' <"$file")
-  if [ -n "$pid" ] && [ -r "/proc/$pid/comm" ] && [ "$(cat "/proc/$pid/comm")" = "$name" ]; then
+  if [ -n "$pid" ] && [ -r "/proc/$pid/comm" ] && [ "$(cat "/proc/$pid/comm")" = "$name" ] &&
+    [ "$(awk '{print $3}' "/proc/$pid/stat" 2>/dev/null)" != Z ]; then
     echo "$pid"
   else
     rm -f "$file"
@@ -174,7 +175,8 @@ status() {
   for d in "$MUNGE_PID munged" "$RUN/slurmctld.pid slurmctld" "$RUN/slurmd.pid slurmd"; do
     set -- $d
     pid=$( [ -f "$1" ] && tr -dc '0-9' <"$1" || true)
-    if [ -n "$pid" ] && [ -r "/proc/$pid/comm" ] && [ "$(cat "/proc/$pid/comm")" = "$2" ]; then
+    if [ -n "$pid" ] && [ -r "/proc/$pid/comm" ] && [ "$(cat "/proc/$pid/comm")" = "$2" ] &&
+      [ "$(awk '{print $3}' "/proc/$pid/stat" 2>/dev/null)" != Z ]; then
       say "$2 running ($pid)"
     else
       say "$2 not running"
