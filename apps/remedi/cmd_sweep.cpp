@@ -218,6 +218,7 @@ struct SweepOptions {
   int jobs = 0;
   bool slurm = false, wait = false, quiet = false, no_run_reports = false, dry_run = false;
   std::string partition, time, binary, sbatch = "sbatch";
+  int max_running = 0;  // --max-running: sbatch --array=...%N
   std::vector<std::string> sbatch_args;
 };
 
@@ -256,6 +257,7 @@ int submitSlurm(const GlobalOptions& global, const std::string& dir, const sweep
   }
   fs::permissions(script, fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
   std::string cmd = shellQuote(o.sbatch) + " --parsable --array=" + arrayList(todo);
+  if (o.max_running > 0) cmd += "%" + std::to_string(o.max_running);
   for (const auto& a : o.sbatch_args) cmd += " " + shellQuote(a);
   cmd += " " + shellQuote(script.string());
   if (!o.quiet) {
@@ -321,6 +323,9 @@ void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selecte
   cmd->add_option("--binary", o->binary,
                   "with --slurm: the remedi binary the tasks run (default: this one; it must be "
                   "at that path on the compute nodes)");
+  cmd->add_option("--max-running", o->max_running,
+                  "with --slurm: at most N tasks of the array at a time (sbatch --array=...%N)")
+      ->check(CLI::Range(1, 1000000));
   cmd->add_option("--sbatch-arg", o->sbatch_args,
                   "with --slurm: one more sbatch argument; repeatable")
       ->expected(1)
@@ -382,7 +387,7 @@ void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selecte
             "sweep: expected a sweep file (or `collect DIR`, `task DIR INDEX`), got none");
       }
       if (!o->slurm && (!o->partition.empty() || !o->time.empty() || o->wait ||
-                        !o->sbatch_args.empty() || !o->binary.empty())) {
+                        o->max_running > 0 || !o->sbatch_args.empty() || !o->binary.empty())) {
         throw scenarios::InputError(
             "--partition/--time/--wait/--binary/--sbatch-arg: expected --slurm, got the local "
             "executor");
