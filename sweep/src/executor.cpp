@@ -66,8 +66,11 @@ std::string lastLine(const fs::path& p) {
 pid_t launch(const std::string& dir, const Run& run, const ExecOptions& o) {
   const std::string rd = runDir(dir, run);
   fs::create_directories(rd);
+  // Nothing of an earlier attempt may speak for this one: a summary left by an interrupted
+  // attempt would make a run that now fails before writing one look interrupted again.
   std::error_code ec;
   fs::remove(fs::path(rd) / "status.json", ec);
+  fs::remove(fs::path(rd) / "summary.json", ec);
   std::vector<std::string> args{o.binary, "--root", o.root, "run"};
   for (const auto& a : run.args()) args.push_back(a);
   for (const char* a : {"--out", rd.c_str(), "--quiet", "--no-report"}) args.emplace_back(a);
