@@ -6,7 +6,14 @@
 # the force's peak to peak in the window's second half and the slave's oscillation growth.
 # Note that teleop_delay_direct's own expectations say the direct channel DEGRADES at 100 ms
 # (force swinging > 6 N): its pass rate is "degrades as the paper says", the metrics are
-# the map. 2 x 7 x 3 = 42 runs of 12 s:
+# the map; and both scenarios expect the coupling from 0.7 s (the pedal at 0.5 s + 100 ms),
+# which a latency of 200 ms or more cannot meet. Measured (2026-12-16, 26 s on 2 loaded
+# cores), the force's peak to peak in the last 3.5 s, median:
+#   wave:   0.7-0.8 N at 0-50 ms, 0.8-1.0 N at 100-150 ms, 0.9-1.4 N at 200-300 ms
+#   direct: 0.3-0.5 N at 0-50 ms; 5.1 / 11.1 / 13.8 N at 100 ms (soft / nominal / firm);
+#           11.3-17.8 N at 200-300 ms, growing with the stiffness
+# i.e. the direct channel limit-cycles from 100 ms on and the wave channel does not.
+# 2 x 7 x 3 = 42 runs of 12 s:
 #   build/remedi sweep scenarios/sweeps/teleop_stability.yaml --out renders/sweeps/teleop
 name: teleop_stability
 description: wave vs direct channel over latency 0-300 ms x tissue stiffness
