@@ -370,7 +370,7 @@ void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selecte
     selected = [&global, to]() -> int {
       const sweep::Plan plan = readPlan(to->dir);
       sweep::ExecOptions e;
-      e.binary = selfExe();
+      e.binary = "/proc/self/exe";  // the child's own: this very binary, even if rebuilt since
       e.root = global.root;
       e.progress = false;
       e.stop = &g_sweep_stop;
@@ -422,7 +422,7 @@ void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selecte
         return submitSlurm(global, dir, plan, *o);
       }
       sweep::ExecOptions e;
-      e.binary = selfExe();
+      e.binary = "/proc/self/exe";  // the child's own: this very binary, even if rebuilt since
       e.root = global.root;
       const unsigned cores = std::thread::hardware_concurrency();
       e.jobs = o->jobs > 0 ? o->jobs : static_cast<int>(cores ? cores : 1);

@@ -71,7 +71,7 @@ pid_t launch(const std::string& dir, const Run& run, const ExecOptions& o) {
   std::error_code ec;
   fs::remove(fs::path(rd) / "status.json", ec);
   fs::remove(fs::path(rd) / "summary.json", ec);
-  std::vector<std::string> args{o.binary, "--root", o.root, "run"};
+  std::vector<std::string> args{"remedi", "--root", o.root, "run"};
   for (const auto& a : run.args()) args.push_back(a);
   for (const char* a : {"--out", rd.c_str(), "--quiet", "--no-report"}) args.emplace_back(a);
   std::vector<char*> argv;
@@ -194,13 +194,13 @@ LocalResult runLocal(const std::string& dir, const Plan& plan, const ExecOptions
     if (tty && final) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   };
-  draw(false);
   while (true) {
     while (!stopping() && static_cast<int>(running.size()) < std::max(1, o.jobs) &&
            next < todo.size()) {
       const std::size_t i = todo[next++];
       running[launch(dir, plan.runs[i], o)] = {i, Clock::now()};
     }
+    draw(false);
     if (running.empty()) break;
     int st = 0;
     const pid_t pid = ::waitpid(-1, &st, 0);
@@ -224,7 +224,6 @@ LocalResult runLocal(const std::string& dir, const Plan& plan, const ExecOptions
       const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
       ok ? ++res.passed : ++res.failed;
     }
-    draw(false);
   }
   res.interrupted = stopping() && res.ran < todo.size();
   draw(true);

@@ -12,7 +12,9 @@
 namespace remedi::sweep {
 
 struct ExecOptions {
-  std::string binary;                 ///< the remedi binary (the local executor: /proc/self/exe)
+  /// The remedi binary: "/proc/self/exe" (what cmd_sweep passes) names, in the forked
+  /// child, the very binary that runs the sweep, even if its file was rebuilt since.
+  std::string binary;
   std::string root;                   ///< passed to the child as --root
   int jobs = 1;                       ///< runs at a time
   bool progress = true;               ///< the progress line on stderr
