@@ -211,6 +211,52 @@ TEST_CASE("sweep: SIGINT stops the runs cleanly, and the same command resumes th
   for (const auto& row : readSweepCsv(dir / "out/sweep.csv")) CHECK(row.at("outcome") == "passed");
 }
 
+TEST_CASE("sweep: a run killed by a signal is recorded as crashed, and the others run on") {
+  const fs::path dir = tmpDirOf("remedi_cli_sweep") / "crash";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path file = dir / "crash.yaml";
+  std::ofstream(file) << "scenario: " << scenarioPath("joint_hold.yaml")
+                      << "\nset: {duration: 20}\nseeds: {from: 1, to: 3}\n";
+  const std::string out = (dir / "out").string();
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::freopen("/dev/null", "w", stderr);
+    ::freopen("/dev/null", "w", stdout);
+    ::execl(REMEDI_BINARY, REMEDI_BINARY, "sweep", file.c_str(), "--out", out.c_str(), "--jobs",
+            "1", "--no-run-reports", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // The first run's process, from its folder's lock (which holds the owner's pid), dies of
+  // SIGKILL mid-run, as an out-of-memory kill would end it.
+  const fs::path first = dir / "out/runs/r0000";
+  for (int i = 0; i < 500 && !fs::exists(first / "summary.json"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const pid_t run = static_cast<pid_t>(std::stol(slurp(first / ".remedi.lock")));
+  REQUIRE(run > 0);
+  REQUIRE(run != pid);
+  ::kill(run, SIGKILL);
+  int st = 0;
+  REQUIRE(::waitpid(pid, &st, 0) == pid);
+  REQUIRE(WIFEXITED(st));
+  CHECK(WEXITSTATUS(st) == 1);
+  const auto status = readJsonFile(first / "status.json");
+  CHECK(status.at("outcome") == "crashed");
+  CHECK(status.at("signal") == SIGKILL);
+  CHECK(status.at("exit").is_null());
+  const auto rows = readSweepCsv(dir / "out/sweep.csv");
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[0].at("outcome") == "crashed");
+  CHECK(rows[0].at("passed") == "0");
+  CHECK(rows[1].at("outcome") == "passed");
+  CHECK(rows[2].at("outcome") == "passed");
+  // A crashed run counts as finished: a second call does not run it again.
+  CHECK(runRemedi("sweep " + file.string() + " --out " + out + " --quiet").status == 1);
+  CHECK(readJsonFile(first / "status.json").at("outcome") == "crashed");
+}
+
 TEST_CASE("sweep: bad input exits 2 with FILE:LINE: KEY: expected X, got Y") {
   const fs::path dir = tmpDirOf("remedi_cli_sweep") / "bad";
   fs::create_directories(dir);
