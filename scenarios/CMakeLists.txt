@@ -69,3 +69,5 @@ target_link_libraries(remedi_scenario_run
 add_executable(remedi_scenario_keys tools/scenario_keys.cpp)
 target_link_libraries(remedi_scenario_keys PRIVATE remedi::scenario_format remedi_warnings)
 remedi_mujoco_free(remedi_scenario_keys)
+# The ultrasound image: the anatomy in models/patient.yaml (issue 19).
+target_sources(remedi_scenario_format PRIVATE src/anatomy_yaml.cpp)

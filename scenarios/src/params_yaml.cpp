@@ -2,6 +2,7 @@
 
 #include <numbers>
 
+#include "remedi/scenarios/anatomy_yaml.hpp"
 #include "remedi/scenarios/param_fields.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
 
@@ -81,6 +82,44 @@ void tissueFields(A& a, sim::TissueParams& t) {
   });
 }
 
+// The ultrasound image (ultrasound_params.hpp, docs/ultrasound.md).
+template <class A>
+void probeFields(A& a, sim::ProbeImagingParams& p) {
+  a.number("frequency_mhz", p.frequency, {.min = 0.5, .max = 20.0, .scale = 1e6});
+  a.number("sector_deg", p.sector_deg, {.min = 10.0, .max = 120.0});
+  a.number("depth", p.depth, {.min = 0.02, .max = 0.3});
+  if (p.kind == sim::ProbeKind::kConvex) {
+    a.number("radius", p.radius, {.min = 0.005, .max = 0.2});
+  } else {
+    a.number("aperture", p.aperture, {.min = 0.005, .max = 0.1});
+  }
+  a.wholeNumber("lines", p.lines, {.min = 16, .max = 1024, .expected = "a whole number in [16, 1024]"});
+  a.wholeNumber("samples", p.samples, {.min = 32, .max = 4096, .expected = "a whole number in [32, 4096]"});
+  a.number("coupling_indentation", p.coupling_indentation, {.min = 0.0, .max = 0.02});
+}
+
+template <class A>
+void imagingFields(A& a, sim::ImagingParams& p) {
+  a.boolean("enabled", p.enabled);
+  a.custom("probe", [&a, &p](const YAML::Node& n, const std::string& key) {
+    if (n.IsScalar() && (n.Scalar() == "convex" || n.Scalar() == "phased")) {
+      p.probe = n.Scalar();
+      return;
+    }
+    if constexpr (requires { a.source(); }) fail(a.source(), n, key, "convex or phased", describe(n));
+  });
+  a.map("convex", [&p](auto& c) { probeFields(c, p.convex); });
+  a.map("phased", [&p](auto& c) { probeFields(c, p.phased); });
+  a.number("tgc_attenuation", p.tgc_attenuation, {.min = 0.0, .max = 5.0});
+  a.number("dynamic_range_db", p.dynamic_range_db, {.min = 10.0, .max = 120.0});
+  a.number("gain_db", p.gain_db, {.min = -100.0, .max = 100.0});
+  a.number("specular_gain", p.specular_gain, {.min = 0.0, .max = 1000.0});
+  a.number("speckle_cell", p.speckle_cell, {.min = 1e-5, .max = 0.01});
+  a.wholeNumber("width", p.width, {.min = 32, .max = 2048, .expected = "a whole number in [32, 2048]"});
+  a.wholeNumber("height", p.height, {.min = 32, .max = 2048, .expected = "a whole number in [32, 2048]"});
+  a.number("log_rate", p.log_rate, {.min = 1.0, .max = 1000.0});
+}
+
 template <class A>
 void patientFields(A& a, sim::PatientParams& p) {
   a.map("abdomen", [&p](auto& t) { tissueFields(t, p.abdomen); });
@@ -96,6 +135,10 @@ void patientFields(A& a, sim::PatientParams& p) {
     });
   });
   a.number("slip_velocity", p.slip_velocity, {.positive = true});
+  a.map("imaging", [&p](auto& im) { imagingFields(im, p.imaging); });
+  a.custom("anatomy", [&a, &p](const YAML::Node& n, const std::string& key) {
+    if constexpr (requires { a.source(); }) p.anatomy = readAnatomy(n, a.source(), key);
+  });
 }
 
 }  // namespace

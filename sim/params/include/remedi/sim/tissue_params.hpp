@@ -4,6 +4,8 @@
 // the law).
 #pragma once
 
+#include "remedi/sim/ultrasound_params.hpp"
+
 namespace remedi::sim {
 
 /// Tissue of one skin region.
@@ -20,6 +22,8 @@ struct PatientParams {
   double breathing_amplitude = 0.004;  ///< peak-to-peak rise of the skin [m]
   double breathing_rate = 0.25;        ///< breaths per second [Hz] (15 per minute)
   double slip_velocity = 0.01;         ///< friction regularisation v_slip [m/s]
+  AnatomyParams anatomy;               ///< the inside, for the ultrasound image
+  ImagingParams imaging;               ///< the probes' imaging geometry and the image chain
 };
 
 }  // namespace remedi::sim
