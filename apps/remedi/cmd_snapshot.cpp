@@ -15,7 +15,7 @@ namespace remedi::app {
 
 void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& selected) {
   struct Options {
-    std::string scenario, out, camera = "overview", size = "1280x720";
+    std::string scenario, out, ultrasound, camera = "overview", size = "1280x720";
     double at = 0.0;
     std::vector<std::string> sets;
   };
@@ -23,7 +23,9 @@ void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& sele
   auto* cmd = app.add_subcommand("snapshot", "one frame of a scenario at time T, as PNG");
   cmd->add_option("scenario", o->scenario, "scenario file")->required();
   cmd->add_option("--at", o->at, "simulated time of the frame [s]")->required();
-  cmd->add_option("--out", o->out, "PNG file to write")->required();
+  cmd->add_option("--out", o->out, "PNG file to write (the scene)");
+  cmd->add_option("--ultrasound", o->ultrasound,
+                  "PNG file to write the ultrasound image to (docs/ultrasound.md)");
   cmd->add_option("--camera", o->camera, "overview, side, probe_closeup or probe_track")
       ->capture_default_str();
   cmd->add_option("--size", o->size, "WxH [px]")->capture_default_str();
@@ -41,7 +43,19 @@ void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& sele
                                     std::to_string(sc.duration_s) + "] s (the scenario's), got " +
                                     std::to_string(o->at));
       }
-      const std::filesystem::path png(o->out);
+      if (o->out.empty() && o->ultrasound.empty()) {
+        throw scenarios::InputError("snapshot: expected --out FILE.png, --ultrasound FILE.png or both, got neither");
+      }
+      for (const std::string& file : {o->out, o->ultrasound}) {
+        if (file.empty()) continue;
+        const std::filesystem::path p(file);
+        const auto dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+        if (!std::filesystem::is_directory(dir)) {
+          throw scenarios::InputError("--out/--ultrasound: expected a file in an existing folder, got " +
+                                      file + " (no folder " + dir.string() + ")");
+        }
+      }
+      const std::filesystem::path png(o->out.empty() ? o->ultrasound : o->out);
       const auto folder = png.has_parent_path() ? png.parent_path() : std::filesystem::path(".");
       if (!std::filesystem::is_directory(folder)) {
         throw scenarios::InputError("--out: expected a file in an existing folder, got " + o->out +
@@ -57,6 +71,7 @@ void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& sele
       scenarios::RunOptions::Snapshot snapshot;
       snapshot.at = o->at;
       snapshot.path = o->out;
+      snapshot.ultrasound_path = o->ultrasound;
       snapshot.camera = o->camera;
       parseSize(o->size, snapshot.width, snapshot.height);
       run.snapshot = snapshot;
@@ -67,7 +82,8 @@ void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& sele
         std::cerr << "remedi snapshot: the run ended before t = " << o->at << " s\n";
         return kExitFailed;
       }
-      std::cout << o->out << "\n";
+      if (!o->out.empty()) std::cout << o->out << "\n";
+      if (!o->ultrasound.empty()) std::cout << o->ultrasound << "\n";
       return kExitOk;
     };
   });

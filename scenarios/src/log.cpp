@@ -52,9 +52,14 @@ void LogRow::setFault(const Fault& f) {
   fault_code = faultCode(f);
 }
 
-CsvLogWriter::CsvLogWriter(const std::string& path, std::size_t buffer_bytes)
-    : file_(path), buffer_(std::max(buffer_bytes, 2 * kMaxRowBytes)) {
-  const std::string header = csvHeader() + "\n";
+CsvLogWriter::CsvLogWriter(const std::string& path, std::size_t buffer_bytes, bool imaging)
+    : file_(path), buffer_(std::max(buffer_bytes, 2 * kMaxRowBytes)), imaging_(imaging) {
+  std::string header = csvHeader();
+  if (imaging_) {
+    header += ",us_coupled";
+    for (const char* v : kUsViews) header += std::string(",us_view_") + v;
+  }
+  header += "\n";
   std::memcpy(buffer_.data(), header.data(), header.size());
   used_ = header.size();
 }
@@ -78,6 +83,12 @@ void CsvLogWriter::write(const LogRow& row) {
   }
   *p++ = ',';
   p = appendText(p, row.fault.data());
+  if (imaging_) {
+    for (int i = 0; i < kNumUsColumns; ++i) {
+      *p++ = ',';
+      p = appendNumber(p, end, row.v[col::kUs + i]);
+    }
+  }
   *p++ = '\n';
   used_ = static_cast<std::size_t>(p - buffer_.data());
   ++buffered_rows_;

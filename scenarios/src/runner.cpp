@@ -11,6 +11,8 @@
 #include "remedi/sim/plant.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
 #include "remedi/sim/tissue.hpp"
+#include "remedi/sim/ultrasound_plant.hpp"
+#include "remedi/sim/ultrasound_picture.hpp"
 
 namespace remedi::scenarios {
 namespace {
@@ -108,6 +110,18 @@ class SimPlantSide : public PlantSide {
     out.indent = c.in_contact ? c.indentation : 0.0;
     out.drives = link_.hidden().allEnabled() ? 1.0 : 0.0;
     out.brakes = link_.hidden().anyBrakeEngaged() ? 1.0 : 0.0;
+    if (imager_) {  // the ultrasound image's columns, every us_period_ ticks, held between
+      if (us_tick_++ % us_period_ == 0) measureImaging();
+      out.us = us_;
+    }
+  }
+  /// Log columns of the ultrasound image (imaging_columns.hpp) from `imager`, measured every
+  /// `period` ticks. Not in the tick: the mapping of its views to the columns is made here.
+  void enableImaging(sim::UltrasoundImager* imager, int period) {
+    imager_ = imager;
+    us_period_ = std::max(period, 1);
+    view_column_.clear();
+    for (const std::string& v : imager->viewNames()) view_column_.push_back(usViewIndex(v));
   }
   int warningCount() const override { return board_.plant().warningCount(); }
   Divergence checkDivergence(char* message, std::size_t size) override {
@@ -161,10 +175,24 @@ class SimPlantSide : public PlantSide {
   int probe_body_ = -1;
   double mass0_ = 1.0;
   std::array<double, 3> inertia0_{};
+  sim::UltrasoundImager* imager_ = nullptr;
+  int us_period_ = 1;
+  mutable long us_tick_ = 0;
+  mutable std::array<double, kNumUsColumns> us_{};
+  std::vector<int> view_column_;
+  void measureImaging() const {
+    imager_->measure(sim::scanState(board_.plant(), tissue_));
+    us_.fill(0.0);
+    us_[0] = imager_->coupled();
+    const auto f = imager_->viewFractions();
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (view_column_[i] >= 0) us_[static_cast<std::size_t>(1 + view_column_[i])] += f[i];
+    }
+  }
 };
 
 // Quaternion of R, w first and w >= 0 (one of the two signs, always the same).
-void putPose(std::array<double, col::kCount>& v, int at, const Vector3d& p, const Matrix3d& R) {
+void putPose(decltype(LogRow::v)& v, int at, const Vector3d& p, const Matrix3d& R) {
   Eigen::Quaterniond quat(R);
   if (quat.w() < 0.0) quat.coeffs() = -quat.coeffs();
   v[at + 0] = p.x();
@@ -231,7 +259,8 @@ void ScenarioRun::start() {
   writeFileAtomically((dir / "scenario.yaml").string(), resolvedScenarioYaml(sc_));
   writeFileAtomically((dir / "summary.json").string(), unfinishedSummaryJson(sc_));
   summary_ = std::make_unique<AtomicFile>((dir / "summary.json").string(), kSummaryReserveBytes);
-  csv_ = std::make_unique<CsvLogWriter>((dir / "log.csv").string());
+  csv_ = std::make_unique<CsvLogWriter>((dir / "log.csv").string(), std::size_t{1} << 20,
+                                        sc_.patient.imaging.enabled);
   wall_start_ = std::chrono::steady_clock::now();
   cpu_start_ = threadCpuSeconds();
 }
@@ -376,6 +405,9 @@ void ScenarioRun::fillRow() {
   }
   for (int i = 0; i < 3; ++i) v[col::kFc + i] = truth_.fc_S0[i];
   v[col::kIndent] = truth_.indent;
+  if (sc_.patient.imaging.enabled) {
+    for (int i = 0; i < kNumUsColumns; ++i) v[col::kUs + i] = truth_.us[static_cast<std::size_t>(i)];
+  }
   const TeleopDriver* teleop = arm_ ? arm_->teleop() : nullptr;
   v[col::kPedal] = teleop ? (teleop->tick().pedal ? 1.0 : 0.0) : kNaN;
   v[col::kCoupled] = teleop ? (teleop->tick().coupled ? 1.0 : 0.0) : kNaN;
@@ -588,6 +620,17 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   board.reset(sc.q0, sc.initial != InitialCondition::kPowerOff);
   SilenceableBoard link(board);
   SimPlantSide side(board, link, tissue, warnings_before);
+  // The ultrasound image (sim/ultrasound.hpp): log columns at imaging.log_rate when the
+  // scenario turns imaging on; a still picture for `remedi snapshot --ultrasound`.
+  std::unique_ptr<sim::UltrasoundImager> imager;
+  const bool us_still = options.snapshot && !options.snapshot->ultrasound_path.empty();
+  if (sc.patient.imaging.enabled || us_still) {
+    imager = std::make_unique<sim::UltrasoundImager>(sim::makeImager(plant, sc.patient, sc.seed));
+  }
+  if (sc.patient.imaging.enabled) {
+    side.enableImaging(imager.get(),
+                       static_cast<int>(std::lround(1.0 / (sc.patient.imaging.log_rate * kTickSeconds))));
+  }
   if (!options.video && !options.snapshot) return runScenario(sc, link, &side, options);
 
   // With pictures: they only read the plant, after each tick (the log does not change).
@@ -595,7 +638,7 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   std::unique_ptr<VideoRecorder> video;
   std::unique_ptr<sim::Renderer> still;
   if (options.video) video = std::make_unique<VideoRecorder>(plant, *options.video, method);
-  if (options.snapshot) {
+  if (options.snapshot && !options.snapshot->path.empty()) {
     still = std::make_unique<sim::Renderer>(plant.model(), options.snapshot->width,
                                             options.snapshot->height);
     still->setCamera(options.snapshot->camera);
@@ -616,11 +659,17 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     vt.coupled = row.v[col::kCoupled] == 1.0;
     vt.fault = row.fault.data();
     if (video) video->onTick(vt);  // a dead ffmpeg stops the video, not the run
-    if (still && vt.t + 1e-9 >= options.snapshot->at) {
-      fillOverlay(vt, overlay);
-      still->render(plant.model(), plant.data(), &overlay);
-      sim::writePng(options.snapshot->path, still->rgb(), still->width(), still->height());
-      still.reset();
+    if (options.snapshot && vt.t + 1e-9 >= options.snapshot->at) {
+      if (still) {
+        fillOverlay(vt, overlay);
+        still->render(plant.model(), plant.data(), &overlay);
+        sim::writePng(options.snapshot->path, still->rgb(), still->width(), still->height());
+        still.reset();
+      }
+      if (us_still) {
+        imager->form(sim::scanState(plant, tissue));
+        sim::writeUltrasoundPng(options.snapshot->ultrasound_path, *imager);
+      }
       return false;  // the snapshot's instant: the run ends here
     }
     return true;

@@ -5,6 +5,7 @@
 #include <regex>
 
 #include "remedi/controller/monitoring.hpp"
+#include "remedi/scenarios/imaging_columns.hpp"
 #include "remedi/scenarios/run_result.hpp"
 #include "remedi/scenarios/runner_state.hpp"
 #include "remedi/scenarios/scenario_parse.hpp"
@@ -53,6 +54,12 @@ const Group* findGroup(std::string name) {
 bool resolveSignal(const std::string& name, SignalRef& ref, Dimension& dim) {
   if (name == "state" || name == "fault") {
     ref.kind = name == "state" ? SignalRef::Kind::kState : SignalRef::Kind::kFault;
+    dim = Dimension::kNone;
+    return true;
+  }
+  if (const int u = usColumn(name); u >= 0) {  // imaging_columns.hpp: a fraction, 0..1
+    ref.kind = SignalRef::Kind::kColumn;
+    ref.a = col::kUs + u;
     dim = Dimension::kNone;
     return true;
   }

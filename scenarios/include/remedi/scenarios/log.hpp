@@ -11,6 +11,7 @@
 
 #include "remedi/controller/decision_maker.hpp"
 #include "remedi/controller/monitoring.hpp"
+#include "remedi/scenarios/imaging_columns.hpp"
 #include "remedi/scenarios/log_columns.hpp"
 #include "remedi/scenarios/output_files.hpp"
 
@@ -23,7 +24,8 @@ inline constexpr std::size_t kFaultTextSize = 32;  ///< "following_error:j7" and
 /// valid when copied. Beside their text, the state and the fault carry their codes
 /// (stateCode(), faultCode()), which the expectations compare: no string comparison per tick.
 struct LogRow {
-  std::array<double, col::kCount> v{};
+  /// col:: values; then the imaging columns (col::kUs, written only with imaging on)
+  std::array<double, col::kCount + kNumUsColumns> v{};
   const char* state = "";
   std::array<char, kFaultTextSize> fault{};  ///< NUL-terminated, "" when there is none
   int state_code = kNoStateCode;
@@ -47,7 +49,9 @@ struct LogRow {
 class CsvLogWriter {
  public:
   /// Opens `path` and writes the header; throws OutputError when it cannot open it.
-  explicit CsvLogWriter(const std::string& path, std::size_t buffer_bytes = std::size_t{1} << 20);
+  /// With `imaging`, every row also gets the imaging columns after `fault` (imaging_columns.hpp).
+  explicit CsvLogWriter(const std::string& path, std::size_t buffer_bytes = std::size_t{1} << 20,
+                        bool imaging = false);
   ~CsvLogWriter();  ///< flushes and closes
   CsvLogWriter(const CsvLogWriter&) = delete;
   CsvLogWriter& operator=(const CsvLogWriter&) = delete;
@@ -74,6 +78,7 @@ class CsvLogWriter {
   std::uint64_t buffered_rows_ = 0;
   std::uint64_t rows_written_ = 0;
   bool header_buffered_ = true;
+  bool imaging_ = false;
 };
 
 }  // namespace remedi::scenarios

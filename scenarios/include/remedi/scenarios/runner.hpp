@@ -50,6 +50,12 @@ struct GroundTruth {
   /// them from the state the PC read).
   double drives = std::numeric_limits<double>::quiet_NaN();
   double brakes = std::numeric_limits<double>::quiet_NaN();
+  /// The ultrasound image's columns (imaging_columns.hpp), nan without imaging.
+  std::array<double, kNumUsColumns> us = [] {
+    std::array<double, kNumUsColumns> a{};
+    a.fill(std::numeric_limits<double>::quiet_NaN());
+    return a;
+  }();
 };
 
 /// What a scenario may do to the world besides commanding the board. The defaults of the
@@ -105,6 +111,7 @@ struct RunOptions {
     std::string path;
     std::string camera = "overview";
     int width = 1280, height = 720;  ///< [px]
+    std::string ultrasound_path;  ///< also (or only, with `path` empty) the ultrasound image
   };
   std::optional<Snapshot> snapshot;
 };
