@@ -21,6 +21,8 @@ description: The whole abdominal examination - power on, homing, init, hand lead
 seed: 1
 duration: 61
 initial: power_off
+patient:
+  imaging: {enabled: true, probe: convex}   # the ultrasound image: log columns us_* (issue 19)
 master:
   orientation_method: mixed
   feedback: {scale: 0.5}        # the dummy renders half the contact force (the device's 10 N
@@ -96,6 +98,18 @@ expect:
     stat: max
     from: 49
     below_N: 0.1
+  - name: the liver in view (a tenth of the image at least, at some point)
+    signal: us_view_liver
+    stat: max
+    from: 12
+    to: 47
+    above: 0.1
+  - name: the gallbladder in view (2 % of the image at least, at some point)
+    signal: us_view_gallbladder
+    stat: max
+    from: 12
+    to: 47
+    above: 0.02
   - name: no fault
     signal: fault
     stat: always

@@ -18,6 +18,8 @@ description: Echocardiography window on the chest (stiffer tissue), pivoting abo
 seed: 1
 duration: 36
 initial: q_init_homed_enabled
+patient:
+  imaging: {enabled: true, probe: phased}   # the cardiac phased array's image (issue 19)
 master:
   orientation_method: mixed
   feedback: {scale: 0.5}
@@ -75,6 +77,12 @@ expect:
     stat: max
     from: 25.5
     below_N: 0.1
+  - name: the heart in view while the probe pivots on the chest (10-22 s)
+    signal: us_view_heart
+    stat: min
+    from: 10
+    to: 22
+    above: 0.05
   - name: no fault
     signal: fault
     stat: always
