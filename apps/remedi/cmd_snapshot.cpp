@@ -44,15 +44,17 @@ void addSnapshotCommand(CLI::App& app, const GlobalOptions& global, Runner& sele
                                     std::to_string(o->at));
       }
       if (o->out.empty() && o->ultrasound.empty()) {
-        throw scenarios::InputError("snapshot: expected --out FILE.png, --ultrasound FILE.png or both, got neither");
+        throw scenarios::InputError(
+            "snapshot: expected --out FILE.png, --ultrasound FILE.png or both, got neither");
       }
       for (const std::string& file : {o->out, o->ultrasound}) {
         if (file.empty()) continue;
         const std::filesystem::path p(file);
         const auto dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
         if (!std::filesystem::is_directory(dir)) {
-          throw scenarios::InputError("--out/--ultrasound: expected a file in an existing folder, got " +
-                                      file + " (no folder " + dir.string() + ")");
+          throw scenarios::InputError(
+              "--out/--ultrasound: expected a file in an existing folder, got " + file +
+              " (no folder " + dir.string() + ")");
         }
       }
       const std::filesystem::path png(o->out.empty() ? o->ultrasound : o->out);

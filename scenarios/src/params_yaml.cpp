@@ -93,8 +93,10 @@ void probeFields(A& a, sim::ProbeImagingParams& p) {
   } else {
     a.number("aperture", p.aperture, {.min = 0.005, .max = 0.1});
   }
-  a.wholeNumber("lines", p.lines, {.min = 16, .max = 1024, .expected = "a whole number in [16, 1024]"});
-  a.wholeNumber("samples", p.samples, {.min = 32, .max = 4096, .expected = "a whole number in [32, 4096]"});
+  a.wholeNumber("lines", p.lines,
+                {.min = 16, .max = 1024, .expected = "a whole number in [16, 1024]"});
+  a.wholeNumber("samples", p.samples,
+                {.min = 32, .max = 4096, .expected = "a whole number in [32, 4096]"});
   a.number("coupling_indentation", p.coupling_indentation, {.min = 0.0, .max = 0.02});
 }
 
@@ -106,7 +108,8 @@ void imagingFields(A& a, sim::ImagingParams& p) {
       p.probe = n.Scalar();
       return;
     }
-    if constexpr (requires { a.source(); }) fail(a.source(), n, key, "convex or phased", describe(n));
+    if constexpr (requires { a.source(); })
+      fail(a.source(), n, key, "convex or phased", describe(n));
   });
   a.map("convex", [&p](auto& c) { probeFields(c, p.convex); });
   a.map("phased", [&p](auto& c) { probeFields(c, p.phased); });
@@ -115,8 +118,10 @@ void imagingFields(A& a, sim::ImagingParams& p) {
   a.number("gain_db", p.gain_db, {.min = -100.0, .max = 100.0});
   a.number("specular_gain", p.specular_gain, {.min = 0.0, .max = 1000.0});
   a.number("speckle_cell", p.speckle_cell, {.min = 1e-5, .max = 0.01});
-  a.wholeNumber("width", p.width, {.min = 32, .max = 2048, .expected = "a whole number in [32, 2048]"});
-  a.wholeNumber("height", p.height, {.min = 32, .max = 2048, .expected = "a whole number in [32, 2048]"});
+  a.wholeNumber("width", p.width,
+                {.min = 32, .max = 2048, .expected = "a whole number in [32, 2048]"});
+  a.wholeNumber("height", p.height,
+                {.min = 32, .max = 2048, .expected = "a whole number in [32, 2048]"});
   a.number("log_rate", p.log_rate, {.min = 1.0, .max = 1000.0});
 }
 

@@ -11,8 +11,8 @@
 #include "remedi/sim/plant.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
 #include "remedi/sim/tissue.hpp"
-#include "remedi/sim/ultrasound_plant.hpp"
 #include "remedi/sim/ultrasound_picture.hpp"
+#include "remedi/sim/ultrasound_plant.hpp"
 
 namespace remedi::scenarios {
 namespace {
@@ -406,7 +406,8 @@ void ScenarioRun::fillRow() {
   for (int i = 0; i < 3; ++i) v[col::kFc + i] = truth_.fc_S0[i];
   v[col::kIndent] = truth_.indent;
   if (sc_.patient.imaging.enabled) {
-    for (int i = 0; i < kNumUsColumns; ++i) v[col::kUs + i] = truth_.us[static_cast<std::size_t>(i)];
+    for (int i = 0; i < kNumUsColumns; ++i)
+      v[col::kUs + i] = truth_.us[static_cast<std::size_t>(i)];
   }
   const TeleopDriver* teleop = arm_ ? arm_->teleop() : nullptr;
   v[col::kPedal] = teleop ? (teleop->tick().pedal ? 1.0 : 0.0) : kNaN;
@@ -628,8 +629,9 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
     imager = std::make_unique<sim::UltrasoundImager>(sim::makeImager(plant, sc.patient, sc.seed));
   }
   if (sc.patient.imaging.enabled) {
-    side.enableImaging(imager.get(),
-                       static_cast<int>(std::lround(1.0 / (sc.patient.imaging.log_rate * kTickSeconds))));
+    side.enableImaging(
+        imager.get(),
+        static_cast<int>(std::lround(1.0 / (sc.patient.imaging.log_rate * kTickSeconds))));
   }
   if (!options.video && !options.snapshot) return runScenario(sc, link, &side, options);
 
@@ -638,6 +640,12 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   std::unique_ptr<VideoRecorder> video;
   std::unique_ptr<sim::Renderer> still;
   if (options.video) video = std::make_unique<VideoRecorder>(plant, *options.video, method);
+  if (video && sc.patient.imaging.enabled) {  // the ultrasound image, picture in picture
+    video->picture = [&](unsigned char* rgb, int width, int height) {
+      imager->form(sim::scanState(plant, tissue));
+      sim::compositeUltrasound(*imager, rgb, width, height);
+    };
+  }
   if (options.snapshot && !options.snapshot->path.empty()) {
     still = std::make_unique<sim::Renderer>(plant.model(), options.snapshot->width,
                                             options.snapshot->height);

@@ -46,7 +46,13 @@ void VideoRecorder::onTick(const VideoTick& tick) {
   try {
     fillOverlay(tick, overlay_);
     renderer_->render(plant_.model(), plant_.data(), &overlay_);
-    writer_->write(renderer_->rgb());
+    if (picture) {
+      frame_.assign(renderer_->rgb().begin(), renderer_->rgb().end());
+      picture(frame_.data(), options_.width, options_.height);
+      writer_->write(frame_);
+    } else {
+      writer_->write(renderer_->rgb());
+    }
   } catch (const std::exception& e) {
     error_ = std::string("stopped at t = ") + std::to_string(tick.t) + " s: " + e.what();
     return;

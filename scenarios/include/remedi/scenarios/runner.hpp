@@ -111,7 +111,7 @@ struct RunOptions {
     std::string path;
     std::string camera = "overview";
     int width = 1280, height = 720;  ///< [px]
-    std::string ultrasound_path;  ///< also (or only, with `path` empty) the ultrasound image
+    std::string ultrasound_path;     ///< also (or only, with `path` empty) the ultrasound image
   };
   std::optional<Snapshot> snapshot;
 };

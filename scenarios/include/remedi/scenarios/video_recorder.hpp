@@ -4,6 +4,7 @@
 // mjData, so the log is the same with or without video.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -58,6 +59,9 @@ class VideoRecorder {
   /// Finishes the file (ends the stream and waits for ffmpeg). Never throws; see result().
   void close();
   int frames() const { return frames_; }
+  /// Called with each frame (RGB, top row first) before it is written, to draw into it
+  /// (the ultrasound picture in picture: sim/ultrasound_picture.hpp); empty: as rendered.
+  std::function<void(unsigned char* rgb, int width, int height)> picture;
   /// The outcome; complete only after close().
   VideoResult result() const;
 
@@ -67,6 +71,7 @@ class VideoRecorder {
   std::unique_ptr<sim::Renderer> renderer_;
   std::unique_ptr<sim::VideoWriter> writer_;
   sim::OverlayInfo overlay_;
+  std::vector<unsigned char> frame_;  // the frame `picture` draws into
   int frames_ = 0;
   bool closed_ = false;
   std::string error_;  // the first failure, empty while none
