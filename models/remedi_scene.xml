@@ -173,6 +173,8 @@
                       <geom name="probe_handle" class="probe" type="capsule" fromto="0 0 0.035 0 0 0.11" size="0.019" material="probe_body"/>
                       <geom name="probe_neck" class="probe" type="box" pos="0 0 0.125" size="0.012 0.022 0.018" material="probe_body"/>
                       <geom name="probe_head" class="probe" type="cylinder" fromto="0 -0.03 0.147 0 0.03 0.147" size="0.013" material="probe_face"/>
+                      <!-- The ultrasound scan plane is the x_P-y_P plane of this site: beams along
+                           x_P (out of the face), the array along y_P (the head's axis). docs/ultrasound.md -->
                       <site name="tip" pos="0 0 0.16" euler="0 -1.5707963267948966 0" size="0.004" group="4"/>
                     </body>
                   </body>
