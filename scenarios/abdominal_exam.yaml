@@ -15,7 +15,9 @@
 #            Rest Mode (drives off, brakes on), SHUTDOWN.
 # Acceptance (issue 8, also recomputed by tests/apps/test_cli_exam.cpp): passes through
 # Hand Lead, Remote Examination and Parking and ends in Rest Mode or Shutdown; at least
-# 10 s of contact above 3 N (33 s here); never above 40 N (11.6 N at most).
+# 10 s of contact above 3 N (33 s here); never above 40 N (11.6 N at most). The image
+# (issue 19, docs/ultrasound.md): the liver fills at least a tenth of it at some point, the
+# gallbladder 2 % for 3 s without a break (8.7 s here).
 name: abdominal_exam
 description: The whole abdominal examination - power on, homing, init, hand lead, remote examination (mixed), parking, shutdown.
 seed: 1
@@ -104,12 +106,13 @@ expect:
     from: 12
     to: 47
     above: 0.1
-  - name: the gallbladder in view (2 % of the image at least, at some point)
+  - name: the gallbladder in view (2 % of the image at least) for 3 s without a break
     signal: us_view_gallbladder
-    stat: max
+    stat: holds_for
     from: 12
     to: 47
     above: 0.02
+    for: 3
   - name: no fault
     signal: fault
     stat: always

@@ -12,7 +12,8 @@
 #   23-25 s  lift off, pedal released; HOLD, PARKING, the arm secured, Rest Mode.
 # Acceptance (tests/apps/test_cli_exam.cpp recomputes it): contact above 3 N from 9 to
 # 22 s, never above 40 N, the tip within 3 mm of its place at 10 s while the probe tilts
-# 15 deg, and Parking ends in Rest Mode.
+# 15 deg, and Parking ends in Rest Mode. The phased array's image (issue 19): the heart
+# fills at least 5 % of it all through the pivoting (29-40 % here).
 name: cardiac_exam
 description: Echocardiography window on the chest (stiffer tissue), pivoting about the contact point, then parking.
 seed: 1

@@ -46,6 +46,11 @@ expect:
     from: 14
     to: 24
     above: 0.02
+  - name: the gallbladder in view for at least 8 s in one stretch
+    signal: us_view_gallbladder
+    stat: holds_for
+    above: 0.02
+    for: 8
   - name: the liver in view while held
     signal: us_view_liver
     stat: min

@@ -106,6 +106,17 @@ void ExpectationChecker::updateCondition(const ExpectationSpec& s, Acc& a, std::
       }
       a.prev = cond;  // across the whole run: an entry is a change from the tick before
       break;
+    case Stat::kHoldsFor:
+      if (in_window && cond) {
+        if (a.run_start < 0) a.run_start = tick;
+        if (tick - a.run_start + 1 > a.longest) {
+          a.longest = tick - a.run_start + 1;
+          a.longest_end = tick;
+        }
+      } else {
+        a.run_start = -1;
+      }
+      break;
     case Stat::kInOrder: {
       const int value = signalCode(s.ref, row);
       const bool changed = value != a.last_code || !a.prev;  // a new run, or the first tick
@@ -212,6 +223,16 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
               std::to_string(a.entries) + " entries, " + std::to_string(a.bad) + " without " +
               s.when.signal +
               (a.first_bad >= 0 ? " (first at " + formatNumber(secs(a.first_bad)) + " s)" : "");
+          break;
+        case Stat::kHoldsFor:
+          // ticks held: n ticks of 1 ms are n ms of holding (a tick stands for its period)
+          r.value = static_cast<double>(a.longest) * kTick;
+          r.passed = r.value + 1e-9 >= s.for_s;
+          r.detail = a.longest == 0
+                         ? "never held"
+                         : "longest from " + formatNumber(secs(a.longest_end - a.longest + 1)) +
+                               " s to " + formatNumber(secs(a.longest_end)) + " s; wanted " +
+                               formatNumber(s.for_s) + " s";
           break;
         case Stat::kInOrder: {
           r.passed = a.next == s.sequence.size();

@@ -242,6 +242,7 @@ void emitExpectation(YAML::Emitter& out, const ExpectationSpec& e) {
     out << YAML::Key << "when" << YAML::Value;
     emitCondition(out, e.when);
   }
+  if (e.stat == Stat::kHoldsFor) out << YAML::Key << "for" << YAML::Value << num(e.for_s);
   out << YAML::EndMap;
 }
 

@@ -139,6 +139,7 @@ std::string defaultName(const ExpectationSpec& e) {
          (e.since_is_condition ? conditionText(e.since) : "t = " + formatNumber(e.since_s) + " s");
   }
   if (e.stat == Stat::kEntersOnlyWhen) s += " only when " + conditionText(e.when);
+  if (e.stat == Stat::kHoldsFor) s += " for " + formatNumber(e.for_s) + " s";
   return s;
 }
 
@@ -277,6 +278,8 @@ constexpr KeyDoc kExpectationKeys[] = {
      "the trigger: a time, or the first tick in the window at which a condition holds"},
     {"within", nullptr, "s", "required with `latency`", "the largest latency allowed"},
     {"when", nullptr, "a condition", "required with `enters_only_when`", "the guard"},
+    {"for", nullptr, "s", "required with `holds_for`",
+     "the shortest unbroken stretch the condition must hold"},
 };
 constexpr KeyDoc kSummaryExpectationKeys[] = {
     {"name", nullptr, "string", "`summary PATH max N`", "as above"},
@@ -442,6 +445,14 @@ ExpectationSpec parseOne(const Source& src, const YAML::Node& node, const std::s
     if (!r.has("within")) r.failMissing("within", "the largest latency allowed, in s");
     std::int64_t ticks = 0;
     e.within_s = readTime(r, "within", 0.0, sc.duration_s, ticks);
+  }
+  if (r.has("for") && e.stat != Stat::kHoldsFor) {
+    r.fail("for", "no 'for' unless stat: holds_for", describe(r.get("for")));
+  }
+  if (e.stat == Stat::kHoldsFor) {
+    if (!r.has("for")) r.failMissing("for", "the shortest stretch the condition must hold, in s");
+    std::int64_t ticks = 0;
+    e.for_s = readTime(r, "for", 0.0, sc.duration_s, ticks);
   }
   if (e.stat == Stat::kEntersOnlyWhen) {
     if (!r.has("when")) r.failMissing("when", "the guard: a condition {signal: ..., equals: ...}");

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "remedi/sim/ultrasound.hpp"
+#include "support/alloc_counter.hpp"
 
 using namespace remedi;
 using namespace remedi::sim;
@@ -287,4 +288,24 @@ TEST_CASE("speckle is fixed in the tissue: a shape and probe shifted together im
   const std::vector<std::uint8_t> slipped(us.image().begin(), us.image().end());
   CHECK(moved == exhaled);
   CHECK(slipped != exhaled);
+}
+
+TEST_CASE("forming and measuring allocate nothing (the log's pass runs in the 1 kHz loop)") {
+  AnatomyParams a = homogeneous();
+  a.tissues.push_back({"bone", 1.5, 20.0, 20.0, 7.8, true, false});
+  OrganShape rib;
+  rib.name = "rib";
+  rib.tissue = 1;
+  rib.kind = OrganShapeKind::kCapsule;
+  rib.center_T = Vector3d(0.02, -0.05, 0.17);
+  rib.to_T = Vector3d(0.02, 0.05, 0.17);
+  rib.size = Vector3d(0.006, 0, 0);
+  a.organs = {rib};
+  UltrasoundImager us(a, ImagingParams{}, convex(), sphereSkin(), 2);
+  const ScanState s = onTop(0.015);
+  us.form(s);  // warm
+  remedi::test::AllocationCounter count;
+  us.measure(s);
+  us.form(s);
+  CHECK(count.count() == 0);
 }

@@ -51,6 +51,7 @@ class ExpectationChecker {
     bool prev = false;
     std::size_t next = 0;  // kInOrder: index of the next name
     int last_code = 0;     // kInOrder: the value's code at the previous tick
+    std::int64_t run_start = -1, longest = 0, longest_end = -1;  // kHoldsFor [ticks]
   };
   void updateCondition(const ExpectationSpec& s, Acc& a, std::int64_t tick, const LogRow& row,
                        bool in_window);

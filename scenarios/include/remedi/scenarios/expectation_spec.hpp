@@ -37,6 +37,8 @@ enum class Stat : std::uint8_t {
   kEntersOnlyWhen,  ///< every tick the condition becomes true, the `when` condition holds too
   // text signals
   kInOrder,  ///< the names of `equals: [a, b, ...]` are reached in this order
+  // either kind of signal, on its condition
+  kHoldsFor,  ///< the condition holds for at least `for` s without a break in the window
 };
 const char* toString(Stat s);
 
@@ -65,6 +67,7 @@ inline constexpr StatInfo kStats[] = {
     {Stat::kStays, "stays", true, true, true},
     {Stat::kEntersOnlyWhen, "enters_only_when", true, true, true},
     {Stat::kInOrder, "in_order", false, true, true},
+    {Stat::kHoldsFor, "holds_for", true, true, true},
 };
 static_assert(
     [] {
@@ -145,6 +148,7 @@ struct ExpectationSpec {
   Condition since;
   double within_s = 0.0;              ///< the latency's limit [s]
   Condition when;                     ///< kEntersOnlyWhen's guard
+  double for_s = 0.0;                 ///< kHoldsFor: the shortest unbroken stretch [s]
   std::vector<std::string> sequence;  ///< kInOrder's names
   std::vector<int> sequence_codes;    ///< their codes
 };

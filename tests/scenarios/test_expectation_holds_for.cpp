@@ -1,0 +1,77 @@
+// The `holds_for` statistic (a condition without a break for at least `for` s) and the
+// ultrasound image's columns as expectation signals: a synthetic log whose longest stretch is
+// known by construction.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "remedi/scenarios/expectation.hpp"
+#include "remedi/scenarios/scenario.hpp"
+#include "remedi/scenarios/yaml_util.hpp"
+
+using namespace remedi;
+using namespace remedi::scenarios;
+using Catch::Matchers::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+Scenario load(const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / ("remedi_holds_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "holds.yaml") << text;
+  LoadOptions opt;
+  opt.root = REMEDI_TEST_ROOT;
+  return loadScenario((dir / "holds.yaml").string(), opt);
+}
+
+}  // namespace
+
+TEST_CASE("holds_for: the longest unbroken stretch of a condition, on an us_view_ column") {
+  const Scenario sc = load(R"yaml(duration: 2
+patient: {imaging: {enabled: true}}
+expect:
+  - {signal: us_view_gallbladder, above: 0.02, stat: holds_for, for: 0.5}
+  - {signal: us_view_gallbladder, above: 0.02, stat: holds_for, for: 0.7}
+  - {signal: us_view_gallbladder, above: 0.02, stat: holds_for, for: 0.1, from: 1.5}
+)yaml");
+  ExpectationChecker checker(sc.expectations);
+  // In view (0.05) at ticks 100-399 (300 ticks) and 1000-1599 except a break at 1300.
+  for (int k = 0; k <= 2000; ++k) {
+    LogRow r;
+    r.setState(ArmState::kHoldPose);
+    const bool in = (k >= 100 && k < 400) || (k >= 1000 && k < 1600 && k != 1300);
+    r.v[col::kUs + 2] = in ? 0.05 : 0.0;  // us_view_gallbladder: kUsViews[1]
+    checker.update(k, r);
+  }
+  const auto res = checker.results();
+  // Oracle: the stretches are 300, 300 and 299 ticks long (1000-1299, 1301-1599); from 1.5 s
+  // on, 100 ticks (1500-1599).
+  CHECK(res[0].value == Approx(0.300));
+  CHECK_FALSE(res[0].passed);
+  CHECK_FALSE(res[1].passed);
+  CHECK(res[2].value == Approx(0.100));
+  CHECK(res[2].passed);
+  const Scenario ok = load(R"yaml(duration: 2
+expect:
+  - {signal: us_view_gallbladder, above: 0.02, stat: holds_for, for: 0.25}
+)yaml");
+  ExpectationChecker c2(ok.expectations);
+  for (int k = 0; k <= 2000; ++k) {
+    LogRow r;
+    r.v[col::kUs + 2] = (k >= 100 && k < 400) ? 0.05 : 0.0;
+    c2.update(k, r);
+  }
+  CHECK(c2.results()[0].passed);
+}
+
+TEST_CASE("holds_for needs `for`, and `for` belongs to holds_for") {
+  CHECK_THROWS_WITH(load("duration: 1\nexpect:\n  - {signal: tip_z, above: 0, stat: holds_for}\n"),
+                    Contains("for"));
+  CHECK_THROWS_WITH(
+      load("duration: 1\nexpect:\n  - {signal: tip_z, above: 0, stat: max, for: 1}\n"),
+      Contains("no 'for' unless stat: holds_for"));
+}
