@@ -242,7 +242,7 @@ TEST_CASE("report in chromium: abdominal_exam with every panel and its data and 
   for (const std::string& s : states)
     CHECK(page["legend"].get<std::string>().find(s) != std::string::npos);
   // All expectations listed, all passed; the cursor starts at 0.
-  CHECK(page["rows"].size() == 8);
+  CHECK(page["rows"].size() == 10);  // abdominal_exam.yaml's 10, the image's two among them
   CHECK(page["cursor"] == 0.0);
 
   // The 3D replay: 30 Hz over 61 s, every primitive of the MJCF, drawn by WebGL.

@@ -204,7 +204,7 @@ TEST_CASE("below a rib the image is dark, beside it at the same depth it is not"
   CHECK(ratio < 0.2);
 }
 
-TEST_CASE("coupling: lifted, no line and a black image; tilted, the lines whose face is in") {
+TEST_CASE("coupling: lifted, no line and a black image - tilted, the lines whose face is in") {
   const AnatomyParams a = homogeneous();
   const ProbeImagingParams p = convex();
   UltrasoundImager us(a, ImagingParams{}, p, sphereSkin(), 1);
