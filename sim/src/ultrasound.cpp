@@ -47,6 +47,20 @@ bool quadratic(double a, double b, double c, double& t0, double& t1) {
   return true;
 }
 
+// 20 log10(x) for x > 0, to about 0.05 dB: log2 from the float's exponent and a quadratic of
+// its mantissa (m in [1, 2)).
+float fastDb(float x) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  const auto e =
+      static_cast<float>(static_cast<int>((bits >> 23) & 255u) - 128);  // P(m) ~ 1 + log2(m)
+  bits = (bits & 0x007fffffu) | 0x3f800000u;
+  float m;
+  std::memcpy(&m, &bits, sizeof m);
+  const float log2 = e + (-0.34484843f * m + 2.02466578f) * m - 0.67487759f;
+  return 6.0205999f * log2;
+}
+
 bool sphere(const Vector3d& o, const Vector3d& d, const Vector3d& c, double r, double& t0,
             double& t1) {
   const Vector3d w = o - c;
@@ -76,12 +90,12 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
     const double p = 1.0 - std::exp(-t.scatterer_density * cell_mm * cell_mm * cell_mm);
     occupancy_.push_back(static_cast<std::uint32_t>(std::min(p, 1.0) * 4294967295.0));
   }
-  // Rayleigh amplitude by quantile, divided by its mean sqrt(pi/2), in dB.
-  speckle_db_.resize(kSpeckleTable);
+  // Rayleigh amplitude by quantile, divided by its mean sqrt(pi/2).
+  speckle_lin_.resize(kSpeckleTable);
   for (int k = 0; k < kSpeckleTable; ++k) {
     const double u = (k + 0.5) / kSpeckleTable;
     const double a = std::sqrt(-2.0 * std::log(1.0 - u)) / std::sqrt(std::numbers::pi / 2.0);
-    speckle_db_[static_cast<std::size_t>(k)] = static_cast<float>(20.0 * std::log10(a));
+    speckle_lin_[static_cast<std::size_t>(k)] = static_cast<float>(a);
   }
   for (const OrganShape& o : anatomy_.organs) {
     Shape s{};
@@ -104,6 +118,9 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
   }
   view_fraction_.assign(view_names_.size(), 0.0);
   labels_.assign(static_cast<std::size_t>(samples_), kAir);
+  amp_.assign(static_cast<std::size_t>(samples_), 0.0f);
+  base_db_.assign(static_cast<std::size_t>(samples_), 0.0f);
+  boundary_db_.assign(static_cast<std::size_t>(samples_), kSilentDb);
   lines_grey_.assign(static_cast<std::size_t>(lines_ * samples_), 0);
   line_coupled_.assign(static_cast<std::size_t>(lines_), 0);
   // Area of a sample of the fan: (R + r) dtheta dr (convex, R = 0 for a phased array).
@@ -354,7 +371,7 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
       }
       if (t.reflector) shadowed = true;
       if (!with_image) continue;
-      float level = kSilentDb;
+      float amp = 0.0f;
       const float echo = echo_db_[static_cast<std::size_t>(tissue)];
       if (echo > kSilentDb) {
         // The sample's point in the tissue's own frame: the shape's (shifted by breathing) or T.
@@ -369,15 +386,28 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
                                 mix(static_cast<std::uint64_t>(iz) ^
                                     (static_cast<std::uint64_t>(label + 2) << 48)))));
         if (static_cast<std::uint32_t>(h >> 32) <= occupancy_[static_cast<std::size_t>(tissue)]) {
-          level = echo + speckle_db_[h & (kSpeckleTable - 1)];
+          amp = static_cast<float>(t.echogenicity) * speckle_lin_[h & (kSpeckleTable - 1)];
         }
       }
-      level = std::max(level, boundary_db);
-      const float db = level - att_mid + tgc_mid + gain;
-      const float gv = (db + dr) * grey_per_db;
-      grey[j] = static_cast<std::uint8_t>(gv <= 0.0f ? 0.0f : gv >= 255.0f ? 255.0f : gv + 0.5f);
+      amp_[j] = amp;
+      base_db_[j] = -att_mid + tgc_mid + gain;
+      boundary_db_[j] = boundary_db;
     }
-    if (with_image && j < n) std::memset(grey + j, 0, n - j);
+    if (!with_image) continue;
+    // The pulse's length: each sample's amplitude averaged with its neighbours' in the same
+    // shape (1/4, 1/2, 1/4; edges stay sharp), then log-compressed.
+    const std::size_t end = j;
+    for (std::size_t k = 0; k < end; ++k) {
+      const int label = labels_[k];
+      float sum = 2.0f * amp_[k], weight = 2.0f;
+      if (k > 0 && labels_[k - 1] == label) sum += amp_[k - 1], weight += 1.0f;
+      if (k + 1 < end && labels_[k + 1] == label) sum += amp_[k + 1], weight += 1.0f;
+      float level = sum > 0.0f ? fastDb(sum / weight) : kSilentDb;
+      level = std::max(level, boundary_db_[k]);
+      const float gv = (level + base_db_[k] + dr) * grey_per_db;
+      grey[k] = static_cast<std::uint8_t>(gv <= 0.0f ? 0.0f : gv >= 255.0f ? 255.0f : gv + 0.5f);
+    }
+    if (end < n) std::memset(grey + end, 0, n - end);
   }
   coupled_ = static_cast<double>(coupled) / lines_;
   for (double& v : view_fraction_) v /= fan_area_;

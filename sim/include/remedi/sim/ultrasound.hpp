@@ -8,9 +8,9 @@
 //    `coupling_indentation` under the skin (the skin ellipsoids of tissue.cpp, breathing);
 //  - labels: analytic ray-shape intersections (ellipsoid, capsule, box) give the tissue of
 //    every sample; a later shape wins where shapes overlap; outside the skin is air;
-//  - echo [dB] = 20 log10(echogenicity) + speckle - attenuation + TGC + gain, where speckle is
+//  - echo [dB] = 20 log10(echogenicity x speckle) - attenuation + TGC + gain, where speckle is
 //    a Rayleigh amplitude fixed per cube of `speckle_cell` in the tissue's own frame (it moves
-//    with breathing), seeded; attenuation is the round trip 2 alpha f z summed over the tissues
+//    with breathing), seeded, averaged over three samples along the line (the pulse); attenuation is the round trip 2 alpha f z summed over the tissues
 //    crossed, plus the transmission loss of each boundary; TGC adds 2 alpha_tgc f z back;
 //  - boundaries echo `specular_gain` times their pressure reflection coefficient
 //    |Z2 - Z1| / (Z2 + Z1); behind bone (20 dB/(cm MHz)) nothing comes back: the shadow;
@@ -110,7 +110,10 @@ class UltrasoundImager {
   // [dB], occupancy threshold of a speckle cell (32-bit)
   std::vector<float> echo_db_, loss_per_sample_db_;
   std::vector<std::uint32_t> occupancy_;
-  std::vector<float> speckle_db_;  // 4096 Rayleigh quantiles [dB], mean amplitude 1
+  std::vector<float> speckle_lin_;  // 4096 Rayleigh quantiles, mean amplitude 1
+  // one line's samples: echo amplitude (echogenicity x speckle), gain - attenuation + TGC
+  // [dB], boundary echo [dB]
+  std::vector<float> amp_, base_db_, boundary_db_;
   int lines_ = 0, samples_ = 0;
   double dr_ = 0.0;  // sample spacing [m]
   double half_sector_ = 0.0;
