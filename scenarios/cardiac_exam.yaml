@@ -12,12 +12,15 @@
 #   23-25 s  lift off, pedal released; HOLD, PARKING, the arm secured, Rest Mode.
 # Acceptance (tests/apps/test_cli_exam.cpp recomputes it): contact above 3 N from 9 to
 # 22 s, never above 40 N, the tip within 3 mm of its place at 10 s while the probe tilts
-# 15 deg, and Parking ends in Rest Mode.
+# 15 deg, and Parking ends in Rest Mode. The phased array's image (issue 19): the heart
+# fills at least 5 % of it all through the pivoting (29-40 % here).
 name: cardiac_exam
 description: Echocardiography window on the chest (stiffer tissue), pivoting about the contact point, then parking.
 seed: 1
 duration: 36
 initial: q_init_homed_enabled
+patient:
+  imaging: {enabled: true, probe: phased}   # the cardiac phased array's image (issue 19)
 master:
   orientation_method: mixed
   feedback: {scale: 0.5}
@@ -75,6 +78,12 @@ expect:
     stat: max
     from: 25.5
     below_N: 0.1
+  - name: the heart in view while the probe pivots on the chest (10-22 s)
+    signal: us_view_heart
+    stat: min
+    from: 10
+    to: 22
+    above: 0.05
   - name: no fault
     signal: fault
     stat: always

@@ -52,6 +52,10 @@ void VideoRecorder::setCompositor(FrameCompositor compositor) {
   compositor_ = std::move(compositor);
 }
 
+void VideoRecorder::setCapture(FrameCapture capture) {
+  capture_ = std::move(capture);
+}
+
 void VideoRecorder::onTick(const VideoTick& tick) {
   if (!error_.empty() || closed_) return;
   // Frame n shows time n / fps: the first at t = 0, then whenever t reaches the next one.
@@ -69,6 +73,7 @@ void VideoRecorder::onTick(const VideoTick& tick) {
   }
   try {
     fillOverlay(tick, overlay_);
+    if (capture_) capture_(n % 2);
     renderer_->drawFrame(plant_.model(), plant_.data(), &overlay_,
                          raw_[static_cast<std::size_t>(n % 2)].data());
   } catch (const std::exception& e) {
@@ -96,7 +101,7 @@ void VideoRecorder::encodeLoop() {
     }
     try {
       renderer_->finishFrame(raw_[static_cast<std::size_t>(n % 2)].data(), rgb_.data(), luma_);
-      if (compositor_) compositor_(t, rgb_.data(), options_.width, options_.height);
+      if (compositor_) compositor_(n % 2, t, rgb_.data(), options_.width, options_.height);
       writer_->write(rgb_);
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mutex_);

@@ -48,7 +48,7 @@ TEST_CASE("Every frame drawn reaches the video, with the compositor's image, in 
   {
     scenarios::VideoRecorder recorder(plant, o, "");
     // A 40x40 square whose grey level counts the frames: frame n gets 4 n + 20.
-    recorder.setCompositor([&](double t, unsigned char* rgb, int w, int h) {
+    recorder.setCompositor([&](int /*slot*/, double t, unsigned char* rgb, int w, int h) {
       REQUIRE(w == 320);
       REQUIRE(h == 240);
       const int n = static_cast<int>(t * 30.0 + 0.5);

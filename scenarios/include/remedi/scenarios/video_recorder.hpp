@@ -62,9 +62,16 @@ struct VideoTick {
 void fillOverlay(const VideoTick& tick, sim::OverlayInfo& overlay);
 
 /// Draws into a finished frame before it is encoded: `rgb` is width * height * 3 bytes, top
-/// row first; `t` the frame's simulated time [s]. Runs on the encoder thread, so it must read
-/// only what it owns (e.g. an image it copied at that time), never mjData.
-using FrameCompositor = std::function<void(double t, unsigned char* rgb, int width, int height)>;
+/// row first; `t` the frame's simulated time [s]; `slot` that of its FrameCapture. Runs on the
+/// encoder thread, so it must read only what it owns (e.g. an image it copied at that time), never
+/// mjData.
+using FrameCompositor =
+    std::function<void(int slot, double t, unsigned char* rgb, int width, int height)>;
+/// Called on the run's thread when frame n is drawn (the plant as the frame shows it), with
+/// slot = n % 2: what it captures there (e.g. the ultrasound image of that instant) is what
+/// the compositor of frame n gets with the same slot. A slot is not captured again before
+/// its frame is written (the frames' own double buffering), so the two never race.
+using FrameCapture = std::function<void(int slot)>;
 
 class VideoRecorder {
  public:
@@ -81,6 +88,9 @@ class VideoRecorder {
   /// An extra image composited into every frame from now on (see FrameCompositor); empty:
   /// none. Set it before the first frame (it is read on the encoder thread).
   void setCompositor(FrameCompositor compositor);
+  /// What to capture on the run's thread with each frame (see FrameCapture); set it before
+  /// the first frame.
+  void setCapture(FrameCapture capture);
   /// Finishes the file (the frames still on the encoder thread, then ends the stream and
   /// waits for ffmpeg). Never throws; see result().
   void close();
@@ -109,6 +119,7 @@ class VideoRecorder {
   std::vector<unsigned char> rgb_;
   std::vector<std::uint8_t> luma_;
   FrameCompositor compositor_;
+  FrameCapture capture_;
   std::thread encoder_;
   std::mutex mutex_;
   std::condition_variable cv_;
