@@ -58,6 +58,7 @@ void JointFirmware::powerUp(const FirmwareSample& sample) {
     homed_[i] = false;
   }
   last_switches_ = sample.home_switches;
+  switches_ = sample.home_switches;  // what the switches read at power-up
   started_ = true;
   integral_.setZero();
   dq_s_.setZero();
@@ -189,6 +190,17 @@ std::uint16_t JointFirmware::sensedFlags(int i) const {
   }
   if (command_fault_[i] != CommandLimit::kNone) {
     flags |= joint_flags::kFaultCommand | joint_flags::kFaultDrive;
+  }
+  // The home switch is a second, absolute measurement of each homed joint: on exactly above
+  // home_angle. An angle on the wrong side of it by more than the tolerance means the
+  // latched offset is wrong (a mis-captured edge).
+  if (homed_[i] && params_.joints[i].home_tolerance > 0.0) {
+    const JointLoopParams& p = params_.joints[i];
+    const bool on = (switches_ & (1u << i)) != 0;
+    const double d = q_s_[i] - p.home_angle;
+    if ((on && d < -p.home_tolerance) || (!on && d > p.home_tolerance)) {
+      flags |= joint_flags::kFaultHoming;
+    }
   }
   return flags;
 }

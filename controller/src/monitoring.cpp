@@ -27,6 +27,9 @@ constexpr const char* kNames[kNumFaultCodes] = {
     "master_silent",
     "task_space_error",
     "command_not_finite",
+    "brake_slip",
+    "over_temperature",
+    "homing_fault",
 };
 }  // namespace
 
@@ -53,6 +56,7 @@ void Monitoring::reset() {
   board_silent_ = 0;
   master_silent_ = 0;
   task_space_over_ = 0;
+  braked_mask_ = 0;
 }
 
 const Fault& Monitoring::check(const MonitoringInputs& in) {
@@ -98,6 +102,8 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
       if (f & joint_flags::kFaultOverCurrent) return fault(FaultCode::kOverCurrent, i);
       if (f & joint_flags::kFaultDrive) return fault(FaultCode::kDriveFault, i);
       if (f & joint_flags::kFaultEncoder) return fault(FaultCode::kEncoderFault, i);
+      if (f & joint_flags::kFaultOverTemperature) return fault(FaultCode::kOverTemperature, i);
+      if (f & joint_flags::kFaultHoming) return fault(FaultCode::kHomingFault, i);
     }
   }
   if (in.q_s && in.board_fresh) {
@@ -140,6 +146,27 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
         if (q[i] < lim.lower - params_.joint_limit_margin ||
             q[i] > lim.upper + params_.joint_limit_margin) {
           return fault(FaultCode::kJointLimit, i, q[i], q[i] < lim.lower ? lim.lower : lim.upper);
+        }
+      }
+    }
+    // Brakes: a joint the board reports braked must stay where its brake caught it. A joint
+    // that creeps away is held by nothing but its failed brake (and, in Failure, by
+    // nothing at all: docs/decision-maker.md, brake_slip).
+    if (in.joint_flags) {
+      for (int i = 0; i < kNumJoints; ++i) {
+        const std::uint16_t bit = static_cast<std::uint16_t>(1u << i);
+        if (!((*in.joint_flags)[i] & joint_flags::kBrakeEngaged)) {
+          braked_mask_ &= static_cast<std::uint16_t>(~bit);
+          continue;
+        }
+        if (!(braked_mask_ & bit)) {
+          braked_mask_ |= bit;
+          brake_q_[i] = q[i];
+          continue;
+        }
+        const double moved = std::abs(q[i] - brake_q_[i]);
+        if (moved > params_.brake_slip_limit) {
+          return fault(FaultCode::kBrakeSlip, i, moved, params_.brake_slip_limit);
         }
       }
     }

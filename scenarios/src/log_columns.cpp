@@ -52,6 +52,14 @@ std::array<ColumnInfo, col::kCount> makeColumns() {
   static const char* const kFkQd[] = {"fkqd_x", "fkqd_y", "fkqd_z"};
   for (int i = 0; i < 3; ++i) c[col::kFkQd + i] = {kFkQd[i], Dimension::kLength};
   c[col::kRccsRefused] = {"rccs_refused", Dimension::kNone};
+  static const char* const kDriveJ[] = {"drive_j1", "drive_j2", "drive_j3", "drive_j4",
+                                        "drive_j5", "drive_j6", "drive_j7"};
+  static const char* const kBrakeJ[] = {"brake_j1", "brake_j2", "brake_j3", "brake_j4",
+                                        "brake_j5", "brake_j6", "brake_j7"};
+  for (int i = 0; i < kNumJoints; ++i) {
+    c[col::kDriveJ + i] = {kDriveJ[i], Dimension::kNone};
+    c[col::kBrakeJ + i] = {kBrakeJ[i], Dimension::kNone};
+  }
   return c;
 }
 

@@ -9,6 +9,10 @@ namespace remedi::scenarios {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
+/// The firmware's home-switch check of a latched offset (JointLoopParams::home_tolerance):
+/// 0.01 rad, an engineering estimate well above one encoder count (8e-6 rad) and a cam
+/// switch's edge repeatability (assumed ~1e-3 rad) (docs/model-parameters.md) [rad].
+constexpr double kHomeTolerance = 0.01;
 
 // The keys of each file, declared once: the unknown-key check (ParamKeys) and the reader
 // (ParamReader) walk the same list.
@@ -120,6 +124,7 @@ FirmwareParams loadFirmwareParams(const YAML::Node& tree, const std::string& sou
     j.torque_limit = model.limits()[i].effort;
     j.counts_per_rad = sim::countsPerRad(plant, i);
     j.home_angle = plant.home_angle[i];
+    j.home_tolerance = kHomeTolerance;  // the home switch checks the latched offset
   }
   return p;
 }

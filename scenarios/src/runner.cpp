@@ -1,5 +1,6 @@
 #include "remedi/scenarios/runner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -21,10 +22,22 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // (fault type board_silent) read() returns kNoNewData and hides the board's state from the
 // PC side, but write() still reaches the board, so the plant keeps stepping and the board
 // keeps obeying what the PC sends (as a board whose outgoing link died would).
+//
+// Also the faults of the board's link (issue 15): a board without power sends nothing
+// (SimJointsController::powered()); `board_link` loses a fraction of the states (evenly
+// spread: a state is lost each time the running sum of `loss` passes a whole number, so the
+// run stays deterministic without a random stream) and delays every state by whole ticks
+// (a ring of the last states, preallocated: no allocation in the tick).
 class SilenceableBoard : public hal::JointsController {
  public:
+  static constexpr int kMaxDelayTicks = 64;
   explicit SilenceableBoard(sim::SimJointsController& board) : board_(board) {}
   void setSilent(bool silent) { silent_ = silent; }
+  /// States lost [0, 1] and delayed [ticks] from now on; (0, 0) ends the link fault.
+  void setLink(double loss, int delay_ticks) {
+    loss_ = std::clamp(loss, 0.0, 1.0);
+    delay_ = std::clamp(delay_ticks, 0, kMaxDelayTicks - 1);
+  }
   /// The board's state at the last read(), hidden or not.
   const hal::JointsState& hidden() const { return hidden_; }
 
@@ -33,8 +46,28 @@ class SilenceableBoard : public hal::JointsController {
   hal::HalStatus deactivate() override { return board_.deactivate(); }
   hal::HalStatus read(hal::JointsState& state) override {
     const hal::HalStatus status = board_.read(hidden_);
+    // The link: this tick's state enters the ring (what a board without power sends is
+    // nothing); what arrives is the one sent `delay_` ticks ago, unless it is lost.
+    const bool sends = !silent_ && board_.powered();
+    ring_[static_cast<std::size_t>(reads_ % kMaxDelayTicks)] = hidden_;
+    sent_[static_cast<std::size_t>(reads_ % kMaxDelayTicks)] = sends;
+    const std::int64_t sent = reads_ - delay_;
+    ++reads_;
     if (silent_) return hal::HalStatus::kNoNewData;  // `state` unchanged, as the seam says
-    state = hidden_;
+    if (loss_ == 0.0 && delay_ == 0) {
+      if (!sends) return hal::HalStatus::kNoNewData;
+      state = hidden_;
+      return status;
+    }
+    if (sent < 0 || !sent_[static_cast<std::size_t>(sent % kMaxDelayTicks)]) {
+      return hal::HalStatus::kNoNewData;
+    }
+    loss_sum_ += loss_;
+    if (loss_sum_ >= 1.0 - 1e-12) {
+      loss_sum_ -= 1.0;
+      return hal::HalStatus::kNoNewData;
+    }
+    state = ring_[static_cast<std::size_t>(sent % kMaxDelayTicks)];
     return status;
   }
   hal::HalStatus write(const hal::JointsCommand& command) override { return board_.write(command); }
@@ -43,6 +76,12 @@ class SilenceableBoard : public hal::JointsController {
   sim::SimJointsController& board_;
   hal::JointsState hidden_;
   bool silent_ = false;
+  double loss_ = 0.0;
+  double loss_sum_ = 0.0;
+  int delay_ = 0;
+  std::int64_t reads_ = 0;
+  std::array<hal::JointsState, kMaxDelayTicks> ring_{};
+  std::array<bool, kMaxDelayTicks> sent_{};
 };
 
 // The simulated world's plant-side signals and the patient's ground truth.
@@ -100,6 +139,34 @@ class SimPlantSide : public PlantSide {
       case FaultType::kBoardSilent:
         link_.setSilent(true);
         break;
+      case FaultType::kEstopWireCut:
+        board_.cutEstopWire();
+        break;
+      case FaultType::kBrakeSlip:
+        board_.injectBrakeSlip(f.joint);
+        break;
+      case FaultType::kPowerLoss:
+        board_.injectPowerLoss(std::max<std::int64_t>(std::llround(f.outage_s / kTickSeconds), 1));
+        break;
+      case FaultType::kFtUnplugged:
+        board_.injectFtFault(sim::FtFault::kUnplugged);
+        break;
+      case FaultType::kMisHoming:
+        board_.injectMisHoming(f.joint, f.offset_rad);
+        break;
+      case FaultType::kOverTemperature:
+        board_.injectHeat(f.joint, f.heat_w);
+        break;
+      case FaultType::kBoardLink:
+        link_.setLink(std::isnan(f.loss) ? 0.0 : f.loss,
+                      static_cast<int>(std::llround(f.delay_s / kTickSeconds)));
+        break;
+      case FaultType::kPatientShift:
+        tissue_.shift(board_.plant().time(), f.shift_m);
+        break;
+      case FaultType::kPatientCough:
+        tissue_.cough(board_.plant().time(), f.cough_m, f.pulse_s);
+        break;
     }
   }
   void groundTruth(GroundTruth& out) const override {
@@ -108,6 +175,8 @@ class SimPlantSide : public PlantSide {
     out.indent = c.in_contact ? c.indentation : 0.0;
     out.drives = link_.hidden().allEnabled() ? 1.0 : 0.0;
     out.brakes = link_.hidden().anyBrakeEngaged() ? 1.0 : 0.0;
+    out.joints_known = true;
+    out.joint_flags = link_.hidden().joint_flags;
   }
   int warningCount() const override { return board_.plant().warningCount(); }
   Divergence checkDivergence(char* message, std::size_t size) override {
@@ -399,6 +468,13 @@ void ScenarioRun::fillRow() {
   v[col::kBrakes] = !std::isnan(truth_.brakes) ? truth_.brakes
                     : state_.anyBrakeEngaged() ? 1.0
                                                : 0.0;
+  // Per joint: a log alone shows every joint's drive off and brake on.
+  const std::array<std::uint16_t, kNumJoints>& flags =
+      truth_.joints_known ? truth_.joint_flags : state_.joint_flags;
+  for (int j = 0; j < kNumJoints; ++j) {
+    v[col::kDriveJ + j] = (flags[j] & joint_flags::kEnabled) ? 1.0 : 0.0;
+    v[col::kBrakeJ + j] = (flags[j] & joint_flags::kBrakeEngaged) ? 1.0 : 0.0;
+  }
   if (arm_) {
     row_.setState(arm_->controller().outputs().state);
     row_.setFault(arm_->faultText(), faultCode(arm_->controller().outputs().fault));

@@ -47,6 +47,24 @@ const char* toString(FaultType f) {
       return "ft_error";
     case FaultType::kBoardSilent:
       return "board_silent";
+    case FaultType::kEstopWireCut:
+      return "estop_wire_cut";
+    case FaultType::kBrakeSlip:
+      return "brake_slip";
+    case FaultType::kPowerLoss:
+      return "power_loss";
+    case FaultType::kFtUnplugged:
+      return "ft_unplugged";
+    case FaultType::kMisHoming:
+      return "mis_homing";
+    case FaultType::kOverTemperature:
+      return "over_temperature";
+    case FaultType::kBoardLink:
+      return "board_link";
+    case FaultType::kPatientShift:
+      return "patient_shift";
+    case FaultType::kPatientCough:
+      return "patient_cough";
   }
   return "?";
 }

@@ -46,7 +46,7 @@ std::span<const Named<RccsCommand>> RccsEvent::commands() {
 std::span<const Named<FaultType>> FaultEvent::types() {
   static const std::vector<Named<FaultType>> list = [] {
     std::vector<Named<FaultType>> l;
-    for (int i = 0; i <= static_cast<int>(FaultType::kBoardSilent); ++i) {
+    for (int i = 0; i <= static_cast<int>(kLastFaultType); ++i) {
       const auto t = static_cast<FaultType>(i);
       l.push_back({toString(t), t});
     }

@@ -321,6 +321,32 @@ void check(FaultEvent& e, const EventContext& c) {
     r.fail(r.quantityKey("jump"), "jump_<unit> only with type: encoder_jump",
            describe(r.node()[r.quantityKey("jump")]));
   }
+  // The keys of the issue-15 types, each only with its own type.
+  struct Owned {
+    const char* key;
+    bool quantity;
+    FaultType owner;
+  };
+  static constexpr Owned kOwned[] = {
+      {"outage", false, FaultType::kPowerLoss},       {"offset", true, FaultType::kMisHoming},
+      {"heat_W", false, FaultType::kOverTemperature}, {"loss", false, FaultType::kBoardLink},
+      {"delay", false, FaultType::kBoardLink},        {"shift", true, FaultType::kPatientShift},
+      {"cough", true, FaultType::kPatientCough},      {"pulse", false, FaultType::kPatientCough},
+  };
+  for (const Owned& o : kOwned) {
+    if (e.type == o.owner || !r.has(o.key)) continue;
+    const std::string key = o.quantity ? r.quantityKey(o.key) : std::string(o.key);
+    r.fail(key, key + " only with type: " + toString(o.owner), describe(r.node()[key]));
+  }
+  if (e.type == FaultType::kMisHoming && e.offset_rad == 0.0) {
+    r.fail(r.quantityKey("offset"), "an offset other than 0", "0");
+  }
+  if (e.type == FaultType::kPatientShift && e.shift_m == 0.0) {
+    r.fail(r.quantityKey("shift"), "a shift other than 0", "0");
+  }
+  if (e.type == FaultType::kBoardLink && !r.has("loss") && !r.has("delay")) {
+    c.r.failMissing("loss", "at least one of loss, delay (both 0 ends the link fault)");
+  }
 }
 
 void precheck(LinkEvent&, const EventContext& c) {

@@ -306,13 +306,13 @@ void Plant::step() {
   gate_->afterStep(model_);
 }
 
-void Plant::setBrake(int joint, bool engaged, double holding_torque) {
+void Plant::setBrake(int joint, bool engaged, double holding_torque, bool slipping) {
   // A brake is a large dry friction plus a stiff viscous term; the damping is integrated
   // implicitly by MuJoCo's Euler integrator, so it is stable at any value.
   constexpr double kBrakeDamping = 1.0e6;  // [N m s/rad]
   const int dof = dof_adr_[joint];
   model_->dof_frictionloss[dof] = engaged ? holding_torque : frictionloss_[joint];
-  model_->dof_damping[dof] = engaged ? kBrakeDamping : damping_[joint];
+  model_->dof_damping[dof] = engaged && !slipping ? kBrakeDamping : damping_[joint];
 }
 
 Vector7d Plant::q() const {

@@ -36,6 +36,13 @@ void SimJointsController::reset(const Vector7d& q, bool homed) {
   encoder_fault_.fill(EncoderFault::kNone);
   encoder_jump_.fill(0.0);
   ft_fault_ = FtFault::kNone;
+  temperature_.fill(thermal_.ambient);
+  extra_heat_.fill(0.0);
+  over_temperature_.fill(false);
+  brake_fraction_.fill(1.0);
+  mis_homing_.fill(0.0);
+  power_off_ticks_ = 0;
+  estop_wire_cut_ = false;
   // The encoder counter of each joint powers up at an arbitrary count: the joint's angle
   // is unknown to the board until homing (seeded, so runs are repeatable).
   std::uniform_int_distribution<std::int64_t> powerup(-200000, 200000);
@@ -53,10 +60,7 @@ void SimJointsController::reset(const Vector7d& q, bool homed) {
   FirmwareCommand off;
   off.c_js = JointSpaceCommand::kDrivesOff;
   firmware_.control(off, out_);
-  for (int i = 0; i < kNumJoints; ++i) {
-    brake_on_[i] = true;
-    plant_.setBrake(i, true, params_.brake_torque[i]);
-  }
+  for (int i = 0; i < kNumJoints; ++i) applyBrake(i, true);
   state_ = hal::JointsState{};
   publish(0, JointSpaceCommand::kDrivesOff);
 }
@@ -79,6 +83,54 @@ void SimJointsController::injectFtFault(FtFault fault) {
   ft_fault_ = fault;
 }
 
+void SimJointsController::applyBrake(int joint, bool engaged) {
+  brake_on_[joint] = engaged;
+  const double f = brake_fraction_[joint];
+  plant_.setBrake(joint, engaged, f * params_.brake_torque[joint], f < 1.0);
+}
+
+void SimJointsController::injectBrakeSlip(int joint, double fraction) {
+  brake_fraction_[joint] = fraction;
+  if (brake_on_[joint]) applyBrake(joint, true);
+}
+
+void SimJointsController::injectPowerLoss(std::int64_t ticks) {
+  power_off_ticks_ = std::max<std::int64_t>(ticks, 1);
+}
+
+void SimJointsController::injectMisHoming(int joint, double offset_rad) {
+  mis_homing_[joint] = offset_rad;
+}
+
+void SimJointsController::powerOffPeriod() {
+  // No power: no firmware, the drives' current decays to nothing at once, the spring-applied
+  // brakes engage, the F/T electronics stop sampling. The board reports nothing (powered());
+  // the state kept here is its ground truth: drives off, brakes on.
+  tau_current_.setZero();
+  tau_applied_.setZero();
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (!brake_on_[i]) applyBrake(i, true);
+  }
+  plant_.setJointTorque(tau_applied_);
+  plant_.step();
+  sample();
+  for (int i = 0; i < kNumJoints; ++i) {
+    state_.joint_flags[i] = joint_flags::kBrakeEngaged;
+  }
+  if (--power_off_ticks_ > 0) return;
+  // Power is back: the board boots. The encoder counters start from an arbitrary count
+  // again (the angles unknown until homing), the firmware from power-up (no offsets, no
+  // session, drives off), its period counter from 0.
+  std::uniform_int_distribution<std::int64_t> powerup(-200000, 200000);
+  for (int i = 0; i < kNumJoints; ++i) powerup_counts_[i] = powerup(rng_);
+  sample();
+  firmware_.powerUp(sample_);
+  FirmwareCommand off;
+  firmware_.control(off, out_);
+  state_ = hal::JointsState{};
+  publish(0, JointSpaceCommand::kDrivesOff);
+}
+
 hal::HalStatus SimJointsController::configure() {
   configured_ = true;
   return hal::HalStatus::kOk;
@@ -95,10 +147,7 @@ hal::HalStatus SimJointsController::deactivate() {
   // Without a PC the board falls back to the safe state.
   FirmwareCommand off;
   firmware_.control(off, out_);
-  for (int i = 0; i < kNumJoints; ++i) {
-    brake_on_[i] = true;
-    plant_.setBrake(i, true, params_.brake_torque[i]);
-  }
+  for (int i = 0; i < kNumJoints; ++i) applyBrake(i, true);
   return hal::HalStatus::kOk;
 }
 
@@ -111,7 +160,10 @@ hal::HalStatus SimJointsController::read(hal::JointsState& state) {
 void SimJointsController::sample() {
   const Vector7d q = plant_.q();
   sample_.home_switches = 0;
-  sample_.emergency_stop = inputs_ & digital_inputs::kEmergencyButton;
+  // The emergency button's line: high only while the normally-closed loop is whole and
+  // the button released; the input is active-low (a cut wire stops the arm).
+  const bool line_high = !estop_wire_cut_ && !(inputs_ & digital_inputs::kEmergencyButton);
+  sample_.emergency_stop = !line_high;
   for (int i = 0; i < kNumJoints; ++i) {
     // Counts are quantised to whole encoder edges on the motor shaft.
     const double true_counts = (q[i] + encoder_jump_[i]) * counts_per_rad_[i];
@@ -122,7 +174,8 @@ void SimJointsController::sample() {
     // interface captures the count at which the edge passes.
     if (q[i] >= params_.home_angle[i]) sample_.home_switches |= static_cast<std::uint16_t>(1u << i);
     sample_.edge_counts[i] =
-        edgesBelow((params_.home_angle[i] + encoder_jump_[i]) * counts_per_rad_[i]) +
+        edgesBelow((params_.home_angle[i] + encoder_jump_[i] + mis_homing_[i]) *
+                   counts_per_rad_[i]) +
         powerup_counts_[i];
   }
 }
@@ -133,6 +186,14 @@ void SimJointsController::sampleFt() {
   const FtSample ideal = plant_.ftSample();
   hal::FtRawSample& ft = state_.ft;
   if (ft_fault_ == FtFault::kFrozen) return;  // no new sample: counter and values stay
+  if (ft_fault_ == FtFault::kUnplugged) {
+    // No transducer on the amplifier's input: it converts nothing, every channel reads 0,
+    // and the electronics (which do not check the cable) keep counting and report no error.
+    ft.status = 0;
+    ft.wrench_ft.fill(0.0);
+    ft.counter += 1;
+    return;
+  }
   ft.status = 0;
   for (int k = 0; k < 3; ++k) {
     ft.wrench_ft[k] =
@@ -160,7 +221,9 @@ void SimJointsController::publish(std::uint32_t sequence, JointSpaceCommand mode
   state_.q_s = firmware_.q_s();
   state_.dq_s = firmware_.dq_s();
   state_.tau_d = out_.tau_d;
-  state_.digital_inputs = inputs_;
+  // The decoded inputs: the emergency bit is the line low (pressed or a broken wire).
+  state_.digital_inputs = sample_.emergency_stop ? (inputs_ | digital_inputs::kEmergencyButton)
+                                                 : (inputs_ & ~digital_inputs::kEmergencyButton);
   for (int i = 0; i < kNumJoints; ++i) {
     std::uint16_t flags = firmware_.sensedFlags(i);
     flags |= static_cast<std::uint16_t>(out_.joint_flags[i] &
@@ -172,6 +235,10 @@ void SimJointsController::publish(std::uint32_t sequence, JointSpaceCommand mode
       flags &= static_cast<std::uint16_t>(~joint_flags::kEnabled);
     }
     if (encoder_fault_[i] == EncoderFault::kFrozen) flags |= joint_flags::kFaultEncoder;
+    if (over_temperature_[i]) {
+      flags |= joint_flags::kFaultOverTemperature;
+      flags &= static_cast<std::uint16_t>(~joint_flags::kEnabled);
+    }
     state_.joint_flags[i] = flags;
   }
   sampleFt();
@@ -179,6 +246,10 @@ void SimJointsController::publish(std::uint32_t sequence, JointSpaceCommand mode
 
 hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
   if (!active_) return hal::HalStatus::kNotActive;
+  if (power_off_ticks_ > 0) {  // the board is off: the command goes nowhere
+    powerOffPeriod();
+    return hal::HalStatus::kOk;
+  }
   // 1. The firmware: torque demands from the latest sample and this command.
   FirmwareCommand fw;
   fw.c_js = command.c_js;
@@ -195,17 +266,24 @@ hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
   const double a = params_.current_time_constant > 0.0
                        ? 1.0 - std::exp(-dt / params_.current_time_constant)
                        : 1.0;
+  const ThermalParams& th = thermal_;
   for (int i = 0; i < kNumJoints; ++i) {
-    const bool faulted = drive_fault_[i] != DriveFault::kNone;
+    const bool faulted = drive_fault_[i] != DriveFault::kNone || over_temperature_[i];
     const double demand = (out_.drives_enabled && !faulted) ? out_.tau_d[i] : 0.0;
     tau_current_[i] += a * (demand - tau_current_[i]);
     tau_applied_[i] =
         std::clamp(tau_current_[i], plant_.jointTorqueLower()[i], plant_.jointTorqueUpper()[i]);
+    // The winding: copper losses of this period's torque plus any extra heat, cooled to the
+    // ambient (explicit Euler: dt = 1 ms is 45 000 times below R C). The drive's thermal
+    // protection trips above the limit and latches until the board reboots.
+    const double copper = tau_applied_[i] / th.motor_constant;
+    temperature_[i] += dt *
+                       (copper * copper + extra_heat_[i] -
+                        (temperature_[i] - th.ambient) / th.thermal_resistance) /
+                       th.heat_capacity;
+    if (temperature_[i] > th.limit) over_temperature_[i] = true;
     const bool brake = out_.brakes_engaged;
-    if (brake != brake_on_[i]) {
-      plant_.setBrake(i, brake, params_.brake_torque[i]);
-      brake_on_[i] = brake;
-    }
+    if (brake != brake_on_[i]) applyBrake(i, brake);
   }
   plant_.setJointTorque(tau_applied_);
 

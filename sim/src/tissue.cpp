@@ -1,5 +1,6 @@
 #include "remedi/sim/tissue.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -57,6 +58,31 @@ double TissueContact::breathing(double t) const {
          (1.0 - std::cos(2.0 * std::numbers::pi * params_.breathing_rate * t));
 }
 
+void TissueContact::shift(double t0, double shift_m) {
+  shift_settled_ += shift_rising_;  // a shift still rising completes at once
+  shift_rising_ = shift_m;
+  shift_t0_ = t0;
+}
+
+void TissueContact::cough(double t0, double amplitude_m, double duration_s) {
+  cough_amplitude_ = amplitude_m;
+  cough_t0_ = t0;
+  cough_duration_ = duration_s;
+}
+
+double TissueContact::motion(double t) const {
+  double z = shift_settled_;
+  if (shift_rising_ != 0.0) {
+    const double s = std::clamp((t - shift_t0_) / kShiftRise, 0.0, 1.0);
+    z += shift_rising_ * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+  }
+  if (cough_amplitude_ > 0.0 && t >= cough_t0_ && t <= cough_t0_ + cough_duration_) {
+    z += 0.5 * cough_amplitude_ *
+         (1.0 - std::cos(2.0 * std::numbers::pi * (t - cough_t0_) / cough_duration_));
+  }
+  return z;
+}
+
 double TissueContact::signedDistance(int region, const Vector3d& p_S0, double t,
                                      Vector3d& normal_S0) const {
   const mjData* d = plant_.data();
@@ -64,7 +90,7 @@ double TissueContact::signedDistance(int region, const Vector3d& p_S0, double t,
   const Vector3d c = Eigen::Map<const Vector3d>(d->geom_xpos + 3 * g);
   const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->geom_xmat + 9 * g);
   Vector3d s = semi_axes_[region];
-  s.z() += breathing(t);
+  s.z() += breathing(t) + motion(t);
   const Vector3d p_local = R.transpose() * (p_S0 - c);
   const Vector3d scaled = p_local.cwiseQuotient(s);
   const double g_value = scaled.norm();
@@ -93,7 +119,7 @@ void TissueContact::beforeStep(Plant& plant) {
   // Breathing: the skin ellipsoids grow along their normal axis (also what renders show).
   for (int r = 0; r < kRegions; ++r) {
     Vector3d size = semi_axes_[r];
-    size.z() += breathing(t);
+    size.z() += breathing(t) + motion(t);
     plant.setEllipsoidSize(geom_[r], size);
   }
   const Vector3d p_tip = Eigen::Map<const Vector3d>(d->site_xpos + 3 * tip_site_);

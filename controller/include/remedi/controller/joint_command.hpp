@@ -40,6 +40,12 @@ inline constexpr std::uint16_t kFaultFollowing = 1u << 8;   ///< |q_sd - q_s| ab
 /// The board refused a command for this joint (position, velocity or step limit): latched,
 /// reported with kFaultDrive (the firmware took the drive off) until features::kClearFaults.
 inline constexpr std::uint16_t kFaultCommand = 1u << 9;
+/// The drive's thermal protection tripped: the winding is above its temperature limit; the
+/// drive takes itself off (issue 15).
+inline constexpr std::uint16_t kFaultOverTemperature = 1u << 10;
+/// The homed angle disagrees with the home switch beyond the firmware's tolerance: the
+/// offset latched at homing is wrong (issue 15).
+inline constexpr std::uint16_t kFaultHoming = 1u << 11;
 inline constexpr std::uint16_t kAnyFault =
     kFaultOverCurrent | kFaultDrive | kFaultEncoder | kFaultFollowing;
 }  // namespace joint_flags
@@ -47,7 +53,11 @@ inline constexpr std::uint16_t kAnyFault =
 /// Digital inputs of the arm (bit flags).
 namespace digital_inputs {
 inline constexpr std::uint32_t kArmSecured = 1u << 0;      ///< arm mechanically locked (parked)
-inline constexpr std::uint32_t kEmergencyButton = 1u << 1; ///< emergency button pressed
+/// Emergency: the button's line is low. The button is a normally-closed contact in a loop
+/// that holds the board's input high; pressing it opens the loop, and so does a cut wire
+/// or an unplugged connector (active-low: a broken line reads "pressed"). The board reports
+/// the decoded input here: 1 = line low = stop.
+inline constexpr std::uint32_t kEmergencyButton = 1u << 1;
 }  // namespace digital_inputs
 
 }  // namespace remedi

@@ -41,6 +41,10 @@ struct JointLoopParams {
   double following_error_limit = 0.05;  ///< |q_sd - q_s| above this is a fault [rad]
   double counts_per_rad = 1.0;          ///< encoder counts per joint radian [1/rad]
   double home_angle = 0.0;              ///< joint angle at the home-switch edge [rad]
+  /// A homed angle on the wrong side of home_angle by more than this, for the home switch's
+  /// state, is a wrong latched offset (joint_flags::kFaultHoming) [rad]; 0 = no check (a
+  /// board configured without home switches' positions).
+  double home_tolerance = 0.0;
 };
 
 struct FirmwareParams {
@@ -58,7 +62,9 @@ struct FirmwareSample {
   /// hardware capture input, so the latch does not depend on the joint's speed).
   std::array<std::int64_t, kNumJoints> edge_counts{};
   /// The emergency button's hardware interlock: drives off and brakes on in this period,
-  /// whatever the PC commands.
+  /// whatever the PC commands. The board's input electronics decode the active-low line
+  /// (digital_inputs::kEmergencyButton): true when the line is low, a pressed button or a
+  /// broken wire.
   bool emergency_stop = false;
 };
 

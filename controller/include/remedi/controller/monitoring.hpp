@@ -32,8 +32,12 @@ enum class FaultCode : std::uint8_t {
   /// The safety stage had to replace a non-finite value of the PC's own command (it held the
   /// joint at its last command instead): a computation upstream went wrong.
   kCommandNotFinite,
+  // Issue 15.
+  kBrakeSlip,        ///< a braked joint moved beyond brake_slip_limit: its brake does not hold
+  kOverTemperature,  ///< a drive's thermal protection tripped (joint_flags::kFaultOverTemperature)
+  kHomingFault,      ///< a homed angle disagrees with its home switch (joint_flags::kFaultHoming)
 };
-inline constexpr int kNumFaultCodes = 17;
+inline constexpr int kNumFaultCodes = 20;
 const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
 
 struct Fault {
@@ -64,6 +68,9 @@ struct MonitoringParams {
   double task_space_error_limit = 0.02;       ///< [m]
   double task_space_orientation_limit = 0.1;  ///< [rad]
   double task_space_error_time = 0.1;         ///< [s]
+  /// A joint whose brake the board reports engaged may not move further than this from
+  /// where it was when the brake engaged [rad] (issue 15).
+  double brake_slip_limit = 0.01;
 };
 
 /// What monitoring looks at in one tick.
@@ -126,6 +133,9 @@ class Monitoring {
   int board_silent_ = 0;
   int master_silent_ = 0;
   int task_space_over_ = 0;  // consecutive ticks with the task-space error over its bound
+  // Brake supervision: the angle of each joint when its brake engaged.
+  Vector7d brake_q_ = Vector7d::Zero();
+  std::uint16_t braked_mask_ = 0;
 };
 
 }  // namespace remedi

@@ -39,7 +39,12 @@ inline constexpr int kXmQ = 65;          ///< xm_qw, _qx, _qy, _qz: the dummy's 
 inline constexpr int kFtRaw = 69;        ///< ftraw_fx .. ftraw_mz: the F/T sample as read [N, N m]
 inline constexpr int kFkQd = 75;         ///< fkqd_x, _y, _z: the tip at q_sd, FK(q_sd) [m], S0
 inline constexpr int kRccsRefused = 78;  ///< RCCS commands refused so far (row 28) [-]
-inline constexpr int kCount = 79;
+/// drive_j1..drive_j7: joint i's drive enabled (0 or 1), as the board's own flags say
+/// (JointsState::joint_flags kEnabled, also while its state is hidden from the PC).
+inline constexpr int kDriveJ = 79;
+/// brake_j1..brake_j7: joint i's brake engaged (0 or 1), likewise (kBrakeEngaged).
+inline constexpr int kBrakeJ = 86;
+inline constexpr int kCount = 93;
 }  // namespace col
 
 struct ColumnInfo {

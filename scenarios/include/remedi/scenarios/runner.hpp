@@ -50,6 +50,10 @@ struct GroundTruth {
   /// them from the state the PC read).
   double drives = std::numeric_limits<double>::quiet_NaN();
   double brakes = std::numeric_limits<double>::quiet_NaN();
+  /// The same per joint: the board's own kEnabled and kBrakeEngaged flags of each joint,
+  /// with `known` false when the log takes them from the state the PC read.
+  bool joints_known = false;
+  std::array<std::uint16_t, kNumJoints> joint_flags{};
 };
 
 /// What a scenario may do to the world besides commanding the board. The defaults of the

@@ -372,19 +372,39 @@ enum class FaultType : std::uint8_t {
   kFtFrozen,
   kFtError,
   kBoardSilent,
+  // Issue 15, section 7.
+  kEstopWireCut,     ///< the emergency button's wire is cut: the active-low line reads pressed
+  kBrakeSlip,        ///< a joint's brake holds almost nothing: the joint sags while braked
+  kPowerLoss,        ///< the board loses power for `outage`, then reboots (unhomed, new state)
+  kFtUnplugged,      ///< the F/T cable is unplugged: the electronics read zeros, no status
+  kMisHoming,        ///< the next homing latches a joint's offset wrong by `offset`
+  kOverTemperature,  ///< extra heat in a joint's motor winding (heat_W): it overheats
+  kBoardLink,        ///< the board's state datagrams are lost (`loss`) and delayed (`delay`)
+  kPatientShift,     ///< the patient shifts: the skin steps by `shift` along its normal
+  kPatientCough,     ///< the patient coughs: the skin rises by `cough` over `pulse`
 };
+inline constexpr FaultType kLastFaultType = FaultType::kPatientCough;
 const char* toString(FaultType f);
 /// Faults of one joint (the event names it).
 inline bool isJointFault(FaultType t) {
   return t == FaultType::kDrive || t == FaultType::kOverCurrent || t == FaultType::kEncoderFrozen ||
-         t == FaultType::kEncoderJump;
+         t == FaultType::kEncoderJump || t == FaultType::kBrakeSlip || t == FaultType::kMisHoming ||
+         t == FaultType::kOverTemperature;
 }
 
 /// A fault injected into the simulated hardware, from this tick on.
 struct FaultEvent {
   FaultType type = FaultType::kDrive;
-  int joint = -1;         ///< 0-based, for the joint faults; -1 otherwise
-  double jump_rad = 0.0;  ///< kEncoderJump [rad]
+  int joint = -1;           ///< 0-based, for the joint faults; -1 otherwise
+  double jump_rad = 0.0;    ///< kEncoderJump [rad]
+  double outage_s = 0.0;    ///< kPowerLoss: how long the board is without power [s]
+  double offset_rad = 0.0;  ///< kMisHoming: the error of the latched offset [rad]
+  double heat_w = 0.0;      ///< kOverTemperature: extra heat in the winding [W]
+  double loss = std::numeric_limits<double>::quiet_NaN();  ///< kBoardLink: fraction lost [-]
+  double delay_s = 0.0;  ///< kBoardLink: latency of every state [s]
+  double shift_m = 0.0;  ///< kPatientShift: the skin's step along its normal [m]
+  double cough_m = 0.0;  ///< kPatientCough: the skin's peak rise [m]
+  double pulse_s = 0.0;  ///< kPatientCough: the cough's length [s]
   /// Every type by its toString() name.
   static std::span<const Named<FaultType>> types();
   template <class A>
@@ -394,8 +414,10 @@ struct FaultEvent {
               .presence = Presence::kRequired,
               .what = "a fault type",
               .doc = "`drive`, `over_current`, `encoder_frozen`, `encoder_jump`, "
-                     "`ft_saturated`, `ft_nan`, `ft_frozen`, `ft_error`, `board_silent` "
-                     "(required)"},
+                     "`ft_saturated`, `ft_nan`, `ft_frozen`, `ft_error`, `board_silent`, "
+                     "`estop_wire_cut`, `brake_slip`, `power_loss`, `ft_unplugged`, "
+                     "`mis_homing`, `over_temperature`, `board_link`, `patient_shift`, "
+                     "`patient_cough` (required)"},
              type, types());
     // The joint of a joint's fault, the jump of encoder_jump; refused with the other types
     // (check() in scenario_timeline.cpp).
@@ -406,7 +428,8 @@ struct FaultEvent {
                      .presence = Presence::kRequired,
                      .missing = joint_missing.c_str(),
                      .doc = "1 … 7: required with drive, over_current, encoder_frozen, "
-                            "encoder_jump, refused with the others"},
+                            "encoder_jump, brake_slip, mis_homing, over_temperature, refused "
+                            "with the others"},
                     joint);
     });
     a.onlyIf(type == FaultType::kEncoderJump, [&] {
@@ -418,6 +441,84 @@ struct FaultEvent {
                   .missing = "the encoder jump (jump_deg or jump_rad)",
                   .doc = "≠ 0, required with encoder_jump and only with it"},
                  jump_rad);
+    });
+    a.onlyIf(type == FaultType::kPowerLoss, [&] {
+      a.time({.name = "outage",
+              .presence = Presence::kRequired,
+              .max = kDay,
+              .min_one_tick = true,
+              .missing = "the power outage's length in s",
+              .doc = "s, required with power_loss and only with it: the board is off that "
+                     "long, then reboots"},
+             outage_s);
+    });
+    a.onlyIf(type == FaultType::kMisHoming, [&] {
+      a.quantity({.name = "offset",
+                  .dim = Dimension::kAngle,
+                  .presence = Presence::kRequired,
+                  .min = -kPi,
+                  .max = kPi,
+                  .missing = "the homing error (offset_deg or offset_rad)",
+                  .doc = "≠ 0, required with mis_homing and only with it: the angle the "
+                         "next latched zero is off by"},
+                 offset_rad);
+    });
+    a.onlyIf(type == FaultType::kOverTemperature, [&] {
+      a.number({.name = "heat_W",
+                .presence = Presence::kRequired,
+                .min = 0.0,
+                .max = 1e5,
+                .open_min = true,
+                .missing = "the extra heat in the winding in W",
+                .doc = "> 0, required with over_temperature and only with it: heat on top of "
+                       "the winding's I²R (a shorted turn, a seized bearing)"},
+               heat_w);
+    });
+    a.onlyIf(type == FaultType::kBoardLink, [&] {
+      a.number({.name = "loss",
+                .presence = Presence::kOptional,
+                .min = 0.0,
+                .max = 1.0,
+                .doc = "0 … 1, with board_link only: the fraction of the board's states lost "
+                       "(evenly spread, deterministic)"},
+               loss);
+      a.time({.name = "delay",
+              .presence = Presence::kOptional,
+              .min = 0.0,
+              .max = 0.05,
+              .doc = "0 … 0.05 s, with board_link only: every state arrives that much later "
+                     "(at least one of loss, delay; both 0 ends the link fault)"},
+             delay_s);
+    });
+    a.onlyIf(type == FaultType::kPatientShift, [&] {
+      a.quantity({.name = "shift",
+                  .dim = Dimension::kLength,
+                  .presence = Presence::kRequired,
+                  .min = -0.05,
+                  .max = 0.05,
+                  .missing = "the patient's shift along the skin normal (shift_m, shift_mm)",
+                  .doc = "≠ 0, within ±0.05 m, required with patient_shift and only with it: "
+                         "the skin steps that far along its normal (up > 0) within 50 ms"},
+                 shift_m);
+    });
+    a.onlyIf(type == FaultType::kPatientCough, [&] {
+      a.quantity({.name = "cough",
+                  .dim = Dimension::kLength,
+                  .presence = Presence::kRequired,
+                  .min = 0.0,
+                  .max = 0.05,
+                  .open_min = true,
+                  .missing = "the cough's rise of the skin (cough_m, cough_mm)",
+                  .doc = "> 0 … 0.05 m, required with patient_cough and only with it: the "
+                         "skin's peak rise (a raised-cosine pulse)"},
+                 cough_m);
+      a.time({.name = "pulse",
+              .presence = Presence::kRequired,
+              .max = 10.0,
+              .min_one_tick = true,
+              .missing = "the cough's length in s",
+              .doc = "s, required with patient_cough and only with it: the pulse's length"},
+             pulse_s);
     });
   }
 };
@@ -521,7 +622,15 @@ inline constexpr std::tuple kEventRegistry{
          "stops driving), an encoder freezes (and reports it) or jumps, the F/T saturates, "
          "delivers NaN, stops delivering (frozen), or reports an error; `board_silent`: the "
          "board stops answering (read() returns no new data and hides its state from the PC "
-         "side) while it still receives the PC's commands and the plant keeps stepping"}},
+         "side) while it still receives the PC's commands and the plant keeps stepping. "
+         "Issue 15: `estop_wire_cut`: the emergency button's active-low line reads pressed; "
+         "`brake_slip`: the joint's brake holds 2 % of its torque; `power_loss`: the board is "
+         "off for `outage` (drives off, spring brakes on, no state), then reboots unhomed; "
+         "`ft_unplugged`: the F/T reads zeros; `mis_homing`: the next homing latch of the "
+         "joint is off by `offset`; `over_temperature`: `heat_W` more in the joint's winding; "
+         "`board_link`: the board's states are lost (`loss`) and delayed (`delay`) from t on; "
+         "`patient_shift`, `patient_cough`: the patient moves beyond breathing "
+         "(docs/decision-maker.md, faults)"}},
     EventRow<LinkEvent>{
         {"link", EventSide::kArmManager, false,
          "the master link goes down in both directions for that long: every message is lost "

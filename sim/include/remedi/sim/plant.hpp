@@ -94,7 +94,9 @@ class Plant {
   /// Engages or releases joint i's brake: while engaged the joint's dry friction becomes
   /// `holding_torque` [N m] and a stiff viscous term (integrated implicitly by MuJoCo)
   /// stops creep; released restores the MJCF's harmonic-gear friction and damping.
-  void setBrake(int joint, bool engaged, double holding_torque);
+  /// `slipping`: a failed brake (issue 15): its holding torque only, without the viscous
+  /// term, so the joint creeps under any load above it.
+  void setBrake(int joint, bool engaged, double holding_torque, bool slipping = false);
 
   double time() const { return data_->time; }               ///< [s]
   double timestep() const { return model_->opt.timestep; }  ///< [s]

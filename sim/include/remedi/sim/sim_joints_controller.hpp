@@ -19,7 +19,18 @@ namespace remedi::sim {
 /// Faults the scenarios can inject into the simulated hardware.
 enum class DriveFault : std::uint8_t { kNone, kOverCurrent, kDriveError };
 enum class EncoderFault : std::uint8_t { kNone, kFrozen, kJump };
-enum class FtFault : std::uint8_t { kNone, kSaturated, kNaN, kFrozen, kError };
+enum class FtFault : std::uint8_t { kNone, kSaturated, kNaN, kFrozen, kError, kUnplugged };
+
+/// First-order thermal model of each joint's motor winding (issue 15): C dT/dt =
+/// (tau / k_m)^2 + P_extra - (T - T_ambient) / R. Engineering estimates
+/// (docs/model-parameters.md), the same for every joint.
+struct ThermalParams {
+  double motor_constant = 8.0;      ///< k_m at the joint, tau / sqrt(P_copper) [N m / sqrt(W)]
+  double heat_capacity = 15.0;      ///< C, winding and stator [J/K]
+  double thermal_resistance = 3.0;  ///< R, winding to ambient [K/W]
+  double ambient = 25.0;            ///< T_ambient, also the start temperature [degC]
+  double limit = 120.0;             ///< the drive's thermal trip [degC]
+};
 
 class SimJointsController : public hal::JointsController {
  public:
@@ -37,6 +48,23 @@ class SimJointsController : public hal::JointsController {
   void injectDriveFault(int joint, DriveFault fault);
   void injectEncoderFault(int joint, EncoderFault fault, double jump_rad = 0.1);
   void injectFtFault(FtFault fault);
+  // Issue 15's faults.
+  /// The emergency button's wire is cut: the active-low line reads "pressed".
+  void cutEstopWire(bool cut = true) { estop_wire_cut_ = cut; }
+  /// The joint's brake holds only `fraction` of its rated torque, without its stiction.
+  void injectBrakeSlip(int joint, double fraction = 0.02);
+  /// The board loses power for `ticks` periods: drives off, the spring brakes on, no
+  /// firmware, no state; then it reboots: unhomed, new encoder zero, its counters from 0.
+  void injectPowerLoss(std::int64_t ticks);
+  /// The board has power (false during a power loss: its state is not sent).
+  bool powered() const { return power_off_ticks_ == 0; }
+  /// The next homing latch of `joint` captures its edge off by `offset_rad`.
+  void injectMisHoming(int joint, double offset_rad);
+  /// Extra heat in the joint's winding from now on [W].
+  void injectHeat(int joint, double watts) { extra_heat_[joint] += watts; }
+  /// The winding temperatures [degC].
+  const std::array<double, kNumJoints>& windingTemperature() const { return temperature_; }
+  const ThermalParams& thermal() const { return thermal_; }
 
   // hal::JointsController
   hal::HalStatus configure() override;
@@ -74,6 +102,17 @@ class SimJointsController : public hal::JointsController {
   hal::JointsState state_;
   Vector7d tau_current_ = Vector7d::Zero();  // drive current-loop state [N m]
   Vector7d tau_applied_ = Vector7d::Zero();
+  // Issue 15.
+  void applyBrake(int joint, bool engaged);
+  void powerOffPeriod();
+  ThermalParams thermal_;
+  std::array<double, kNumJoints> temperature_{};  // [degC]
+  std::array<double, kNumJoints> extra_heat_{};   // [W]
+  std::array<bool, kNumJoints> over_temperature_{};
+  std::array<double, kNumJoints> brake_fraction_{};  // 1 = a sound brake
+  std::array<double, kNumJoints> mis_homing_{};      // [rad]
+  std::int64_t power_off_ticks_ = 0;
+  bool estop_wire_cut_ = false;
   bool configured_ = false, active_ = false, brakes_applied_ = false;
   std::array<bool, kNumJoints> brake_on_{};
   std::uint32_t inputs_ = 0;

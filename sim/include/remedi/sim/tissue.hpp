@@ -59,6 +59,15 @@ class TissueContact : public StepHook {
   const PatientParams& params() const { return params_; }
   /// Breathing displacement of the skin along its normal at time t [m], in [0, amplitude].
   double breathing(double t) const;
+  /// The patient moves beyond breathing (issue 15): from t0 the skin steps by `shift` [m]
+  /// along its normal (up > 0), a quintic rise over kShiftRise; shifts add up.
+  void shift(double t0, double shift_m);
+  /// A cough from t0: the skin rises by up to `amplitude` [m], a raised-cosine pulse of
+  /// `duration` [s]. A new cough replaces one still going on.
+  void cough(double t0, double amplitude_m, double duration_s);
+  /// The skin's displacement along its normal from the patient's own motion at t [m].
+  double motion(double t) const;
+  static constexpr double kShiftRise = 0.05;  ///< [s]
   /// Signed distance from p to region r's skin (negative inside), first order in the
   /// ellipsoid's implicit function, exact on its principal axes; fills the outward normal.
   double signedDistance(int region, const Vector3d& p_S0, double t, Vector3d& normal_S0) const;
@@ -79,6 +88,9 @@ class TissueContact : public StepHook {
   int tip_site_ = -1;
   Vector3d push_S0_ = Vector3d::Zero();
   double last_indentation_ = 0.0;
+  // The patient's motion: shifts done (settled) and the one rising, the cough going on.
+  double shift_settled_ = 0.0, shift_rising_ = 0.0, shift_t0_ = 0.0;
+  double cough_amplitude_ = 0.0, cough_t0_ = 0.0, cough_duration_ = 0.0;
   int last_region_ = -1;
   ContactTruth truth_;
 };
