@@ -30,6 +30,7 @@ constexpr const char* kNames[kNumFaultCodes] = {
     "brake_slip",
     "over_temperature",
     "homing_fault",
+    "command_refused",
 };
 }  // namespace
 
@@ -100,6 +101,9 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
     for (int i = 0; i < kNumJoints; ++i) {
       const std::uint16_t f = (*in.joint_flags)[i];
       if (f & joint_flags::kFaultOverCurrent) return fault(FaultCode::kOverCurrent, i);
+      // A refusal is reported with the drive-fault bit (the board took the drive off):
+      // named for what it is, the PC's command outside the board's limits.
+      if (f & joint_flags::kFaultCommand) return fault(FaultCode::kCommandRefused, i);
       if (f & joint_flags::kFaultDrive) return fault(FaultCode::kDriveFault, i);
       if (f & joint_flags::kFaultEncoder) return fault(FaultCode::kEncoderFault, i);
       if (f & joint_flags::kFaultOverTemperature) return fault(FaultCode::kOverTemperature, i);

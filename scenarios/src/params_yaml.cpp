@@ -10,7 +10,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 /// The firmware's home-switch check of a latched offset (JointLoopParams::home_tolerance):
-/// 0.01 rad, an engineering estimate well above one encoder count (8e-6 rad) and a cam
+/// 0.01 rad, an engineering estimate well above one encoder count (2e-5 rad) and a cam
 /// switch's edge repeatability (assumed ~1e-3 rad) (docs/model-parameters.md) [rad].
 constexpr double kHomeTolerance = 0.01;
 

@@ -147,8 +147,8 @@ TEST_CASE("a brake that slips: the braked joint's sag is detected, every joint o
   REQUIRE(engaged < log.rows());
   const double q_caught = log(engaged, "q2");
   // The first row the sag passes 0.01 rad (monitoring.brake_slip_limit), from q2 alone.
-  const std::size_t over = log.first(
-      engaged, [&](std::size_t r) { return std::abs(log(r, "q2") - q_caught) > 0.01; });
+  const std::size_t over =
+      log.first(engaged, [&](std::size_t r) { return std::abs(log(r, "q2") - q_caught) > 0.01; });
   REQUIRE(over < log.rows());
   const std::size_t d = detection(log, "brake_slip:j2");
   CHECK(d == over);  // detected in the tick the sag shows
@@ -163,9 +163,8 @@ TEST_CASE("a brake that slips: the braked joint's sag is detected, every joint o
     CHECK(std::abs(log(end, q) - log(engaged, q)) < 0.002);
   }
   WARN("brake_slip: engaged t = " << log(engaged, "t") << " s, detected t = " << log(d, "t")
-                                  << " s, joint 2 sagged "
-                                  << std::abs(log(end, "q2") - q_caught) << " rad by t = "
-                                  << log(end, "t") << " s");
+                                  << " s, joint 2 sagged " << std::abs(log(end, "q2") - q_caught)
+                                  << " rad by t = " << log(end, "t") << " s");
 }
 
 TEST_CASE("power loss and reboot: board_silent, the arm stays off after the board comes back",

@@ -299,3 +299,63 @@ TEST_CASE("Encoder jump: the board's tick counter gives the time between the sam
     CHECK(name(move(mon, 0, 1.01 * factor * v7 * 0.001)) == "encoder_jump:j7");
   }
 }
+
+TEST_CASE("Issue 15: the board's new joint flags have their own fault codes") {
+  struct Case {
+    std::uint16_t flag;
+    const char* expected;
+  };
+  for (const Case& c :
+       {Case{joint_flags::kFaultOverTemperature, "over_temperature:j2"},
+        Case{joint_flags::kFaultHoming, "homing_fault:j2"},
+        // a refused command is reported with the drive-fault bit: named as
+        // the refusal (bit 9), not as a drive fault
+        Case{static_cast<std::uint16_t>(joint_flags::kFaultCommand | joint_flags::kFaultDrive),
+             "command_refused:j2"}}) {
+    Rig rig;
+    Monitoring mon(rig.model, rig.params);
+    CHECK_FALSE(mon.check(rig.in).active());
+    rig.flags[1] |= c.flag;
+    CHECK(name(mon.check(rig.in)) == c.expected);
+  }
+}
+
+TEST_CASE("Issue 15: a braked joint that moves beyond brake_slip_limit is brake_slip") {
+  Rig rig;
+  rig.in.tracking = false;  // drives off, brakes on
+  rig.flags.fill(joint_flags::kHomed | joint_flags::kBrakeEngaged);
+  Monitoring mon(rig.model, rig.params);
+  REQUIRE(rig.params.brake_slip_limit == 0.01);
+  CHECK_FALSE(mon.check(rig.in).active());  // the brakes engaged here: q = -0.3
+  // Creeping by less than the limit, a tick at a time below the encoder-jump bound: nothing.
+  for (int k = 0; k < 3; ++k) {
+    rig.q[3] -= 0.003;
+    CHECK_FALSE(mon.check(rig.in).active());
+  }
+  rig.q[3] -= 0.0015;  // 0.0105 from where the brake caught it
+  const Fault& f = mon.check(rig.in);
+  CHECK(name(f) == "brake_slip:j4");
+  CHECK(f.value == Approx(0.0105));
+  CHECK(f.limit == 0.01);
+}
+
+TEST_CASE("Issue 15: a brake released and engaged again starts from its new angle") {
+  Rig rig;
+  rig.in.tracking = false;
+  rig.flags.fill(joint_flags::kHomed | joint_flags::kBrakeEngaged);
+  Monitoring mon(rig.model, rig.params);
+  CHECK_FALSE(mon.check(rig.in).active());
+  rig.flags[1] = joint_flags::kHomed;  // joint 2 released (Relax): it may move
+  for (int k = 0; k < 10; ++k) {
+    rig.q[1] += 0.004;
+    CHECK_FALSE(mon.check(rig.in).active());
+  }
+  rig.flags[1] |= joint_flags::kBrakeEngaged;  // caught again, 0.04 rad further
+  CHECK_FALSE(mon.check(rig.in).active());
+  rig.q[1] += 0.004;
+  CHECK_FALSE(mon.check(rig.in).active());
+  rig.q[1] += 0.004;
+  CHECK_FALSE(mon.check(rig.in).active());  // 0.008 from where it was caught again
+  rig.q[1] += 0.003;
+  CHECK(name(mon.check(rig.in)) == "brake_slip:j2");
+}

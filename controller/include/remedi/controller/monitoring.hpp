@@ -36,8 +36,11 @@ enum class FaultCode : std::uint8_t {
   kBrakeSlip,        ///< a braked joint moved beyond brake_slip_limit: its brake does not hold
   kOverTemperature,  ///< a drive's thermal protection tripped (joint_flags::kFaultOverTemperature)
   kHomingFault,      ///< a homed angle disagrees with its home switch (joint_flags::kFaultHoming)
+  /// The board refused a command for the joint (joint_flags::kFaultCommand, its limits):
+  /// the PC's own command was wrong, not the drive.
+  kCommandRefused,
 };
-inline constexpr int kNumFaultCodes = 20;
+inline constexpr int kNumFaultCodes = 21;
 const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
 
 struct Fault {
