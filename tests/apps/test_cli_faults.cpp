@@ -240,7 +240,7 @@ TEST_CASE("motor over-temperature: the thermal trip within the model's own time 
   WARN("over_temperature: tripped " << after << " s after the heat started");
 }
 
-TEST_CASE("board link loss and latency within the supervision bound hold; total loss trips it",
+TEST_CASE("board link loss and latency within the supervision bound hold, total loss trips it",
           "[cli][faults]") {
   const Log log = run(scenarioPath("faults_board_link.yaml"), "board_link");
   // Half the states lost and every one 5 ms late: Hold Pose, no fault, the arm holds still.
@@ -272,7 +272,7 @@ TEST_CASE("two faults at once: the first in monitoring's order is latched, safe 
   requireSafeFrom(log, d, "drive_fault:j5");
 }
 
-TEST_CASE("a strong cough in contact passes 40 N: Failure; the patient then pushes on a braked arm",
+TEST_CASE("a strong cough in contact passes 40 N: Failure, then the patient pushes on a braked arm",
           "[cli][faults]") {
   const Log log = run(scenarioPath("faults_patient_cough.yaml"), "patient_cough");
   // The first row the processed F/T passes 40 N, from f_x..f_z.

@@ -221,7 +221,10 @@ TEST_CASE("A short run writes the three files and exits 0 or 1 by its expectatio
       "brakes,xm_x,xm_y,xm_z,fm_x,fm_y,fm_z,"
       // issue 12: the dummy's orientation, the raw F/T sample, FK(q_sd), refused commands
       "xm_qw,xm_qx,xm_qy,xm_qz,ftraw_fx,ftraw_fy,ftraw_fz,ftraw_mx,ftraw_my,ftraw_mz,fkqd_x,"
-      "fkqd_y,fkqd_z,rccs_refused,fault";
+      "fkqd_y,fkqd_z,rccs_refused,"
+      // issue 15: every joint's drive and brake
+      "drive_j1,drive_j2,drive_j3,drive_j4,drive_j5,drive_j6,drive_j7,"
+      "brake_j1,brake_j2,brake_j3,brake_j4,brake_j5,brake_j6,brake_j7,fault";
   std::string header = csv.header[0];
   for (std::size_t i = 1; i < csv.header.size(); ++i) header += "," + csv.header[i];
   CHECK(header == expected_header);
