@@ -183,6 +183,7 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb,
       out_.c_js == JointSpaceCommand::kTrack || out_.c_js == JointSpaceCommand::kHoming;
   mi.ft_faults = ft.faults;
   mi.contact_force = out_.h_s.head<3>().norm();
+  mi.tip_moment = out_.h_s.tail<3>().norm();
   mi.master_required = master_coupled_ && dm_.state() == ArmState::kRemoteExamination;
   mi.master_fresh = master_fresh_;
   mi.command_not_finite = non_finite_last_;  // the safety stage's replacements, last tick

@@ -31,6 +31,7 @@ constexpr const char* kNames[kNumFaultCodes] = {
     "over_temperature",
     "homing_fault",
     "command_refused",
+    "ft_implausible",
 };
 }  // namespace
 
@@ -207,6 +208,11 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
     if (in.ft_faults & ft_fault::kSensorStatus) return fault(FaultCode::kFtSensorError);
     if (in.contact_force > params_.contact_force_limit) {
       return fault(FaultCode::kContactForce, -1, in.contact_force, params_.contact_force_limit);
+    }
+    // Plausibility: a contact at the tip makes no moment about the tip; an offset of the
+    // sensor's force channels (a drift) does, with the lever from the sensor to the tip.
+    if (in.tip_moment > params_.tip_moment_limit) {
+      return fault(FaultCode::kFtImplausible, -1, in.tip_moment, params_.tip_moment_limit);
     }
   }
   return Fault{};

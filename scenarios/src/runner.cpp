@@ -167,6 +167,9 @@ class SimPlantSide : public PlantSide {
       case FaultType::kPatientCough:
         tissue_.cough(board_.plant().time(), f.cough_m, f.pulse_s);
         break;
+      case FaultType::kFtDrift:
+        board_.injectFtDrift(f.drift_rate);
+        break;
     }
   }
   void groundTruth(GroundTruth& out) const override {

@@ -65,6 +65,8 @@ const char* toString(FaultType f) {
       return "patient_shift";
     case FaultType::kPatientCough:
       return "patient_cough";
+    case FaultType::kFtDrift:
+      return "ft_drift";
   }
   return "?";
 }

@@ -332,6 +332,7 @@ void check(FaultEvent& e, const EventContext& c) {
       {"heat_W", false, FaultType::kOverTemperature}, {"loss", false, FaultType::kBoardLink},
       {"delay", false, FaultType::kBoardLink},        {"shift", true, FaultType::kPatientShift},
       {"cough", true, FaultType::kPatientCough},      {"pulse", false, FaultType::kPatientCough},
+      {"rate_N_s", false, FaultType::kFtDrift},
   };
   for (const Owned& o : kOwned) {
     if (e.type == o.owner || !r.has(o.key)) continue;

@@ -43,6 +43,8 @@ void SimJointsController::reset(const Vector7d& q, bool homed) {
   mis_homing_.fill(0.0);
   power_off_ticks_ = 0;
   estop_wire_cut_ = false;
+  ft_drift_rate_ = 0.0;
+  ft_drift_ = 0.0;
   // The encoder counter of each joint powers up at an arbitrary count: the joint's angle
   // is unknown to the board until homing (seeded, so runs are repeatable).
   std::uniform_int_distribution<std::int64_t> powerup(-200000, 200000);
@@ -200,6 +202,10 @@ void SimJointsController::sampleFt() {
         ideal.force_ft[k] + params_.ft_bias[k] + params_.ft_noise_force * unit_normal_(rng_);
     ft.wrench_ft[k + 3] =
         ideal.torque_ft[k] + params_.ft_bias[k + 3] + params_.ft_noise_torque * unit_normal_(rng_);
+  }
+  if (ft_drift_rate_ != 0.0) {
+    ft_drift_ += ft_drift_rate_ * plant_.timestep();
+    for (int k = 0; k < 3; ++k) ft.wrench_ft[k] += ft_drift_;
   }
   for (int k = 0; k < 6; ++k) {
     const double range = k < 3 ? params_.ft_range_force : params_.ft_range_torque;

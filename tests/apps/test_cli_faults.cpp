@@ -206,6 +206,26 @@ TEST_CASE("an unplugged F/T cable (zeros, no status) is caught as a frozen signa
   requireSafeFrom(log, d, "ft_frozen");
 }
 
+TEST_CASE("a drifting F/T is caught by the moment at the tip, long before 40 N", "[cli][faults]") {
+  const Log log = run(scenarioPath("faults_ft_drift.yaml"), "ft_drift");
+  // The first row whose processed moment at the tip passes 1 N m (tip_moment_limit),
+  // from m_x..m_z.
+  const std::size_t over = log.first(0, [&](std::size_t r) {
+    const double x = log(r, "m_x"), y = log(r, "m_y"), z = log(r, "m_z");
+    return std::sqrt(x * x + y * y + z * z) > 1.0;
+  });
+  REQUIRE(over < log.rows());
+  const std::size_t d = detection(log, "ft_implausible");
+  CHECK(d == over);
+  requireNoFaultBefore(log, d);
+  requireSafeFrom(log, d, "ft_implausible");
+  // Nothing touched the probe (ground truth), and the apparent force was far below 40 N.
+  for (std::size_t r = 0; r <= d; ++r) REQUIRE(log.norm3(r, "fc") == 0.0);
+  CHECK(log.norm3(d, "f") < 15.0);
+  WARN("ft_drift: ft_implausible at t = " << log(d, "t")
+                                          << " s, apparent |f| = " << log.norm3(d, "f") << " N");
+}
+
 TEST_CASE("mis-homing: the home switch disagrees with the latched zero at the latch",
           "[cli][faults]") {
   const Log log = run(scenarioPath("faults_mis_homing.yaml"), "mis_homing");
@@ -341,6 +361,8 @@ TEST_CASE("the new fault types' keys are checked with file:line errors", "[cli][
   refused("link_nothing", "{t: 0, event: fault, type: board_link}", "at least one of loss, delay");
   refused("loss_range", "{t: 0, event: fault, type: board_link, loss: 2}", "loss");
   refused("no_pulse", "{t: 0, event: fault, type: patient_cough, cough_mm: 10}", "pulse");
+  refused("drift_elsewhere", "{t: 0, event: fault, type: ft_nan, rate_N_s: 1}",
+          "rate_N_s only with type: ft_drift");
   refused("heat_zero", "{t: 0, event: fault, type: over_temperature, joint: 2, heat_W: 0}",
           "heat_W");
 }

@@ -359,3 +359,16 @@ TEST_CASE("Issue 15: a brake released and engaged again starts from its new angl
   rig.q[1] += 0.003;
   CHECK(name(mon.check(rig.in)) == "brake_slip:j2");
 }
+
+TEST_CASE("Issue 15: a moment at the tip that no tip contact makes is ft_implausible") {
+  Rig rig;
+  Monitoring mon(rig.model, rig.params);
+  REQUIRE(rig.params.tip_moment_limit == 1.0);
+  rig.in.tip_moment = 0.99;
+  CHECK_FALSE(mon.check(rig.in).active());
+  rig.in.drives_active = false;  // like the contact force: not with drives off
+  rig.in.tip_moment = 1.5;
+  CHECK_FALSE(mon.check(rig.in).active());
+  rig.in.drives_active = true;
+  CHECK(name(mon.check(rig.in)) == "ft_implausible");
+}

@@ -39,8 +39,11 @@ enum class FaultCode : std::uint8_t {
   /// The board refused a command for the joint (joint_flags::kFaultCommand, its limits):
   /// the PC's own command was wrong, not the drive.
   kCommandRefused,
+  /// The F/T's wrench at the probe tip has a moment no contact at the tip can make: the
+  /// sensor's offset drifts (or the tool model is wrong).
+  kFtImplausible,
 };
-inline constexpr int kNumFaultCodes = 21;
+inline constexpr int kNumFaultCodes = 22;
 const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
 
 struct Fault {
@@ -74,6 +77,9 @@ struct MonitoringParams {
   /// A joint whose brake the board reports engaged may not move further than this from
   /// where it was when the brake engaged [rad] (issue 15).
   double brake_slip_limit = 0.01;
+  /// The probe touches the patient only at its tip, so the processed wrench moved to the tip
+  /// has (almost) no moment there; |mu_s| above this is ft_implausible [N m] (issue 15).
+  double tip_moment_limit = 1.0;
 };
 
 /// What monitoring looks at in one tick.
@@ -91,6 +97,7 @@ struct MonitoringInputs {
   bool drives_active = true;
   std::uint8_t ft_faults = 0;    ///< ft_fault:: bits from the F/T processing
   double contact_force = 0.0;    ///< |f_s| [N]
+  double tip_moment = 0.0;       ///< |mu_s|, the processed moment at the tip [N m]
   bool master_required = false;  ///< teleoperation coupled: the master link matters
   bool master_fresh = true;      ///< a master message arrived this tick
   /// A task-space mode ran last tick (Remote Examination, Hand Lead) with drives tracking:

@@ -382,8 +382,9 @@ enum class FaultType : std::uint8_t {
   kBoardLink,        ///< the board's state datagrams are lost (`loss`) and delayed (`delay`)
   kPatientShift,     ///< the patient shifts: the skin steps by `shift` along its normal
   kPatientCough,     ///< the patient coughs: the skin rises by `cough` over `pulse`
+  kFtDrift,          ///< the F/T's force offsets grow at `rate_N_s`
 };
-inline constexpr FaultType kLastFaultType = FaultType::kPatientCough;
+inline constexpr FaultType kLastFaultType = FaultType::kFtDrift;
 const char* toString(FaultType f);
 /// Faults of one joint (the event names it).
 inline bool isJointFault(FaultType t) {
@@ -401,10 +402,11 @@ struct FaultEvent {
   double offset_rad = 0.0;  ///< kMisHoming: the error of the latched offset [rad]
   double heat_w = 0.0;      ///< kOverTemperature: extra heat in the winding [W]
   double loss = std::numeric_limits<double>::quiet_NaN();  ///< kBoardLink: fraction lost [-]
-  double delay_s = 0.0;  ///< kBoardLink: latency of every state [s]
-  double shift_m = 0.0;  ///< kPatientShift: the skin's step along its normal [m]
-  double cough_m = 0.0;  ///< kPatientCough: the skin's peak rise [m]
-  double pulse_s = 0.0;  ///< kPatientCough: the cough's length [s]
+  double delay_s = 0.0;     ///< kBoardLink: latency of every state [s]
+  double shift_m = 0.0;     ///< kPatientShift: the skin's step along its normal [m]
+  double cough_m = 0.0;     ///< kPatientCough: the skin's peak rise [m]
+  double pulse_s = 0.0;     ///< kPatientCough: the cough's length [s]
+  double drift_rate = 0.0;  ///< kFtDrift: growth of each force channel's offset [N/s]
   /// Every type by its toString() name.
   static std::span<const Named<FaultType>> types();
   template <class A>
@@ -417,7 +419,7 @@ struct FaultEvent {
                      "`ft_saturated`, `ft_nan`, `ft_frozen`, `ft_error`, `board_silent`, "
                      "`estop_wire_cut`, `brake_slip`, `power_loss`, `ft_unplugged`, "
                      "`mis_homing`, `over_temperature`, `board_link`, `patient_shift`, "
-                     "`patient_cough` (required)"},
+                     "`patient_cough`, `ft_drift` (required)"},
              type, types());
     // The joint of a joint's fault, the jump of encoder_jump; refused with the other types
     // (check() in scenario_timeline.cpp).
@@ -519,6 +521,17 @@ struct FaultEvent {
               .missing = "the cough's length in s",
               .doc = "s, required with patient_cough and only with it: the pulse's length"},
              pulse_s);
+    });
+    a.onlyIf(type == FaultType::kFtDrift, [&] {
+      a.number({.name = "rate_N_s",
+                .presence = Presence::kRequired,
+                .min = 0.0,
+                .max = 100.0,
+                .open_min = true,
+                .missing = "the drift rate in N/s",
+                .doc = "> 0 … 100, required with ft_drift and only with it: each force "
+                       "channel's offset grows that fast"},
+               drift_rate);
     });
   }
 };
@@ -629,7 +642,8 @@ inline constexpr std::tuple kEventRegistry{
          "`ft_unplugged`: the F/T reads zeros; `mis_homing`: the next homing latch of the "
          "joint is off by `offset`; `over_temperature`: `heat_W` more in the joint's winding; "
          "`board_link`: the board's states are lost (`loss`) and delayed (`delay`) from t on; "
-         "`patient_shift`, `patient_cough`: the patient moves beyond breathing "
+         "`patient_shift`, `patient_cough`: the patient moves beyond breathing; `ft_drift`: the "
+         "F/T's force offsets grow at `rate_N_s` "
          "(docs/decision-maker.md, faults)"}},
     EventRow<LinkEvent>{
         {"link", EventSide::kArmManager, false,

@@ -60,6 +60,9 @@ class SimJointsController : public hal::JointsController {
   bool powered() const { return power_off_ticks_ == 0; }
   /// The next homing latch of `joint` captures its edge off by `offset_rad`.
   void injectMisHoming(int joint, double offset_rad);
+  /// The F/T's force channels drift: each offset grows by `rate` [N/s] from now on (a
+  /// strain-gauge bridge warming up), on top of the other faults.
+  void injectFtDrift(double rate_N_s) { ft_drift_rate_ = rate_N_s; }
   /// Extra heat in the joint's winding from now on [W].
   void injectHeat(int joint, double watts) { extra_heat_[joint] += watts; }
   /// The winding temperatures [degC].
@@ -112,6 +115,8 @@ class SimJointsController : public hal::JointsController {
   std::array<double, kNumJoints> brake_fraction_{};  // 1 = a sound brake
   std::array<double, kNumJoints> mis_homing_{};      // [rad]
   std::int64_t power_off_ticks_ = 0;
+  double ft_drift_rate_ = 0.0;  // [N/s]
+  double ft_drift_ = 0.0;       // [N]
   bool estop_wire_cut_ = false;
   bool configured_ = false, active_ = false, brakes_applied_ = false;
   std::array<bool, kNumJoints> brake_on_{};
