@@ -27,6 +27,11 @@ constexpr const char* kNames[kNumFaultCodes] = {
     "master_silent",
     "task_space_error",
     "command_not_finite",
+    "brake_slip",
+    "over_temperature",
+    "homing_fault",
+    "command_refused",
+    "ft_implausible",
 };
 }  // namespace
 
@@ -53,6 +58,7 @@ void Monitoring::reset() {
   board_silent_ = 0;
   master_silent_ = 0;
   task_space_over_ = 0;
+  braked_mask_ = 0;
 }
 
 const Fault& Monitoring::check(const MonitoringInputs& in) {
@@ -96,8 +102,13 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
     for (int i = 0; i < kNumJoints; ++i) {
       const std::uint16_t f = (*in.joint_flags)[i];
       if (f & joint_flags::kFaultOverCurrent) return fault(FaultCode::kOverCurrent, i);
+      // A refusal is reported with the drive-fault bit (the board took the drive off):
+      // named for what it is, the PC's command outside the board's limits.
+      if (f & joint_flags::kFaultCommand) return fault(FaultCode::kCommandRefused, i);
       if (f & joint_flags::kFaultDrive) return fault(FaultCode::kDriveFault, i);
       if (f & joint_flags::kFaultEncoder) return fault(FaultCode::kEncoderFault, i);
+      if (f & joint_flags::kFaultOverTemperature) return fault(FaultCode::kOverTemperature, i);
+      if (f & joint_flags::kFaultHoming) return fault(FaultCode::kHomingFault, i);
     }
   }
   if (in.q_s && in.board_fresh) {
@@ -143,6 +154,27 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
         }
       }
     }
+    // Brakes: a joint the board reports braked must stay where its brake caught it. A joint
+    // that creeps away is held by nothing but its failed brake (and, in Failure, by
+    // nothing at all: docs/decision-maker.md, brake_slip).
+    if (in.joint_flags) {
+      for (int i = 0; i < kNumJoints; ++i) {
+        const std::uint16_t bit = static_cast<std::uint16_t>(1u << i);
+        if (!((*in.joint_flags)[i] & joint_flags::kBrakeEngaged)) {
+          braked_mask_ &= static_cast<std::uint16_t>(~bit);
+          continue;
+        }
+        if (!(braked_mask_ & bit)) {
+          braked_mask_ |= bit;
+          brake_q_[i] = q[i];
+          continue;
+        }
+        const double moved = std::abs(q[i] - brake_q_[i]);
+        if (moved > params_.brake_slip_limit) {
+          return fault(FaultCode::kBrakeSlip, i, moved, params_.brake_slip_limit);
+        }
+      }
+    }
     if (in.tracking && in.q_sd) {
       for (int i = 0; i < kNumJoints; ++i) {
         const double e = std::abs((*in.q_sd)[i] - q[i]);
@@ -176,6 +208,11 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
     if (in.ft_faults & ft_fault::kSensorStatus) return fault(FaultCode::kFtSensorError);
     if (in.contact_force > params_.contact_force_limit) {
       return fault(FaultCode::kContactForce, -1, in.contact_force, params_.contact_force_limit);
+    }
+    // Plausibility: a contact at the tip makes no moment about the tip; an offset of the
+    // sensor's force channels (a drift) does, with the lever from the sensor to the tip.
+    if (in.tip_moment > params_.tip_moment_limit) {
+      return fault(FaultCode::kFtImplausible, -1, in.tip_moment, params_.tip_moment_limit);
     }
   }
   return Fault{};

@@ -32,8 +32,18 @@ enum class FaultCode : std::uint8_t {
   /// The safety stage had to replace a non-finite value of the PC's own command (it held the
   /// joint at its last command instead): a computation upstream went wrong.
   kCommandNotFinite,
+  // Issue 15.
+  kBrakeSlip,        ///< a braked joint moved beyond brake_slip_limit: its brake does not hold
+  kOverTemperature,  ///< a drive's thermal protection tripped (joint_flags::kFaultOverTemperature)
+  kHomingFault,      ///< a homed angle disagrees with its home switch (joint_flags::kFaultHoming)
+  /// The board refused a command for the joint (joint_flags::kFaultCommand, its limits):
+  /// the PC's own command was wrong, not the drive.
+  kCommandRefused,
+  /// The F/T's wrench at the probe tip has a moment no contact at the tip can make: the
+  /// sensor's offset drifts (or the tool model is wrong).
+  kFtImplausible,
 };
-inline constexpr int kNumFaultCodes = 17;
+inline constexpr int kNumFaultCodes = 22;
 const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
 
 struct Fault {
@@ -64,6 +74,12 @@ struct MonitoringParams {
   double task_space_error_limit = 0.02;       ///< [m]
   double task_space_orientation_limit = 0.1;  ///< [rad]
   double task_space_error_time = 0.1;         ///< [s]
+  /// A joint whose brake the board reports engaged may not move further than this from
+  /// where it was when the brake engaged [rad] (issue 15).
+  double brake_slip_limit = 0.01;
+  /// The probe touches the patient only at its tip, so the processed wrench moved to the tip
+  /// has (almost) no moment there; |mu_s| above this is ft_implausible [N m] (issue 15).
+  double tip_moment_limit = 1.0;
 };
 
 /// What monitoring looks at in one tick.
@@ -81,6 +97,7 @@ struct MonitoringInputs {
   bool drives_active = true;
   std::uint8_t ft_faults = 0;    ///< ft_fault:: bits from the F/T processing
   double contact_force = 0.0;    ///< |f_s| [N]
+  double tip_moment = 0.0;       ///< |mu_s|, the processed moment at the tip [N m]
   bool master_required = false;  ///< teleoperation coupled: the master link matters
   bool master_fresh = true;      ///< a master message arrived this tick
   /// A task-space mode ran last tick (Remote Examination, Hand Lead) with drives tracking:
@@ -126,6 +143,9 @@ class Monitoring {
   int board_silent_ = 0;
   int master_silent_ = 0;
   int task_space_over_ = 0;  // consecutive ticks with the task-space error over its bound
+  // Brake supervision: the angle of each joint when its brake engaged.
+  Vector7d brake_q_ = Vector7d::Zero();
+  std::uint16_t braked_mask_ = 0;
 };
 
 }  // namespace remedi
