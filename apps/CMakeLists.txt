@@ -6,3 +6,4 @@ target_compile_definitions(remedi PRIVATE
   REMEDI_VERSION="${PROJECT_VERSION}"
   REMEDI_DEFAULT_ROOT="${REMEDI_SOURCE_DIR}")
 set_target_properties(remedi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(remedi PRIVATE PkgConfig::SODIUM)  # remedi keygen: randombytes_buf

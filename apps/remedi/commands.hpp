@@ -36,5 +36,7 @@ void parseSize(const std::string& text, int& width, int& height);
 std::uint64_t parseSeed(const std::string& text);
 /// `remedi emulate`: the simulated board over the UDP protocol.
 void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi keygen`: a fresh pre-shared key file (mode 600) for the master link's --key.
+void addKeygenCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 
 }  // namespace remedi::app

@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   addEmulateCommand(app, global, selected);
   addSnapshotCommand(app, global, selected);
   addReportCommand(app, global, selected);
+  addKeygenCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);
