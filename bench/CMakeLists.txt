@@ -5,3 +5,4 @@ add_executable(remedi_bench bench_kinematics.cpp bench_plant.cpp bench_render.cp
 target_link_libraries(remedi_bench PRIVATE remedi::scenario_run remedi::sim remedi::controller
   benchmark::benchmark_main remedi_warnings)
 target_compile_definitions(remedi_bench PRIVATE REMEDI_BENCH_ROOT="${REMEDI_SOURCE_DIR}")
+target_sources(remedi_bench PRIVATE bench_master_link.cpp)  # issue 17: the master link
