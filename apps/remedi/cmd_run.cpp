@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "remedi/controller/tick.hpp"
 #include "remedi/hal/link_key.hpp"
+#include "remedi/hal/master_link.hpp"
 #include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_joints_controller.hpp"
 #include "remedi/hal/udp_socket.hpp"
@@ -52,6 +53,8 @@ struct RunCliOptions {
   std::string camera = "overview";
   std::string size = "1280x720";
   int fps = 30;
+  std::string master_listen;  // --master-listen udp://HOST:PORT (issue 17)
+  std::string key;            // --key FILE: the master link's pre-shared key
 };
 
 std::atomic<bool> g_stop{false};
@@ -216,12 +219,29 @@ void report(const scenarios::Scenario& sc, const scenarios::RunResult& r, const 
   }
   for (const std::string& e : r.output_errors) std::cerr << "remedi: output lost: " << e << "\n";
   if (quiet) return;
-  char head[256];
+  char head[512];
   std::snprintf(head, sizeof head,
                 "%s: %s (%d/%zu expectations), %.3f s simulated in %.3f s (%.1fx real time)",
                 sc.name.c_str(), r.passed ? "passed" : "FAILED", passed, r.expectations.size(),
                 r.sim_time_s, r.wall_time_s, r.realtime_factor);
   std::cout << head << "\noutputs in " << dir << "\n";
+  if (r.has_master_link) {
+    const hal::mlink::Stats& s = r.master_link.stats;
+    std::snprintf(head, sizeof head,
+                  "master link: %llu received, %llu accepted, rejected %llu auth %llu replay %llu "
+                  "malformed %llu foreign, %llu lost, %llu late, rtt p50 %.2f ms, p99 %.2f ms, "
+                  "max %.2f ms",
+                  static_cast<unsigned long long>(s.received),
+                  static_cast<unsigned long long>(s.accepted),
+                  static_cast<unsigned long long>(s.rejected.auth),
+                  static_cast<unsigned long long>(s.rejected.replay),
+                  static_cast<unsigned long long>(s.rejected.malformed),
+                  static_cast<unsigned long long>(s.rejected.foreign),
+                  static_cast<unsigned long long>(r.master_link.lost),
+                  static_cast<unsigned long long>(s.late), 1e3 * s.rtt.percentileSeconds(0.5),
+                  1e3 * s.rtt.percentileSeconds(0.99), 1e3 * s.rtt.maxSeconds());
+    std::cout << head << "\n";
+  }
   if (r.has_link) {
     std::snprintf(head, sizeof head,
                   "link: %llu sent, %llu accepted, %llu lost, %llu late, rtt p50 %.0f us, p99 "
@@ -284,9 +304,29 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
   cmd->add_option("--fps", opt->fps, "video frame rate [1/s]")
       ->capture_default_str()
       ->check(CLI::Range(1, 120));
+  cmd->add_option("--master-listen", opt->master_listen,
+                  "take the master samples from the doctor's station over the network "
+                  "(`remedi master ... --connect`): udp://HOST:PORT; needs --realtime and --key "
+                  "(docs/master-link-protocol.md)");
+  cmd->add_option("--key", opt->key,
+                  "with --master-listen: the master link's pre-shared key file (remedi keygen)");
   addNoReportFlag(*cmd);
   cmd->callback([&global, &selected, opt] {
     selected = [&global, opt]() -> int {
+      if (!opt->master_listen.empty() && !opt->realtime) {
+        throw scenarios::InputError(
+            "--master-listen: expected --realtime (a run with the doctor on the network cannot "
+            "be faster than the wall clock), got a run as fast as it goes");
+      }
+      if (!opt->master_listen.empty() && opt->key.empty()) {
+        throw scenarios::InputError(
+            "--master-listen: expected --key FILE (the master link's pre-shared key, made by "
+            "`remedi keygen --out FILE`), got none");
+      }
+      if (opt->master_listen.empty() && !opt->key.empty()) {
+        throw scenarios::InputError(
+            "--key: expected --master-listen udp://HOST:PORT (the master link), got none");
+      }
       hal::UdpJointsControllerConfig udp;
       if (!opt->hal.empty()) {
         std::string error;
@@ -337,6 +377,31 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
 
       scenarios::RunOptions run;
       run.out_dir = dir;
+      // The doctor's station over the network (issue 17): the link is up before the loop.
+      std::unique_ptr<hal::mlink::MasterLinkArm> master_link;
+      if (!opt->master_listen.empty()) {
+        if (!sc.master.enabled) {
+          throw scenarios::InputError("--master-listen: expected a scenario with a master: "
+                                      "section, got " + opt->scenario + " without one");
+        }
+        hal::mlink::ArmConfig link;
+        std::string error;
+        if (!hal::mlink::parseUdpUrl(opt->master_listen, "--master-listen", link.listen, error,
+                                     true)) {
+          throw scenarios::InputError(error);
+        }
+        if (!hal::loadLinkKey(opt->key, link.key, error)) {
+          throw scenarios::InputError("--key " + error);
+        }
+        link.mode = sc.master.channel.mode;
+        master_link = std::make_unique<hal::mlink::MasterLinkArm>();
+        if (!master_link->open(link, error)) {
+          throw scenarios::InputError("--master-listen " + opt->master_listen + ": " + error);
+        }
+        std::cerr << "remedi run: master link listening on port "
+                  << master_link->localAddress().port << "\n";
+        run.master_link = master_link.get();
+      }
       if (!opt->video.empty()) {
         if (!opt->hal.empty()) {
           throw scenarios::InputError("--video: expected the simulated arm, got --hal " + opt->hal +
@@ -383,6 +448,7 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
                                       std::string(board.lastError()));
         }
       }
+      if (master_link) master_link->close();  // a bye: the station ends too
       signals.reset();
       bar->clear();
       report(sc, r, dir, opt->quiet);

@@ -38,5 +38,7 @@ std::uint64_t parseSeed(const std::string& text);
 void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 /// `remedi keygen`: a fresh pre-shared key file (mode 600) for the master link's --key.
 void addKeygenCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi master`: the doctor's station over the master link (issue 17).
+void addMasterCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 
 }  // namespace remedi::app

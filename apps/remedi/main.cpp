@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   addSnapshotCommand(app, global, selected);
   addReportCommand(app, global, selected);
   addKeygenCommand(app, global, selected);
+  addMasterCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);

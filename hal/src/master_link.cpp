@@ -516,6 +516,10 @@ std::span<const SlaveMessage> MasterLinkStation::poll() {
       continue;
     }
     if (h.type == Type::kWelcome) {
+      if (sessionUp() && h.session == session_ && getU64(p.data()) == station_id_) {
+        ++stats_.ignored;  // the same welcome again: the arm answered a repeated hello
+        continue;
+      }
       if (getU64(p.data()) != station_id_ || sessionUp() || ended_ || h.seq != 1 ||
           h.session == 0) {
         ++stats_.rejected.replay;  // another station's, a repeat, or after the end

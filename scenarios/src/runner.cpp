@@ -205,7 +205,7 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
     }
   }
   driver_.start(sc_);
-  if (sc_.pc_side == PcSide::kArmManager) arm_ = std::make_unique<ArmDriver>(sc_);
+  if (sc_.pc_side == PcSide::kArmManager) arm_ = std::make_unique<ArmDriver>(sc_, options_.master_link);
   // At most one refusal per rccs event: the list never grows inside the tick.
   std::size_t rccs_events = 0;
   for (const TimedEvent& e : sc_.timeline)
@@ -482,6 +482,12 @@ RunResult ScenarioRun::finish() {
     teleop_metrics_.finish(*teleop);
     r.has_teleop = true;
     r.teleop = teleop_metrics_;
+  }
+  if (options_.master_link) {
+    r.has_master_link = true;
+    r.master_link.stats = options_.master_link->stats();
+    r.master_link.lost = options_.master_link->lostSoFar();
+    if (arm_ && arm_->teleop()) r.master_link.watchdog_trips = arm_->teleop()->watchdogTrips();
   }
   if (options_.link_stats) {
     r.has_link = true;

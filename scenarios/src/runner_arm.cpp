@@ -16,11 +16,14 @@ void setIfGiven(double value, double& target) {
 
 }  // namespace
 
-ArmDriver::ArmDriver(const Scenario& sc)
+ArmDriver::ArmDriver(const Scenario& sc) : ArmDriver(sc, nullptr) {}
+
+ArmDriver::ArmDriver(const Scenario& sc, hal::mlink::MasterLinkArm* remote)
     : sc_(sc), arm_(*sc.model, sc.controller), admittance_(sc.controller.admittance) {
   arm_.setFeatures(features_);
   if (sc.master.enabled) {
-    teleop_ = std::make_unique<TeleopDriver>(sc.master);     // the doctor's side and the network
+    // The doctor's side and the network: simulated, or a station over the master link.
+    teleop_ = std::make_unique<TeleopDriver>(sc.master, remote);
     arm_.enableTeleoperation(teleopSlaveParams(sc.master));  // the PC's
   }
 }

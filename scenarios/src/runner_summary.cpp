@@ -226,6 +226,7 @@ nlohmann::json summaryObject(const Scenario& sc, const RunResult& r) {
     if (r.lockstep_broken) out["hal_lockstep_error"] = r.lockstep_error;
   }
   if (r.has_teleop) out["teleop"] = teleopJson(sc, r.teleop);
+  if (r.has_master_link) out["master_link"] = nlohmann::json::parse(masterLinkJson(r.master_link));
   if (r.has_rccs) out["rccs"] = rccsJson(r);
   if (r.has_realtime) out["realtime"] = realtimeJson(r);
   return out;
@@ -245,6 +246,33 @@ const char* toString(Divergence d) {
       return "plant_reset";
   }
   return "";
+}
+
+std::string masterLinkJson(const MasterLinkFigures& f) {
+  const hal::mlink::Stats& s = f.stats;
+  const nlohmann::json j = {
+      {"received", s.received},
+      {"accepted", s.accepted},
+      {"rejected",
+       {{"auth", s.rejected.auth},
+        {"replay", s.rejected.replay},
+        {"malformed", s.rejected.malformed},
+        {"foreign", s.rejected.foreign}}},
+      {"ignored", s.ignored},
+      {"lost", f.lost},
+      {"late", s.late},
+      {"sent", s.sent},
+      {"send_failures", s.send_failures},
+      {"sessions", s.sessions},
+      {"notices", s.notices},
+      {"rtt_ms",
+       {{"count", s.rtt.count()},
+        {"p50", 1e3 * s.rtt.percentileSeconds(0.5)},
+        {"p99", 1e3 * s.rtt.percentileSeconds(0.99)},
+        {"max", 1e3 * s.rtt.maxSeconds()}}},
+      {"watchdog_trips", f.watchdog_trips},
+  };
+  return j.dump();
 }
 
 std::string summaryJson(const Scenario& sc, const RunResult& r) {

@@ -38,8 +38,10 @@ void TeleopMetrics::finish(const TeleopDriver& teleop) {
   backward = teleop.network().backwardStats();
 }
 
-TeleopDriver::TeleopDriver(const MasterSpec& spec)
-    : spec_(spec), network_(spec.channel), feedback_(spec.feedback) {
+TeleopDriver::TeleopDriver(const MasterSpec& spec) : TeleopDriver(spec, nullptr) {}
+
+TeleopDriver::TeleopDriver(const MasterSpec& spec, hal::mlink::MasterLinkArm* remote)
+    : spec_(spec), network_(spec.channel), feedback_(spec.feedback), remote_(remote) {
   hand_ = std::make_unique<sim::ScriptedHand>(spec.keyframes, sim::HandInterpolation::kQuintic);
   if (spec.regulate_force) {
     regulated_ = std::make_unique<sim::ForceRegulatingHand>(*hand_, spec.regulation);
@@ -47,6 +49,18 @@ TeleopDriver::TeleopDriver(const MasterSpec& spec)
 }
 
 std::span<const MasterMessage> TeleopDriver::toArm(double t) {
+  if (remote_) {  // the doctor's station over the network: what the link accepted
+    const std::span<const MasterMessage> arrived = remote_->poll(t);
+    if (t < outage_until_) return {};  // a `link` event: every message lost
+    for (const MasterMessage& m : arrived) {
+      if (m.seq < newest_seq_) continue;
+      newest_seq_ = m.seq;
+      tick_.pedal = m.pedal;
+      tick_.x_m = m.x_m;
+      tick_.phi_m = m.phi_m;
+    }
+    return arrived;
+  }
   // docs/teleoperation.md, "One tick, in order".
   network_.setLinkDown(t < outage_until_);
   const MasterSample& m =
@@ -62,7 +76,12 @@ std::span<const MasterMessage> TeleopDriver::toArm(double t) {
 
 const TeleopTick& TeleopDriver::fromArm(double t, const TeleopSlave& pc) {
   pc_ = &pc;
-  network_.fromSlave(t, pc.reply());
+  if (remote_) {
+    if (t >= outage_until_) remote_->send(pc.reply());
+    tick_.f_feedback_M0 = pc.reply().f_s;
+  } else {
+    network_.fromSlave(t, pc.reply());
+  }
   tick_.coupled = pc.outputs().coupled;
   tick_.master_fresh = pc.outputs().fresh;
   return tick_;
@@ -72,6 +91,9 @@ const ArmOutputs& TeleopDriver::step(double t, const ArmFeedback& fb, ArmControl
   const std::span<const MasterMessage> arrived = toArm(t);
   const ArmOutputs& out = arm.step(t, fb, arrived);
   if (const TeleopSlave* pc = arm.teleop()) fromArm(t, *pc);
+  const bool silent = out.fault.code == FaultCode::kMasterSilent;
+  if (silent && !master_silent_) ++watchdog_trips_;
+  master_silent_ = silent;
   return out;
 }
 

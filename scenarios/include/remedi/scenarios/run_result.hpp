@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "remedi/controller/decision_maker.hpp"
+#include "remedi/hal/master_link.hpp"
 #include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_link_stats.hpp"
 #include "remedi/scenarios/expectation_spec.hpp"
@@ -47,6 +48,16 @@ struct DivergenceResult {
   std::string message;
 };
 
+/// A networked master's link (issue 17, docs/master-link-protocol.md §7): summary.json
+/// "master_link" of `remedi run --master-listen` and of `remedi master`.
+struct MasterLinkFigures {
+  hal::mlink::Stats stats;
+  std::uint64_t lost = 0;            ///< LinkEnd::lostSoFar() at the end
+  std::uint64_t watchdog_trips = 0;  ///< arm: master_silent faults; station: feedback timeouts
+};
+/// The "master_link" block's JSON text.
+std::string masterLinkJson(const MasterLinkFigures& f);
+
 struct RunResult {
   bool passed = false;
   bool interrupted = false;
@@ -72,6 +83,8 @@ struct RunResult {
   bool has_realtime = false;      ///< RunOptions::pacer: summary.json "realtime"
   hal::RealtimeFigures realtime;  ///< with has_realtime
   hal::RealtimePolicy realtime_policy;
+  bool has_master_link = false;  ///< RunOptions::master_link: summary.json "master_link"
+  MasterLinkFigures master_link;
   bool has_teleop = false;
   TeleopMetrics teleop;   ///< with has_teleop (a master: section): summary.json "teleop"
   bool has_rccs = false;  ///< the arm manager ran: summary.json "rccs"

@@ -26,6 +26,7 @@
 
 #include "remedi/controller/kinematics.hpp"
 #include "remedi/hal/joints_controller.hpp"
+#include "remedi/hal/master_link.hpp"
 #include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_link_stats.hpp"
 #include "remedi/scenarios/expectation.hpp"
@@ -89,6 +90,10 @@ struct RunOptions {
   /// A UDP board's link statistics, copied into the result and summary.json ("link") at
   /// the end; null for the simulated board.
   const hal::UdpLinkStats* link_stats = nullptr;
+  /// The doctor's station over the network (`remedi run --master-listen`, issue 17): the
+  /// PC side takes its master messages from this link instead of the simulated doctor, and
+  /// summary.json gets "master_link". Owned by the caller; needs a `master:` section.
+  hal::mlink::MasterLinkArm* master_link = nullptr;
   /// The board runs in lockstep with this loop (`remedi emulate --lockstep`), so the log
   /// must equal the in-process run's: a tick whose read() or write() is not ok breaks that,
   /// and the run fails (RunResult::lockstep_broken, summary.json "hal_lockstep_broken").

@@ -26,6 +26,9 @@ class ArmDriver {
   /// decision maker starts in Startup; the first fresh state starts it in
   /// sc.initial_state (ArmController::startIn) unless that is Startup.
   explicit ArmDriver(const Scenario& sc);
+  /// With `remote` (not owned), the master messages come from the doctor's station over
+  /// the network (remedi run --master-listen) instead of the simulated doctor.
+  ArmDriver(const Scenario& sc, hal::mlink::MasterLinkArm* remote);
 
   // Events at tick k, after that tick's state was read.
   void apply(const RccsEvent& e) { arm_.command(e.command); }

@@ -14,6 +14,7 @@
 
 #include "remedi/controller/arm_controller.hpp"
 #include "remedi/controller/teleop_slave.hpp"
+#include "remedi/hal/master_link.hpp"
 #include "remedi/scenarios/master_spec.hpp"
 #include "remedi/scenarios/teleop_metrics.hpp"
 #include "remedi/sim/doctor_hand.hpp"
@@ -37,6 +38,11 @@ class TeleopDriver {
   /// Throws std::invalid_argument on bad parameters. The arm it drives needs
   /// ArmController::enableTeleoperation(teleopSlaveParams(spec)).
   explicit TeleopDriver(const MasterSpec& spec);
+  /// The PC's side of a networked run (issue 17): with `remote` (not owned; null = the
+  /// simulated doctor) the master messages are those the link accepted this tick and the
+  /// PC's reply goes back over it. The log's pedal, x_m and phi_m are then those of the
+  /// newest message received, f_m the f_s the PC sent (the station logs what it rendered).
+  TeleopDriver(const MasterSpec& spec, hal::mlink::MasterLinkArm* remote);
 
   /// One tick at time t: toArm(), ArmController::step with the master messages that
   /// arrived, fromArm() with its reply. Allocation-free.
@@ -57,6 +63,9 @@ class TeleopDriver {
   const sim::ForceFeedback& feedback() const { return feedback_; }
   /// Both directions of the channel lose every message until time `until` [s].
   void linkOutage(double until) { outage_until_ = until; }
+  /// Master-silent faults latched while this driver ran (rising edges).
+  std::uint64_t watchdogTrips() const { return watchdog_trips_; }
+  bool remote() const { return remote_ != nullptr; }
 
  private:
   MasterSpec spec_;
@@ -67,6 +76,10 @@ class TeleopDriver {
   const TeleopSlave* pc_ = nullptr;
   TeleopTick tick_;
   double outage_until_ = -1.0;  // [s]
+  hal::mlink::MasterLinkArm* remote_ = nullptr;
+  std::uint32_t newest_seq_ = 0;
+  std::uint64_t watchdog_trips_ = 0;
+  bool master_silent_ = false;
 };
 
 }  // namespace remedi::scenarios
