@@ -43,10 +43,13 @@ struct MasterCliOptions {
   std::vector<std::string> sets;
   double connect_timeout_s = 10.0;
   double arm_silence_s = 2.0;
-  int rt_priority = 0;
+  int rt_priority = 80;
   int cpu = -1;
   bool quiet = false;
 };
+
+// How far (ticks) the station's clock may drift from the arm's before it steps.
+constexpr std::int64_t kClockSlackTicks = 3;
 
 std::atomic<bool> g_stop_master{false};
 extern "C" void onMasterSignal(int) {
@@ -139,6 +142,7 @@ int runStation(const GlobalOptions& global, const MasterCliOptions& opt) {
   std::string outcome;
   int status = kExitOk;
   std::uint64_t ticks = 0, feedback_timeouts = 0;
+  std::uint64_t clock_skipped = 0, clock_held = 0;  // ticks the arm's clock made us skip/hold
   bool ran_to_end = false, lost_arm = false;
   double t_first = NAN, t_last = NAN;
   if (!station.sessionUp()) {
@@ -165,10 +169,27 @@ int runStation(const GlobalOptions& global, const MasterCliOptions& opt) {
                 << 1e3 * station.lastRttSeconds() << " ms)\n";
     }
     t_first = static_cast<double>(k) * scenarios::kTickSeconds;
-    for (; k <= end_k && !g_stop_master.load(); ++k) {
+    while (k <= end_k && !g_stop_master.load()) {
       pacer.wait();
-      const double t = static_cast<double>(k) * scenarios::kTickSeconds;
       const std::span<const SlaveMessage> arrived = station.poll();
+      // Keep to the arm's clock: its newest t_send plus half the round trip. A period the
+      // pacer skipped (an overrun here) or one the arm skipped would otherwise leave the
+      // doctor's keyframes late or early against the arm's timeline.
+      double newest = -1.0;
+      for (const SlaveMessage& s : arrived) newest = std::max(newest, s.t_send);
+      bool hold = false;
+      if (newest >= 0.0) {
+        const auto est = static_cast<std::int64_t>(
+            std::llround((newest + 0.5 * station.lastRttSeconds()) / scenarios::kTickSeconds));
+        if (est > k + kClockSlackTicks) {
+          clock_skipped += static_cast<std::uint64_t>(est - k);
+          k = est;
+        } else if (est < k - kClockSlackTicks) {
+          hold = true;
+          ++clock_held;
+        }
+      }
+      const double t = static_cast<double>(k) * scenarios::kTickSeconds;
       const MasterSample& hs =
           regulated ? regulated->step(t, feedback.force()) : hand.step(t, feedback.force());
       MasterSample m = hs;
@@ -185,6 +206,7 @@ int runStation(const GlobalOptions& global, const MasterCliOptions& opt) {
                1e3 * station.lastRttSeconds(), station.stats());
       ++ticks;
       t_last = t;
+      if (!hold) ++k;
       if (station.ended()) break;  // the arm's run is over
       if (now - last_fresh_ns > static_cast<std::int64_t>(opt.arm_silence_s * 1e9)) {
         lost_arm = true;
@@ -225,6 +247,7 @@ int runStation(const GlobalOptions& global, const MasterCliOptions& opt) {
       {"t_last_s", std::isnan(t_last) ? nlohmann::json() : nlohmann::json(t_last)},
       {"channel_mode", spec.channel.mode == ChannelMode::kWave ? "wave" : "direct"},
       {"feedback_saturated_ticks", feedback.saturatedTicks()},
+      {"clock", {{"skipped_ticks", clock_skipped}, {"held_ticks", clock_held}}},
       {"master_link", nlohmann::json::parse(scenarios::masterLinkJson(fig))},
       {"realtime",
        {{"scheduler", pacer.policy().scheduler()},

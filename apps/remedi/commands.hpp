@@ -40,5 +40,7 @@ void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selec
 void addKeygenCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 /// `remedi master`: the doctor's station over the master link (issue 17).
 void addMasterCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi relay`: a UDP forwarder with seeded impairments per direction (issue 17).
+void addRelayCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 
 }  // namespace remedi::app

@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   addReportCommand(app, global, selected);
   addKeygenCommand(app, global, selected);
   addMasterCommand(app, global, selected);
+  addRelayCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);

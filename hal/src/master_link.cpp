@@ -3,6 +3,7 @@
 #include <sodium.h>
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -201,6 +202,29 @@ bool open(const std::array<std::uint8_t, 32>& key, std::span<const std::uint8_t>
                                                     datagram.size() - kHeaderBytes, datagram.data(),
                                                     kHeaderBytes, nonce, key.data()) == 0 &&
          mlen == plen;
+}
+
+void WideRttHistogram::add(std::int64_t rtt_ns) {
+  if (rtt_ns < 0) rtt_ns = 0;
+  const std::int64_t bin = rtt_ns / 100000;
+  ++bins_[static_cast<std::size_t>(bin < kBins ? bin : kBins)];
+  if (count_ == 0 || rtt_ns < min_ns_) min_ns_ = rtt_ns;
+  if (count_ == 0 || rtt_ns > max_ns_) max_ns_ = rtt_ns;
+  ++count_;
+}
+
+double WideRttHistogram::percentileSeconds(double p) const {
+  if (count_ == 0) return 0.0;
+  const double want = std::clamp(p, 0.0, 1.0) * static_cast<double>(count_);
+  std::uint64_t seen = 0;
+  for (int i = 0; i <= kBins; ++i) {
+    seen += bins_[static_cast<std::size_t>(i)];
+    if (static_cast<double>(seen) >= want && seen > 0) {
+      const double edge = i < kBins ? 1e-4 * (i + 1) : maxSeconds();
+      return std::min(edge, maxSeconds());
+    }
+  }
+  return maxSeconds();
 }
 
 ReplayWindow::Verdict ReplayWindow::check(std::uint64_t seq) const {

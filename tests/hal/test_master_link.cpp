@@ -6,6 +6,7 @@
 // No timing: every wait polls until the datagram is there (bounded).
 #include <sodium.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cstring>
@@ -428,4 +429,28 @@ TEST_CASE("master link endpoints: a restarted station gets a new session, the ol
   CHECK(got == 0);
   CHECK(arm.stats().rejected.replay == before.rejected.replay + 1);
   (void)old_port;
+}
+
+TEST_CASE("master link RTT histogram: percentiles within one 100 us bin of the sorted samples") {
+  WideRttHistogram h;
+  std::vector<std::int64_t> v;
+  std::uint64_t x = 12345;
+  for (int i = 0; i < 5000; ++i) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    const auto ns = static_cast<std::int64_t>((x >> 20) % 400000000ull);  // up to 400 ms
+    v.push_back(ns);
+    h.add(ns);
+  }
+  std::sort(v.begin(), v.end());
+  CHECK(h.count() == 5000);
+  CHECK(h.minSeconds() == Approx(1e-9 * static_cast<double>(v.front())).epsilon(1e-12));
+  CHECK(h.maxSeconds() == Approx(1e-9 * static_cast<double>(v.back())).epsilon(1e-12));
+  for (double p : {0.01, 0.5, 0.9, 0.99}) {
+    const double exact = 1e-9 * static_cast<double>(v[static_cast<std::size_t>(p * 5000) - 1]);
+    CHECK(h.percentileSeconds(p) >= exact);
+    CHECK(h.percentileSeconds(p) <= exact + 1e-4 + 1e-12);
+  }
+  h.add(3000000000);  // beyond 2 s: the overflow bin, max exact
+  CHECK(h.maxSeconds() == Approx(3.0));
+  CHECK(h.percentileSeconds(1.0) == Approx(3.0));
 }

@@ -104,6 +104,25 @@ class ReplayWindow {
   std::uint64_t accepted_ = 0;
 };
 
+/// Round-trip times over a wide-area link: 100 us bins up to 2 s, then one overflow bin.
+/// Min, max and mean exact; percentiles are bin upper edges clamped to the maximum (at
+/// most 100 us high). hal::RttHistogram (the board link's) ends at 100 ms.
+class WideRttHistogram {
+ public:
+  static constexpr int kBins = 20000;  // [0, 2 s) in 100 us
+  void add(std::int64_t rtt_ns);
+  std::uint64_t count() const { return count_; }
+  double minSeconds() const { return count_ ? 1e-9 * static_cast<double>(min_ns_) : 0.0; }
+  double maxSeconds() const { return count_ ? 1e-9 * static_cast<double>(max_ns_) : 0.0; }
+  /// The p-quantile, p in [0, 1] [s]; 0 when empty.
+  double percentileSeconds(double p) const;
+
+ private:
+  std::array<std::uint32_t, kBins + 1> bins_{};
+  std::uint64_t count_ = 0;
+  std::int64_t min_ns_ = 0, max_ns_ = 0;
+};
+
 /// Counters of one end (summary.json "master_link").
 struct Rejections {
   std::uint64_t auth = 0;       ///< the tag did not verify (wrong key, a flipped bit, forged)
@@ -123,7 +142,7 @@ struct Stats {
   std::uint64_t late = 0;      ///< accepted out of order (below the highest so far)
   std::uint64_t sessions = 0;  ///< sessions opened
   std::uint64_t notices = 0;   ///< station: notices received; arm: notices sent
-  RttHistogram rtt;            ///< echoed timestamps, the peer's hold time taken off
+  WideRttHistogram rtt;        ///< echoed timestamps, the peer's hold time taken off
 };
 
 /// The wall clock both ends stamp with: CLOCK_MONOTONIC [ns].
