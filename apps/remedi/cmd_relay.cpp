@@ -105,6 +105,8 @@ int runRelay(const RelayCliOptions& opt) {
   hal::UdpSocket in, out;  // in: the station's side; out: towards the arm
   if (!in.open(listen, error)) throw scenarios::InputError("--listen " + opt.listen + ": " + error);
   if (!out.open(hal::UdpAddress{0, 0}, error)) throw scenarios::InputError("relay: " + error);
+  in.setReceiveBuffer(4 << 20);
+  out.setReceiveBuffer(4 << 20);
   std::cerr << "remedi relay: listening on port " << in.localAddress().port << "\n";
 
   std::array<std::mt19937_64, 2> rng{std::mt19937_64(opt.seed), std::mt19937_64(opt.seed + 1)};

@@ -259,7 +259,9 @@ std::uint64_t LinkEnd::lostSoFar() const {
 
 bool LinkEnd::openSocket(const UdpAddress& local, const LinkKey& key, std::string& error) {
   keys_.derive(key);
-  return socket_.open(local, error);
+  if (!socket_.open(local, error)) return false;
+  socket_.setReceiveBuffer(4 << 20);  // a burst (a flood, a stall) waits for the next tick
+  return true;
 }
 
 bool LinkEnd::sendSealed(const std::array<std::uint8_t, 32>& key, const Header& h,

@@ -130,6 +130,17 @@ bool UdpSocket::open(const UdpAddress& local, std::string& error) {
   return true;
 }
 
+int UdpSocket::setReceiveBuffer(int bytes) {
+  if (fd_ < 0) return 0;
+  if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) != 0) {
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
+  }
+  int granted = 0;
+  socklen_t len = sizeof granted;
+  ::getsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &granted, &len);
+  return granted;
+}
+
 void UdpSocket::close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;

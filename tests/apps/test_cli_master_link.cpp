@@ -3,12 +3,20 @@
 // against `remedi run --master-listen ... --realtime` over loopback, through `remedi relay`.
 // The tests that run on the wall clock are named "master link ..." (the sanitizer run
 // excludes them); each is bounded by --set duration= and by timeouts.
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "support/run_command.hpp"
 #include "support/scenario_cli.hpp"
@@ -52,4 +60,226 @@ TEST_CASE("keygen: a fresh 32-byte key, mode 600, never overwritten without --fo
   REQUIRE(forced.status == 0);
   CHECK(modeOf(key) == 0600);  // the replacement is private again
   CHECK(slurp(key) != first);  // a new key (2^-256 to fail)
+}
+
+// ---- the networked runs (wall clock; "master link ..." so the sanitizer run skips them) ----
+
+namespace {
+
+// `remedi ARGS` in the background, its output in files; the port it prints on stderr.
+class Proc {
+ public:
+  Proc(const std::string& name, const std::string& args)
+      : out_(tmpDir() / (name + ".out")), err_(tmpDir() / (name + ".err")) {
+    const std::string cmd = "exec " + std::string(REMEDI_BINARY) + " " + args + " >" +
+                            out_.string() + " 2>" + err_.string() + " </dev/null";
+    pid_ = ::fork();
+    REQUIRE(pid_ >= 0);
+    if (pid_ == 0) {
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~Proc() { kill(); }
+  Proc(const Proc&) = delete;
+  Proc& operator=(const Proc&) = delete;
+  /// The number after `marker` on stderr (waits up to 30 s).
+  int waitFor(const std::string& marker) {
+    for (int i = 0; i < 3000; ++i) {
+      const std::string err = slurp(err_);
+      const auto at = err.find(marker);
+      if (at != std::string::npos && err.find('\n', at) != std::string::npos) {
+        return std::atoi(err.c_str() + at + marker.size());
+      }
+      if (exited()) FAIL("the process ended before '" << marker << "': " << err);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    FAIL("no '" << marker << "' within 30 s: " << slurp(err_));
+    return 0;
+  }
+  /// Its exit status (waits up to `seconds`), -1 when still running.
+  int wait(double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds * 100) && !exited(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return exited() ? status_ : -1;
+  }
+  void kill() {  // SIGTERM to this process only
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int st = 0;
+      ::waitpid(pid_, &st, 0);
+      pid_ = -1;
+    }
+  }
+  std::string err() const { return slurp(err_); }
+  std::string out() const { return slurp(out_); }
+
+ private:
+  bool exited() {
+    if (pid_ <= 0) return true;
+    int st = 0;
+    if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+      pid_ = -1;
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+      return true;
+    }
+    return false;
+  }
+  fs::path out_, err_;
+  pid_t pid_ = -1;
+  int status_ = -1;
+};
+
+nlohmann::json jsonFile(const fs::path& p) {
+  const std::string text = slurp(p);
+  INFO(p.string() << ": " << text);
+  REQUIRE_FALSE(text.empty());
+  return nlohmann::json::parse(text);
+}
+
+fs::path keyFile(const std::string& name) {
+  const fs::path key = tmpDir() / name;
+  fs::remove(key);
+  REQUIRE(runRemedi("keygen --out " + key.string()).status == 0);
+  return key;
+}
+
+// The arm's run with the master on the network, in the background.
+std::unique_ptr<Proc> startArm(const std::string& name, const std::string& file,
+                               const fs::path& key, const std::string& extra, int& port) {
+  auto arm = std::make_unique<Proc>(
+      name + ".arm", "run " + file + " --master-listen udp://127.0.0.1:0 --key " + key.string() +
+                         " --realtime --quiet --no-report --out " +
+                         (tmpDir() / (name + ".arm")).string() + " " + extra);
+  port = arm->waitFor("master link listening on port ");
+  return arm;
+}
+
+// Peak to peak of |fc| in [from, until], from log.csv (the log's ground-truth contact force).
+double forceP2p(const Log& log, double from, double until) {
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t r = log.at(from); r <= log.at(until) && r < log.rows(); ++r) {
+    const double f = log.norm3(r, "fc");
+    lo = std::min(lo, f);
+    hi = std::max(hi, f);
+  }
+  return hi - lo;
+}
+
+struct NetRun {
+  int arm_status = -1, station_status = -1;
+  nlohmann::json arm, station;
+  fs::path arm_dir, station_dir;
+};
+
+// Arm, relay (when `relay` is not empty: its impairment options) and station, one run.
+NetRun runNetworked(const std::string& name, const std::string& file, const std::string& relay,
+                    const std::string& arm_extra = "") {
+  const fs::path key = keyFile(name + ".key");
+  int port = 0;
+  auto arm = startArm(name, file, key, arm_extra, port);
+  std::unique_ptr<Proc> relay_proc;
+  if (!relay.empty()) {
+    relay_proc = std::make_unique<Proc>(
+        name + ".relay", "relay --listen udp://127.0.0.1:0 --forward udp://127.0.0.1:" +
+                             std::to_string(port) + " " + relay);
+    port = relay_proc->waitFor("listening on port ");
+  }
+  NetRun r;
+  r.arm_dir = tmpDir() / (name + ".arm");
+  r.station_dir = tmpDir() / (name + ".station");
+  Proc station(name + ".station",
+               "master " + file + " --connect udp://127.0.0.1:" + std::to_string(port) + " --key " +
+                   key.string() + " --out " + r.station_dir.string() + " " + arm_extra);
+  r.station_status = station.wait(120);
+  r.arm_status = arm->wait(120);
+  INFO("arm: " << arm->err() << "\nstation: " << station.err());
+  REQUIRE(r.arm_status >= 0);
+  REQUIRE(r.station_status >= 0);
+  r.arm = jsonFile(r.arm_dir / "summary.json");
+  r.station = jsonFile(r.station_dir / "summary.json");
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "master link: teleop_delay_wave over the relay matches the in-process channel, and "
+    "the direct channel limit-cycles there too") {
+  for (const std::string name : {"teleop_delay_wave", "teleop_delay_direct"}) {
+    INFO(name);
+    const std::string file = scenarioPath(name + ".yaml");
+    // The in-process channel: 100 ms each way, up to 5 ms jitter (the scenario's).
+    const Log local = runScenarioOk(tmpDir(), file, name + ".inproc", "--no-report");
+    // The same latency and jitter from the relay between two processes; the scenario's own
+    // channel delay is not applied on the network path (the relay is the network).
+    const NetRun net = runNetworked(name, file, "--latency-ms 100 --jitter-ms 5 --seed 1");
+    CHECK(net.arm_status == 0);  // the scenario's expectations hold over the network
+    CHECK(net.station_status == 0);
+    const Log remote = readLog(net.arm_dir / "log.csv");
+    const double a0 = forceP2p(local, 5, 8.5), a1 = forceP2p(local, 8.5, 12);
+    const double b0 = forceP2p(remote, 5, 8.5), b1 = forceP2p(remote, 8.5, 12);
+    INFO("force p2p in-process " << a0 << ", " << a1 << " N; over the relay " << b0 << ", " << b1
+                                 << " N");
+    CHECK(std::abs(b0 - a0) <= 0.2 * a0);  // measured: within 2 %
+    CHECK(std::abs(b1 - a1) <= 0.2 * a1);
+    if (name == "teleop_delay_direct") {
+      CHECK(b0 > 8.0);  // a limit cycle, not a settled contact (wave: about 1 N)
+      CHECK(b1 > 8.0);
+    } else {
+      CHECK(b1 < 3.0);
+    }
+    const auto& ml = net.arm["master_link"];
+    INFO(ml.dump());
+    CHECK(ml["rejected"]["auth"] == 0);
+    CHECK(ml["rejected"]["replay"] == 0);
+    CHECK(ml["rejected"]["malformed"] == 0);
+    CHECK(ml["rejected"]["foreign"] == 0);
+    CHECK(ml["sessions"] == 1);
+    CHECK(ml["late"].get<int>() > 1000);  // 5 ms of jitter at 1 kHz reorders a lot
+    CHECK(ml["lost"].get<int>() <= 20);   // only those in flight at the end
+    // 2 x 100 ms + the jitter (mean 2 x 2.5 ms) + up to a tick of waiting at each end.
+    CHECK(ml["rtt_ms"]["p50"].get<double>() > 200.0);
+    CHECK(ml["rtt_ms"]["p50"].get<double>() < 212.0);
+    CHECK(ml["rtt_ms"]["max"].get<double>() < 230.0);
+    CHECK(net.station["master_link"]["rtt_ms"]["p50"].get<double>() > 200.0);
+  }
+}
+
+TEST_CASE(
+    "master link: a wrong key never couples, the arm does what it does alone, the station "
+    "says why") {
+  // fig11_direct_misaligned never couples in-process either (90 deg out of sync): the arm's
+  // path without a doctor who can couple, the oracle for a station that cannot get in.
+  const std::string file = scenarioPath("fig11_direct_misaligned.yaml");
+  const Log alone =
+      runScenarioOk(tmpDir(), file, "wrong_key.inproc", "--no-report --set duration=3");
+  const fs::path arm_key = keyFile("wrong_key.arm.key");
+  const fs::path station_key = keyFile("wrong_key.station.key");
+  int port = 0;
+  auto arm = startArm("wrong_key", file, arm_key, "--set duration=3", port);
+  const CommandResult st =
+      runRemedi("master " + file + " --connect udp://127.0.0.1:" + std::to_string(port) +
+                " --key " + station_key.string() + " --connect-timeout 1 --quiet --out " +
+                (tmpDir() / "wrong_key.station").string());
+  CHECK(st.status == 1);
+  CHECK(st.err.find("authentication failed") != std::string::npos);
+  REQUIRE(arm->wait(60) >= 0);
+  const nlohmann::json s = jsonFile(tmpDir() / "wrong_key.arm" / "summary.json");
+  const auto& ml = s["master_link"];
+  INFO(ml.dump());
+  CHECK(ml["sessions"] == 0);
+  CHECK(ml["accepted"] == 0);
+  CHECK(ml["rejected"]["auth"].get<int>() > 0);
+  CHECK(ml["received"] == ml["rejected"]["auth"]);
+  CHECK(s["teleop"]["couplings"] == 0);
+  const Log net = readLog(tmpDir() / "wrong_key.arm" / "log.csv");
+  REQUIRE(net.rows() == alone.rows());
+  double worst = 0.0;
+  for (std::size_t r = 0; r < net.rows(); ++r) {
+    CHECK(net(r, "coupled") == 0.0);
+    worst = std::max(worst, (column3(net, r, "tip") - column3(alone, r, "tip")).norm());
+  }
+  CHECK(worst < 1e-4);  // < 0.1 mm; measured: bit-identical paths (0)
 }

@@ -59,6 +59,10 @@ class UdpSocket {
   bool waitReadable(std::chrono::microseconds timeout);
 
   int lastErrno() const { return last_errno_; }
+  /// Asks for a kernel receive buffer of `bytes` (SO_RCVBUFFORCE when permitted, else
+  /// SO_RCVBUF, capped by net.core.rmem_max), so that a burst waits for the next tick
+  /// instead of being dropped; returns the size granted (the kernel's figure). After open().
+  int setReceiveBuffer(int bytes);
 
  private:
   int fd_ = -1;
