@@ -18,6 +18,8 @@
 #include <string>
 #include <thread>
 
+#include "remedi/hal/udp_socket.hpp"
+#include "support/raw_udp.hpp"
 #include "support/run_command.hpp"
 #include "support/scenario_cli.hpp"
 
@@ -282,4 +284,189 @@ TEST_CASE(
     worst = std::max(worst, (column3(net, r, "tip") - column3(alone, r, "tip")).norm());
   }
   CHECK(worst < 1e-4);  // < 0.1 mm; measured: bit-identical paths (0)
+}
+
+namespace {
+
+struct AttackCounts {
+  int replayed = 0, tampered = 0, forged = 0, garbage = 0, truncated = 0, oversized = 0,
+      foreign = 0;
+  int total() const {
+    return replayed + tampered + forged + garbage + truncated + oversized + foreign;
+  }
+};
+
+// The attacker, in its own process: records the station's genuine datagrams to the arm on
+// the loopback interface, then sends 3000 datagrams with the station's source address
+// (replays, tampered copies, forgeries, garbage, truncated and oversized ones) and 500
+// genuine copies from its own port. Writes what it sent to `result` and exits.
+[[noreturn]] void attacker(std::uint16_t arm_port, const fs::path& result) {
+  std::vector<std::vector<std::uint8_t>> captured;
+  std::uint16_t station_port = 0;
+  {
+    LoopbackSniffer sniffer(arm_port);
+    for (int i = 0; i < 1000 && captured.size() < 200; ++i) {
+      for (auto& d : sniffer.drain(std::chrono::milliseconds(10))) {
+        if (d.payload.size() == 176) {  // master samples (the session is up)
+          station_port = d.from_port;
+          captured.push_back(d.payload);
+        }
+      }
+    }
+  }
+  if (captured.size() < 200) ::_exit(3);
+  RawUdpForger forger;
+  remedi::hal::UdpSocket own;
+  std::string error;
+  if (!forger.available() || !own.open(remedi::hal::UdpAddress{0x7F000001u, 0}, error)) ::_exit(4);
+  AttackCounts c;
+  std::uint64_t x = 0x9E3779B97F4A7C15ull;
+  auto rnd = [&x] {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return x;
+  };
+  const remedi::hal::UdpAddress arm{0x7F000001u, arm_port};
+  for (int i = 0; i < 3000; ++i) {
+    std::vector<std::uint8_t> d = captured[rnd() % captured.size()];
+    bool spoof = true;
+    switch (i % 6) {
+      case 0:  // replayed: an exact copy of an accepted datagram
+        ++c.replayed;
+        break;
+      case 1:  // tampered: one flipped bit in the ciphertext or tag
+        d[24 + rnd() % 152] ^= static_cast<std::uint8_t>(1u << (rnd() % 8));
+        ++c.tampered;
+        break;
+      case 2:  // forged: a valid header of the live session, made-up sealed bytes
+        for (std::size_t k = 16; k < d.size(); ++k) d[k] = static_cast<std::uint8_t>(rnd());
+        ++c.forged;
+        break;
+      case 3:  // garbage, truncated or oversized in turn
+        if ((i / 6) % 3 == 0) {
+          d.resize(1 + rnd() % 300);
+          for (auto& b : d) b = static_cast<std::uint8_t>(rnd());
+          ++c.garbage;
+        } else if ((i / 6) % 3 == 1) {
+          d.resize(rnd() % 176);
+          ++c.truncated;
+        } else {
+          d.resize(177 + rnd() % 1000, 0x5A);
+          ++c.oversized;
+        }
+        break;
+      case 4:  // a genuine copy, but from another address: foreign
+        spoof = false;
+        ++c.foreign;
+        break;
+      default:  // replayed again (copies of old ones: duplicate or older than the window)
+        ++c.replayed;
+        break;
+    }
+    if (spoof) {
+      forger.send(station_port, arm_port, d);
+    } else {
+      own.sendTo(d, arm);
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(1500));
+  }
+  std::ofstream(result) << nlohmann::json{{"replayed", c.replayed},   {"tampered", c.tampered},
+                                          {"forged", c.forged},       {"garbage", c.garbage},
+                                          {"truncated", c.truncated}, {"oversized", c.oversized},
+                                          {"foreign", c.foreign},     {"total", c.total()}}
+                               .dump();
+  ::_exit(0);
+}
+
+}  // namespace
+
+TEST_CASE(
+    "master link: an attacker's 3000 datagrams during a coupled run are all rejected and "
+    "counted, and nothing of them reaches the arm") {
+  if (!RawUdpForger().available() || !LoopbackSniffer(1).available()) {
+    WARN("no raw sockets (needs CAP_NET_RAW): the attacker test is skipped");
+    return;
+  }
+  const std::string file = scenarioPath("teleop_delay_wave.yaml");
+  const fs::path key = keyFile("attack.key");
+  int port = 0;
+  auto arm = startArm("attack", file, key, "", port);
+  const fs::path result = tmpDir() / "attack.result.json";
+  fs::remove(result);
+  const pid_t attack = ::fork();
+  REQUIRE(attack >= 0);
+  if (attack == 0) attacker(static_cast<std::uint16_t>(port), result);
+  const fs::path station_dir = tmpDir() / "attack.station";
+  Proc station("attack.station", "master " + file +
+                                     " --connect udp://127.0.0.1:" + std::to_string(port) +
+                                     " --key " + key.string() + " --out " + station_dir.string());
+  const int station_status = station.wait(120);
+  const int arm_status = arm->wait(120);
+  int st = 0;
+  ::waitpid(attack, &st, 0);
+  INFO("arm: " << arm->err() << "\nstation: " << station.err());
+  REQUIRE(WIFEXITED(st));
+  REQUIRE(WEXITSTATUS(st) == 0);
+  CHECK(station_status == 0);
+  CHECK(arm_status == 0);  // the examination still passes its expectations
+  const nlohmann::json sent = jsonFile(result);
+  const nlohmann::json s = jsonFile(tmpDir() / "attack.arm" / "summary.json");
+  const nlohmann::json ss = jsonFile(station_dir / "summary.json");
+  const auto& ml = s["master_link"];
+  INFO("attacker: " << sent.dump() << "\narm: " << ml.dump());
+  CHECK(sent["total"] == 3000);
+  // Every datagram accounted for, each under its reason.
+  CHECK(ml["rejected"]["replay"] == sent["replayed"]);
+  CHECK(ml["rejected"]["auth"].get<int>() ==
+        sent["tampered"].get<int>() + sent["forged"].get<int>());
+  CHECK(ml["rejected"]["malformed"].get<int>() ==
+        sent["garbage"].get<int>() + sent["truncated"].get<int>() + sent["oversized"].get<int>());
+  CHECK(ml["rejected"]["foreign"] == sent["foreign"]);
+  const auto received = ml["received"].get<std::uint64_t>();
+  const auto accepted = ml["accepted"].get<std::uint64_t>();
+  CHECK(received == accepted + 3000 + ml["ignored"].get<std::uint64_t>());
+  const auto station_sent = ss["master_link"]["sent"].get<std::uint64_t>();
+  CHECK(accepted <= station_sent);
+  CHECK(accepted + 100 >= station_sent);  // only the station's last ones after the arm's end
+  CHECK(s["teleop"]["couplings"] == 1);
+  // Nothing the PC used came from the attacker: every x_m the arm logged is one the station
+  // logged sending, shortly before.
+  const Log a = readLog(tmpDir() / "attack.arm" / "log.csv");
+  // The station's log (numbers only): t and x_m, in time order.
+  std::vector<double> mt;
+  std::vector<Eigen::Vector3d> mx;
+  {
+    std::ifstream in(station_dir / "log.csv");
+    std::string line;
+    std::getline(in, line);
+    const auto head = splitComma(line);
+    const auto col = [&head](const std::string& name) {
+      return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+    };
+    const std::size_t ct = col("t"), cx = col("x_m_x");
+    REQUIRE(cx + 2 < head.size());
+    while (std::getline(in, line)) {
+      const auto c = splitComma(line);
+      mt.push_back(std::stod(c[ct]));
+      mx.emplace_back(std::stod(c[cx]), std::stod(c[cx + 1]), std::stod(c[cx + 2]));
+    }
+  }
+  REQUIRE(mt.size() > 1000);
+  std::size_t unmatched = 0, checked = 0;
+  for (std::size_t r = 0; r < a.rows(); ++r) {
+    const double t = a(r, "t");
+    if (t < mt.front()) continue;
+    const Eigen::Vector3d xm = column3(a, r, "xm");
+    bool found = false;
+    for (auto q = static_cast<std::size_t>(std::lower_bound(mt.begin(), mt.end(), t - 0.05) -
+                                           mt.begin());
+         q < mt.size() && mt[q] <= t + 0.01 && !found; ++q) {
+      found = (mx[q] - xm).norm() < 1e-7;
+    }
+    unmatched += !found;
+    ++checked;
+  }
+  CHECK(checked > 10000);
+  CHECK(unmatched == 0);
 }
