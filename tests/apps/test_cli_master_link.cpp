@@ -470,3 +470,52 @@ TEST_CASE(
   CHECK(checked > 10000);
   CHECK(unmatched == 0);
 }
+
+TEST_CASE(
+    "master link: a station that dies while coupled trips the master-silent watchdog as "
+    "in-process (master_silent 300 ticks after its last sample, then Failure, brakes on)") {
+  const std::string file = scenarioPath("fig11_direct_aligned.yaml");  // coupled from 1 s
+  const fs::path key = keyFile("silent.key");
+  int port = 0;
+  auto arm = startArm("silent", file, key, "--set duration=3", port);
+  const fs::path station_dir = tmpDir() / "silent.station";
+  auto station = std::make_unique<Proc>(
+      "silent.station", "master " + file + " --connect udp://127.0.0.1:" + std::to_string(port) +
+                            " --key " + key.string() + " --out " + station_dir.string() +
+                            " --set duration=3");
+  station->waitFor("session up at t = ");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1700));  // coupled by now
+  const std::string err = station->err();
+  station.reset();  // SIGTERM: its bye ends the session; from then on nothing arrives
+  REQUIRE(arm->wait(60) >= 0);
+  INFO("station: " << err << "\narm: " << arm->err());
+  const Log a = readLog(tmpDir() / "silent.arm" / "log.csv");
+  // The station's last sample: the last row it logged (its clock is the arm's).
+  double t_last = 0.0;
+  {
+    std::ifstream in(station_dir / "log.csv");
+    std::string line, last;
+    std::getline(in, line);
+    while (std::getline(in, line)) last = line;
+    REQUIRE_FALSE(last.empty());
+    t_last = std::stod(splitComma(last)[0]);
+  }
+  const std::size_t press = a.first(0, [&](std::size_t r) { return a(r, "coupled") > 0.5; });
+  REQUIRE(press < a.rows());
+  const std::size_t fault = a.first(
+      0, [&](std::size_t r) { return a.fault[r].find("master_silent") != std::string::npos; });
+  REQUIRE(fault < a.rows());
+  CHECK(a(fault, "t") > a(press, "t"));
+  const double latency = a(fault, "t") - t_last;
+  INFO("last sample " << t_last << " s, master_silent at " << a(fault, "t") << " s");
+  CHECK(latency >= 0.300 - 0.003);  // master_timeout_ticks = 300, one-way ~0.1 ms + a tick
+  CHECK(latency <= 0.300 + 0.010);
+  const std::size_t failure =
+      a.first(fault, [&](std::size_t r) { return a.state[r] == "Failure"; });
+  REQUIRE(failure < a.rows());
+  CHECK(failure - fault <= 1);  // as teleop_link_loss.yaml requires in-process
+  const std::size_t brakes = a.first(fault, [&](std::size_t r) { return a(r, "brakes") > 0.5; });
+  CHECK(brakes - fault <= 2);
+  const nlohmann::json s = jsonFile(tmpDir() / "silent.arm" / "summary.json");
+  CHECK(s["master_link"]["watchdog_trips"] == 1);
+}
