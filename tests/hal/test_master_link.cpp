@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "remedi/hal/master_link.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/raw_udp.hpp"
 
 using namespace remedi;
@@ -453,4 +454,27 @@ TEST_CASE("master link RTT histogram: percentiles within one 100 us bin of the s
   h.add(3000000000);  // beyond 2 s: the overflow bin, max exact
   CHECK(h.maxSeconds() == Approx(3.0));
   CHECK(h.percentileSeconds(1.0) == Approx(3.0));
+}
+
+TEST_CASE("master link endpoints: a tick of either end allocates nothing") {
+  Pair pair(keyOf(5), keyOf(5));
+  REQUIRE(pair.connect());
+  pair.at_arm.reserve(100000);
+  pair.at_station.reserve(100000);
+  std::size_t got = 0;
+  SlaveMessage reply;
+  reply.f_s = Vector3d(1, 2, 3);
+  std::size_t allocations = 0;
+  {
+    test::AllocationCounter counter;
+    for (int i = 0; i < 2000 && got < 500; ++i) {
+      got += pair.station.poll().size();
+      pair.station.send(sample(0.1, false));
+      got += pair.arm.poll(0.0).size();
+      pair.arm.send(reply);
+    }
+    allocations = counter.count();
+  }
+  CHECK(got >= 500);
+  CHECK(allocations == 0);
 }
