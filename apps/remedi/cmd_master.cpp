@@ -50,6 +50,8 @@ struct MasterCliOptions {
 
 // How far (ticks) the station's clock may drift from the arm's before it steps.
 constexpr std::int64_t kClockSlackTicks = 3;
+constexpr std::int64_t kClockBlockTicks = 250;  // the estimate's block [ticks]
+constexpr std::int64_t kNoEstimate = std::int64_t{1} << 40;
 
 std::atomic<bool> g_stop_master{false};
 extern "C" void onMasterSignal(int) {
@@ -160,6 +162,7 @@ int runStation(const GlobalOptions& global, const MasterCliOptions& opt) {
         static_cast<std::int64_t>(std::ceil(station.armTimeAtWelcome() / scenarios::kTickSeconds));
     const auto end_k =
         static_cast<std::int64_t>(std::llround(sc.duration_s / scenarios::kTickSeconds));
+    std::int64_t block_best = -kNoEstimate, block_ticks = 0, to_hold = 0;
     bool pedal_released = false;  // the station's own rule: a pedal down at connect waits
     bool timed_out = false;
     std::int64_t last_fresh_ns = hal::mlink::nowNs();
@@ -172,22 +175,32 @@ int runStation(const GlobalOptions& global, const MasterCliOptions& opt) {
     while (k <= end_k && !g_stop_master.load()) {
       pacer.wait();
       const std::span<const SlaveMessage> arrived = station.poll();
-      // Keep to the arm's clock: its newest t_send plus half the round trip. A period the
-      // pacer skipped (an overrun here) or one the arm skipped would otherwise leave the
-      // doctor's keyframes late or early against the arm's timeline.
-      double newest = -1.0;
-      for (const SlaveMessage& s : arrived) newest = std::max(newest, s.t_send);
+      // Keep to the arm's clock. Each reply says where the arm was (t_send) half the
+      // shortest round trip ago at least; jitter only makes a reply look older, so the
+      // least delayed one of a block of ticks (the largest offset) is the estimate. At the
+      // end of each block, an offset beyond the slack steps the clock (periods the pacer
+      // skipped here under load) or holds it a tick at a time (periods the arm skipped).
+      const double one_way = 0.5 * station.stats().rtt.minSeconds();
+      for (const SlaveMessage& s : arrived) {
+        const auto est =
+            static_cast<std::int64_t>(std::llround((s.t_send + one_way) / scenarios::kTickSeconds));
+        block_best = std::max(block_best, est - k);
+      }
       bool hold = false;
-      if (newest >= 0.0) {
-        const auto est = static_cast<std::int64_t>(
-            std::llround((newest + 0.5 * station.lastRttSeconds()) / scenarios::kTickSeconds));
-        if (est > k + kClockSlackTicks) {
-          clock_skipped += static_cast<std::uint64_t>(est - k);
-          k = est;
-        } else if (est < k - kClockSlackTicks) {
-          hold = true;
-          ++clock_held;
+      if (++block_ticks >= kClockBlockTicks) {
+        if (block_best > kClockSlackTicks && block_best < kNoEstimate) {
+          clock_skipped += static_cast<std::uint64_t>(block_best);
+          k += block_best;
+        } else if (block_best < -kClockSlackTicks && block_best > -kNoEstimate) {
+          to_hold = -block_best;
         }
+        block_best = -kNoEstimate;
+        block_ticks = 0;
+      }
+      if (to_hold > 0) {
+        hold = true;
+        --to_hold;
+        ++clock_held;
       }
       const double t = static_cast<double>(k) * scenarios::kTickSeconds;
       const MasterSample& hs =

@@ -294,9 +294,28 @@ void LinkEnd::takeEcho(std::span<const std::uint8_t> payload, std::int64_t now) 
   }
 }
 
+void LinkEnd::endSession() {
+  // The window stays until the next session: a datagram of this session still in flight
+  // is a straggler (ignored, and no longer lost), a copy of one already received a replay.
+  ended_session_ = session_;
+  session_ = 0;
+}
+
+void LinkEnd::countStale(const Header& h) {
+  const ReplayWindow::Verdict v = window_.check(h.seq);
+  if (h.session != 0 && h.session == ended_session_ &&
+      (v == ReplayWindow::Verdict::kNew || v == ReplayWindow::Verdict::kLate)) {
+    window_.accept(h.seq);
+    ++stats_.ignored;
+  } else {
+    ++stats_.rejected.replay;
+  }
+}
+
 void LinkEnd::newSession(std::uint64_t id) {
   lost_before_ += window_.highest() - window_.accepted();
   window_.reset();
+  ended_session_ = 0;
   session_ = id;
   next_seq_ = 1;
   peer_mono_ns_ = 0;
@@ -418,7 +437,7 @@ std::span<const MasterMessage> MasterLinkArm::poll(double t) {
       continue;
     }
     if (!sessionUp() || h.session != session_) {  // authentic, of a session that is over
-      ++stats_.rejected.replay;
+      countStale(h);
       continue;
     }
     const ReplayWindow::Verdict v = window_.check(h.seq);
@@ -435,9 +454,7 @@ std::span<const MasterMessage> MasterLinkArm::poll(double t) {
       ++stats_.accepted;
       old_ids_[old_next_] = station_id_;
       old_next_ = (old_next_ + 1) % old_ids_.size();
-      lost_before_ += window_.highest() - window_.accepted();
-      window_.reset();
-      session_ = 0;
+      endSession();
       continue;
     }
     MasterMessage& m = out_[n];
@@ -480,9 +497,7 @@ void MasterLinkArm::close() {
   sendSealed(keys_.to_station, Header{Type::kBye, session_, next_seq_++}, p, peer_);
   old_ids_[old_next_] = station_id_;
   old_next_ = (old_next_ + 1) % old_ids_.size();
-  lost_before_ += window_.highest() - window_.accepted();
-  window_.reset();
-  session_ = 0;
+  endSession();
 }
 
 // ---- the doctor's station ----
@@ -566,7 +581,7 @@ std::span<const SlaveMessage> MasterLinkStation::poll() {
       continue;
     }
     if (!sessionUp() || h.session != session_) {
-      ++stats_.rejected.replay;
+      countStale(h);
       continue;
     }
     const ReplayWindow::Verdict v = window_.check(h.seq);
@@ -577,9 +592,7 @@ std::span<const SlaveMessage> MasterLinkStation::poll() {
     if (h.type == Type::kBye) {
       window_.accept(h.seq);
       ++stats_.accepted;
-      lost_before_ += window_.highest() - window_.accepted();
-      window_.reset();
-      session_ = 0;
+      endSession();
       ended_ = true;
       continue;
     }
@@ -616,9 +629,7 @@ void MasterLinkStation::close() {
   if (!sessionUp()) return;
   const std::array<std::uint8_t, kByePayload> p{};
   sendSealed(keys_.to_arm, Header{Type::kBye, session_, next_seq_++}, p, config_.arm);
-  lost_before_ += window_.highest() - window_.accepted();
-  window_.reset();
-  session_ = 0;
+  endSession();
 }
 
 bool parseUdpUrl(const std::string& url, const std::string& what, UdpAddress& out,

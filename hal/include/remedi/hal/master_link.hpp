@@ -169,13 +169,19 @@ class LinkEnd {
   void stampEcho(std::span<std::uint8_t> payload, std::int64_t now) const;
   void takeEcho(std::span<const std::uint8_t> payload, std::int64_t now);
   void newSession(std::uint64_t id);
+  /// The session is over (a bye either way); its window stays for its stragglers.
+  void endSession();
+  /// An authentic datagram of no current session: a straggler of the one that just ended
+  /// (new to its window: ignored), else a replay.
+  void countStale(const Header& h);
 
   UdpSocket socket_;
   Keys keys_;
   Stats stats_;
   std::uint64_t session_ = 0;
-  std::uint64_t next_seq_ = 1;  // our samples in this session
-  ReplayWindow window_;         // the peer's samples in this session
+  std::uint64_t ended_session_ = 0;  // the last session, ended, whose window is kept
+  std::uint64_t next_seq_ = 1;       // our samples in this session
+  ReplayWindow window_;              // the peer's samples in this session
   std::uint64_t lost_before_ = 0;
   UdpAddress peer_;
   std::int64_t peer_mono_ns_ = 0;      // mono_ns of the newest sample accepted from the peer
