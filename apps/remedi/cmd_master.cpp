@@ -50,7 +50,7 @@ struct MasterCliOptions {
 
 // How far (ticks) the station's clock may drift from the arm's before it steps.
 constexpr std::int64_t kClockSlackTicks = 3;
-constexpr std::int64_t kClockBlockTicks = 250;  // the estimate's block [ticks]
+constexpr std::int64_t kClockBlockTicks = 100;  // the estimate's block [ticks]
 constexpr std::int64_t kNoEstimate = std::int64_t{1} << 40;
 
 std::atomic<bool> g_stop_master{false};

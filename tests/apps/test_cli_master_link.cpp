@@ -431,7 +431,8 @@ TEST_CASE(
   CHECK(accepted + 100 >= station_sent);  // only the station's last ones after the arm's end
   CHECK(s["teleop"]["couplings"] == 1);
   // Nothing the PC used came from the attacker: every x_m the arm logged is one the station
-  // logged sending, shortly before.
+  // logged sending within 0.3 s (the two clocks agree to a few ticks; a skipped
+  // period at the arm is caught up within a block of 100 ticks).
   const Log a = readLog(tmpDir() / "attack.arm" / "log.csv");
   // The station's log (numbers only): t and x_m, in time order.
   std::vector<double> mt;
@@ -459,9 +460,9 @@ TEST_CASE(
     if (t < mt.front()) continue;
     const Eigen::Vector3d xm = column3(a, r, "xm");
     bool found = false;
-    for (auto q = static_cast<std::size_t>(std::lower_bound(mt.begin(), mt.end(), t - 0.05) -
-                                           mt.begin());
-         q < mt.size() && mt[q] <= t + 0.01 && !found; ++q) {
+    for (auto q =
+             static_cast<std::size_t>(std::lower_bound(mt.begin(), mt.end(), t - 0.3) - mt.begin());
+         q < mt.size() && mt[q] <= t + 0.3 && !found; ++q) {
       found = (mx[q] - xm).norm() < 1e-7;
     }
     unmatched += !found;

@@ -275,7 +275,6 @@ class MasterLinkStation : public LinkEnd {
   double arm_time_ = 0.0;
   std::int64_t welcome_ns_ = 0;
   bool ended_ = false;
-  std::uint32_t seq_out_ = 0;
   NoticeReason notice_ = NoticeReason::kNone;
 };
 
