@@ -365,8 +365,15 @@ void MasterLinkArm::onHello(std::span<const std::uint8_t> bytes, const Header& h
     }
   }
   if (sessionUp() && station == station_id_) {
-    if (h.seq <= hello_seq_ || !(from == peer_)) {
+    const ReplayWindow::Verdict v = hello_window_.check(h.seq);
+    if (!(from == peer_) || v == ReplayWindow::Verdict::kDuplicate ||
+        v == ReplayWindow::Verdict::kTooOld) {
       ++stats_.rejected.replay;
+      return;
+    }
+    hello_window_.accept(h.seq);
+    if (v == ReplayWindow::Verdict::kLate) {  // an older retry overtaken in the network
+      ++stats_.ignored;
       return;
     }
     hello_seq_ = h.seq;  // its welcome was lost: the same one again
@@ -390,6 +397,8 @@ void MasterLinkArm::onHello(std::span<const std::uint8_t> bytes, const Header& h
   newSession(randomNonZero64());
   station_id_ = station;
   hello_seq_ = h.seq;
+  hello_window_.reset();
+  hello_window_.accept(h.seq);
   peer_ = from;
   last_from_peer_ns_ = now;
   pedal_gate_ = true;

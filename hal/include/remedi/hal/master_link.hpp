@@ -232,6 +232,7 @@ class MasterLinkArm : public LinkEnd {
   std::int64_t last_notice_ns_ = -1000000000;
   std::uint64_t station_id_ = 0;             // the current session's station
   std::uint64_t hello_seq_ = 0;              // its newest hello
+  ReplayWindow hello_window_;                // its hellos: a copy is a replay, a late retry is not
   std::array<std::uint64_t, 16> old_ids_{};  // stations of ended sessions: their hellos are replays
   std::size_t old_next_ = 0;
   std::array<std::uint8_t, 64> welcome_{};  // the session's welcome, resent to a repeated hello
