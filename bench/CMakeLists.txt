@@ -7,3 +7,4 @@ target_link_libraries(remedi_bench PRIVATE remedi::scenario_run remedi::sim reme
 target_compile_definitions(remedi_bench PRIVATE REMEDI_BENCH_ROOT="${REMEDI_SOURCE_DIR}")
 # The ultrasound image (issue 19).
 target_sources(remedi_bench PRIVATE bench_ultrasound.cpp)
+target_sources(remedi_bench PRIVATE bench_master_link.cpp)  # issue 17: the master link

@@ -38,5 +38,11 @@ std::uint64_t parseSeed(const std::string& text);
 void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 /// `remedi sweep`: many runs over parameters, here or on Slurm (docs/sweeps.md).
 void addSweepCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi keygen`: a fresh pre-shared key file (mode 600) for the master link's --key.
+void addKeygenCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi master`: the doctor's station over the master link (issue 17).
+void addMasterCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi relay`: a UDP forwarder with seeded impairments per direction (issue 17).
+void addRelayCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 
 }  // namespace remedi::app

@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
   addSnapshotCommand(app, global, selected);
   addReportCommand(app, global, selected);
   addSweepCommand(app, global, selected);
+  addKeygenCommand(app, global, selected);
+  addMasterCommand(app, global, selected);
+  addRelayCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);
