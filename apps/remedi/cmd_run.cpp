@@ -53,8 +53,9 @@ struct RunCliOptions {
   std::string camera = "overview";
   std::string size = "1280x720";
   int fps = 30;
-  std::string master_listen;  // --master-listen udp://HOST:PORT (issue 17)
-  std::string key;            // --key FILE: the master link's pre-shared key
+  std::string master_listen;        // --master-listen udp://HOST:PORT (issue 17)
+  std::string key;                  // --key FILE: the master link's pre-shared key
+  std::string log_thread = "auto";  // --log-thread auto|on|off
 };
 
 std::atomic<bool> g_stop{false};
@@ -274,6 +275,11 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_flag("--realtime", opt->realtime, "pace the run to the wall clock (1 ms per tick)");
+  cmd->add_option("--log-thread", opt->log_thread,
+                  "format log.csv on a writer thread: auto (when the run may use two CPUs), "
+                  "on, off (on the tick's thread; what sweeps ask: their runs fill the CPUs)")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
   cmd->add_flag("--quiet", opt->quiet, "no progress bar and no report (failures still on stderr)");
   opt->decimate_option =
       cmd->add_option("--decimate", opt->decimate, "log every N-th tick (default: the file's, 1)")
@@ -377,12 +383,17 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
 
       scenarios::RunOptions run;
       run.out_dir = dir;
+      run.log_thread = opt->log_thread == "on"    ? scenarios::LogThread::kWriter
+                       : opt->log_thread == "off" ? scenarios::LogThread::kCaller
+                                                  : scenarios::LogThread::kAuto;
       // The doctor's station over the network (issue 17): the link is up before the loop.
       std::unique_ptr<hal::mlink::MasterLinkArm> master_link;
       if (!opt->master_listen.empty()) {
         if (!sc.master.enabled) {
-          throw scenarios::InputError("--master-listen: expected a scenario with a master: "
-                                      "section, got " + opt->scenario + " without one");
+          throw scenarios::InputError(
+              "--master-listen: expected a scenario with a master: "
+              "section, got " +
+              opt->scenario + " without one");
         }
         hal::mlink::ArmConfig link;
         std::string error;

@@ -60,9 +60,9 @@ std::string lastLine(const fs::path& p) {
   return last;
 }
 
-// Starts `remedi --root ROOT run ARGS --out RUNDIR --quiet --no-report` in a process group
-// of its own (a Ctrl-C reaches the sweep, which passes it on), stdout to /dev/null and
-// stderr to RUNDIR/stderr.txt.
+// Starts `remedi --root ROOT run ARGS --out RUNDIR --quiet --no-report --log-thread off` in a
+// process group of its own (a Ctrl-C reaches the sweep, which passes it on), stdout to /dev/null
+// and stderr to RUNDIR/stderr.txt.
 pid_t launch(const std::string& dir, const Run& run, const ExecOptions& o) {
   const std::string rd = runDir(dir, run);
   fs::create_directories(rd);
@@ -73,7 +73,11 @@ pid_t launch(const std::string& dir, const Run& run, const ExecOptions& o) {
   fs::remove(fs::path(rd) / "summary.json", ec);
   std::vector<std::string> args{"remedi", "--root", o.root, "run"};
   for (const auto& a : run.args()) args.push_back(a);
-  for (const char* a : {"--out", rd.c_str(), "--quiet", "--no-report"}) args.emplace_back(a);
+  // One thread per run: the runs fill the CPUs themselves, and a log writer thread per run
+  // would make two runs on two cores compete for them (remedi run --log-thread).
+  for (const char* a : {"--out", rd.c_str(), "--quiet", "--no-report", "--log-thread", "off"}) {
+    args.emplace_back(a);
+  }
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

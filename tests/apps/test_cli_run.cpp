@@ -295,6 +295,22 @@ TEST_CASE("Same file and seed give a byte-identical log and the resolved scenari
                                              Contains("kp_position:") && Contains("gear_ratio:"));
 }
 
+TEST_CASE("The log writer thread on or off writes the same bytes, and a bad value exits 2") {
+  const std::string file = scenarioPath("joint_tracking.yaml");
+  const auto on = tmpDir() / "lt_on", off = tmpDir() / "lt_off";
+  const std::string opts = " --set duration=1.5 --seed 3 --quiet --no-report";
+  REQUIRE(runRemedi("run " + file + " --out " + on.string() + opts + " --log-thread on").status ==
+          0);
+  REQUIRE(runRemedi("run " + file + " --out " + off.string() + opts + " --log-thread off").status ==
+          0);
+  const std::string log_on = slurp(on / "log.csv");
+  CHECK(log_on.size() > 100000);
+  CHECK(log_on == slurp(off / "log.csv"));
+  const auto bad = runRemedi("run " + file + " --log-thread sometimes");
+  CHECK(bad.status == 2);
+  CHECK_THAT(bad.err, Contains("--log-thread"));
+}
+
 TEST_CASE(
     "Overrides by --set and --decimate apply and the default output folder is renders/<name>") {
   // A project root of our own, sharing the real models/, so renders/ stays clean.
