@@ -6,6 +6,7 @@
 add_library(remedi_sweep
   src/collect.cpp
   src/executor.cpp
+  src/files.cpp
   src/stats.cpp
   src/sweep.cpp
 )

@@ -29,9 +29,12 @@
 #include "remedi/scenarios/yaml_util.hpp"
 #include "remedi/sweep/collect.hpp"
 #include "remedi/sweep/executor.hpp"
+#include "remedi/sweep/files.hpp"
 #include "remedi/sweep/sweep.hpp"
 
 namespace remedi::app {
+
+using sweep::readJsonFile;
 namespace {
 
 namespace fs = std::filesystem;
@@ -87,16 +90,6 @@ std::string shellQuote(const std::string& s) {
     }
   }
   return o + "'";
-}
-
-json readJsonFile(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) return nullptr;
-  try {
-    return json::parse(in);
-  } catch (const std::exception&) {
-    return nullptr;
-  }
 }
 
 sweep::Plan readPlan(const std::string& dir) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "remedi/sweep/executor.hpp"
+#include "remedi/sweep/files.hpp"
 #include "remedi/sweep/stats.hpp"
 
 namespace remedi::sweep {
@@ -16,28 +17,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) return nullptr;
-  try {
-    return json::parse(in);
-  } catch (const std::exception&) {
-    return nullptr;
-  }
-}
-
-void writeText(const fs::path& p, const std::string& text) {
-  const fs::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc | std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out)
-      throw std::runtime_error(p.string() + ": expected a writable file, got a write error");
-  }
-  fs::rename(tmp, p);
-}
 
 json numberOrNull(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? json(*v) : json(nullptr);
@@ -116,8 +95,8 @@ Collected collect(const std::string& dir, const Plan& plan) {
 
   for (const Run& r : plan.runs) {
     const fs::path rd = runDir(dir, r);
-    const json st = readJson(rd / "status.json");
-    const json summary = readJson(rd / "summary.json");
+    const json st = readJsonFile(rd / "status.json");
+    const json summary = readJsonFile(rd / "summary.json");
     std::string outcome = "not_run";
     if (st.is_object() && st.contains("outcome") && st["outcome"].is_string()) {
       outcome = st["outcome"].get<std::string>();
@@ -235,8 +214,8 @@ Collected collect(const std::string& dir, const Plan& plan) {
     j["cells"].push_back(jc);
   }
   j["failed_runs"] = failed;
-  writeText(fs::path(dir) / "sweep.csv", csv.str());
-  writeText(fs::path(dir) / "sweep.json", j.dump(1) + "\n");
+  writeTextFile(fs::path(dir) / "sweep.csv", csv.str());
+  writeTextFile(fs::path(dir) / "sweep.json", j.dump(1) + "\n");
   out.sweep = j;
   return out;
 }

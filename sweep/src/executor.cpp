@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "remedi/scenarios/yaml_util.hpp"
+#include "remedi/sweep/files.hpp"
 
 namespace remedi::sweep {
 
@@ -28,27 +29,6 @@ std::string runDir(const std::string& dir, const Run& run) {
 }
 
 namespace {
-
-json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) return nullptr;
-  try {
-    return json::parse(in);
-  } catch (const std::exception&) {
-    return nullptr;
-  }
-}
-
-void writeText(const fs::path& p, const std::string& text) {
-  const fs::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    if (!out)
-      throw std::runtime_error(p.string() + ": expected a writable file, got a write error");
-  }
-  fs::rename(tmp, p);
-}
 
 std::string lastLine(const fs::path& p) {
   std::ifstream in(p);
@@ -108,7 +88,7 @@ pid_t launch(const std::string& dir, const Run& run, const ExecOptions& o) {
 // from the sweep, or the child wrote "interrupted": true): no status, it runs again.
 bool record(const std::string& dir, const Run& run, int wait_status, double wall_s) {
   const fs::path rd = runDir(dir, run);
-  const json summary = readJson(rd / "summary.json");
+  const json summary = readJsonFile(rd / "summary.json");
   if (summary.is_object() && summary.value("interrupted", false)) return false;
   json st;
   st["id"] = run.id;
@@ -135,7 +115,7 @@ bool record(const std::string& dir, const Run& run, int wait_status, double wall
   }
   st["outcome"] = outcome;
   st["message"] = lastLine(rd / "stderr.txt");
-  writeText(rd / "status.json", st.dump(1) + "\n");
+  writeTextFile(rd / "status.json", st.dump(1) + "\n");
   return true;
 }
 
@@ -153,7 +133,7 @@ std::string duration(double s) {
 }  // namespace
 
 bool runFinished(const std::string& dir, const Run& run) {
-  const json st = readJson(fs::path(runDir(dir, run)) / "status.json");
+  const json st = readJsonFile(fs::path(runDir(dir, run)) / "status.json");
   return st.is_object() && st.contains("outcome");
 }
 
