@@ -11,20 +11,17 @@
 #include "remedi/controller/arm_controller.hpp"
 #include "remedi/scenarios/arm_params_yaml.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/arm_model.hpp"
 #include "support/mujoco_fixture.hpp"
 
 using namespace remedi;
 
 namespace {
 
+using test::armModel;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-const RobotModel& armModel() {
-  static const RobotModel model =
-      RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
-  return model;
-}
 
 ArmControllerParams defaultParams() {
   ArmControllerParams p;

@@ -8,6 +8,7 @@
 #include "remedi/controller/ft_processing.hpp"
 #include "remedi/controller/kinematics.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/arm_model.hpp"
 #include "support/mujoco_fixture.hpp"
 #include "support/random_q.hpp"
 
@@ -18,11 +19,7 @@ constexpr double kPi = std::numbers::pi;
 
 namespace {
 
-const RobotModel& armModel() {
-  static const RobotModel model =
-      RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
-  return model;
-}
+using test::armModel;
 
 // The static tests jump between random poses and tare on one sample: no inertia
 // compensation (the jumps are not motions), one-sample tare.

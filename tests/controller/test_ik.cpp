@@ -11,6 +11,7 @@
 #include "remedi/controller/ft_processing.hpp"
 #include "remedi/controller/ik.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/arm_model.hpp"
 #include "support/mujoco_fixture.hpp"
 #include "support/random_q.hpp"
 
@@ -19,30 +20,15 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-const RobotModel& armModel() {
-  static const RobotModel model =
-      RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
-  return model;
-}
+using test::armModel;
+using test::awayFromLimits;
+using test::minSingularValue;
 
 /// models/arm_params.yaml q_init_deg, in rad.
 Vector7d qInit() {
   Vector7d q;
   q << -16.0, 19.0, 11.0, -52.0, 4.0, -57.0, -98.0;
   return q * std::numbers::pi / 180.0;
-}
-
-double minSingularValue(const Matrix67d& J) {
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues().minCoeff();
-}
-
-bool awayFromLimits(const Vector7d& q, double margin) {
-  for (int i = 0; i < kNumJoints; ++i) {
-    if (q[i] < armModel().limits()[i].lower + margin ||
-        q[i] > armModel().limits()[i].upper - margin)
-      return false;
-  }
-  return true;
 }
 
 Vector6d randomTwist(std::mt19937& rng, double v, double w) {

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "remedi/controller/ik.hpp"
+#include "support/arm_model.hpp"
 #include "support/mujoco_fixture.hpp"
 #include "support/random_q.hpp"
 
@@ -16,24 +17,9 @@ using namespace remedi;
 
 namespace {
 
-const RobotModel& armModel() {
-  static const RobotModel model =
-      RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
-  return model;
-}
-
-double minSingularValue(const Matrix67d& J) {
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues().minCoeff();
-}
-
-bool awayFromLimits(const Vector7d& q, double margin) {
-  for (int i = 0; i < kNumJoints; ++i) {
-    if (q[i] < armModel().limits()[i].lower + margin ||
-        q[i] > armModel().limits()[i].upper - margin)
-      return false;
-  }
-  return true;
-}
+using test::armModel;
+using test::awayFromLimits;
+using test::minSingularValue;
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 
 #include "remedi/controller/kinematics.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/arm_model.hpp"
 #include "support/dh_oracle.hpp"
 #include "support/mujoco_fixture.hpp"
 #include "support/random_q.hpp"
@@ -13,11 +14,7 @@ using namespace remedi;
 
 namespace {
 
-const RobotModel& armModel() {
-  static const RobotModel model =
-      RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
-  return model;
-}
+using test::armModel;
 
 Isometry3d tipPose(const Vector7d& q) {
   KinematicsData data;

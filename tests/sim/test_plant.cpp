@@ -4,6 +4,7 @@
 
 #include "remedi/controller/kinematics.hpp"
 #include "remedi/sim/plant.hpp"
+#include "support/arm_model.hpp"
 #include "support/mujoco_fixture.hpp"
 #include "support/random_q.hpp"
 #include "support/run_command.hpp"
@@ -14,11 +15,7 @@ using test::MujocoTest;
 
 namespace {
 
-const RobotModel& armModel() {
-  static const RobotModel model =
-      RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
-  return model;
-}
+using test::armModel;
 
 double poseError(const Isometry3d& a, const Isometry3d& b) {
   return std::max((a.translation() - b.translation()).cwiseAbs().maxCoeff(),
