@@ -60,3 +60,15 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   target_link_options(remedi_fuzz_endpoints PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+# The master link's two receivers (the arm's and the station's) fed datagrams over loopback
+# UDP, garbage and datagrams sealed with a fixed key, against invariants (counted once, never
+# accepted unless sealed with the key, a copy never accepted twice, the output is the sample).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(remedi_fuzz_master_link fuzz_master_link.cpp)
+  target_link_libraries(remedi_fuzz_master_link PRIVATE remedi::hal remedi_warnings
+    PkgConfig::SODIUM)
+  target_compile_options(remedi_fuzz_master_link PRIVATE -fsanitize=fuzzer,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  target_link_options(remedi_fuzz_master_link PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
