@@ -284,7 +284,9 @@ void LinkEnd::takeEcho(std::span<const std::uint8_t> payload, std::int64_t now) 
   const auto mono = static_cast<std::int64_t>(getU64(payload.data() + 8));
   const auto echo = static_cast<std::int64_t>(getU64(payload.data() + 16));
   const auto hold = static_cast<std::int64_t>(getU64(payload.data() + 24));
-  if (echo > 0 && hold >= 0 && now - echo - hold >= 0) {
+  // In this order, so that no peer's value can overflow the subtraction: an echo from the
+  // future or a hold longer than the time since the echo is no round trip.
+  if (echo > 0 && echo <= now && hold >= 0 && hold <= now - echo) {
     stats_.rtt.add(now - echo - hold);
     last_rtt_s_ = 1e-9 * static_cast<double>(now - echo - hold);
   }

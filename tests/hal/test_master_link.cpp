@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <thread>
 #include <vector>
 
@@ -477,4 +478,69 @@ TEST_CASE("master link endpoints: a tick of either end allocates nothing") {
   }
   CHECK(got >= 500);
   CHECK(allocations == 0);
+}
+
+TEST_CASE(
+    "master link endpoints: an echo from the future or a hold time beyond the clock is no "
+    "round trip (found by fuzz_master_link: a signed overflow)") {
+  // The station against an arm played here by a plain socket: the welcome, then replies
+  // whose echoed timestamp and hold time (offsets 16 and 24) are extreme. They come from a
+  // key holder, but no value may make the receiver overflow (UBSan) or count a round trip
+  // that ended before it began: only now - echo - hold >= 0 with echo <= now is one.
+  const LinkKey key = keyOf(11);
+  Keys k;
+  k.derive(key);
+  UdpSocket arm;
+  std::string error;
+  REQUIRE(arm.open(loopback(), error));
+  MasterLinkStation station;
+  StationConfig sc;
+  sc.arm = loopback(arm.localAddress().port);
+  sc.local = loopback();
+  sc.key = key;
+  REQUIRE(station.open(sc, error));
+  station.connect();
+  std::array<std::uint8_t, kMaxDatagram> buf{};
+  std::size_t n = 0;
+  UdpAddress from;
+  REQUIRE(eventually([&] { return arm.receiveFrom(buf, n, from) == UdpSocket::Receive::kDatagram; }));
+  Header hello;
+  REQUIRE(parseHeader(buf, n, hello));
+  std::array<std::uint8_t, kHelloPayload> hp{};
+  REQUIRE(mlink::open(k.to_arm, std::span<const std::uint8_t>(buf.data(), n), hp));
+  std::array<std::uint8_t, kWelcomePayload> w{};
+  std::memcpy(w.data(), &hello.session, 8);  // the station id (little-endian host)
+  std::memcpy(w.data() + 16, hp.data() + 8, 8);  // the hello's clock
+  const std::uint64_t session = 0x5151515151515151ull;
+  std::array<std::uint8_t, kMaxDatagram> out{};
+  std::size_t size = seal(k.to_station, Header{Type::kWelcome, session, 1}, w, out);
+  REQUIRE(arm.sendTo(std::span<const std::uint8_t>(out.data(), size), from));
+  REQUIRE(eventually([&] {
+    station.poll();
+    return station.sessionUp();
+  }));
+  REQUIRE(station.stats().rtt.count() == 1);  // the welcome's
+  const double welcome_rtt = station.stats().rtt.maxSeconds();
+  const std::int64_t big = std::numeric_limits<std::int64_t>::max();
+  const std::array<std::array<std::int64_t, 2>, 3> cases = {{
+      {big, big / 2},      // an echo far in the future: now - echo - hold overflowed
+      {big, 0},            // in the future, no hold
+      {1, big},            // a hold longer than the clock's whole run
+  }};
+  std::uint64_t seq = 1;
+  for (const auto& c : cases) {
+    std::array<std::uint8_t, kSlavePayload> p{};
+    std::memcpy(p.data() + 16, &c[0], 8);
+    std::memcpy(p.data() + 24, &c[1], 8);
+    size = seal(k.to_station, Header{Type::kSlave, session, seq++}, p, out);
+    REQUIRE(arm.sendTo(std::span<const std::uint8_t>(out.data(), size), from));
+  }
+  std::size_t replies = 0;
+  REQUIRE(eventually([&] {
+    replies += station.poll().size();
+    return replies == cases.size();
+  }));
+  CHECK(station.stats().accepted == 1 + cases.size());  // authentic, accepted: only no RTT
+  CHECK(station.stats().rtt.count() == 1);
+  CHECK(station.stats().rtt.maxSeconds() == welcome_rtt);
 }
