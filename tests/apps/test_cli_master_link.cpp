@@ -106,9 +106,9 @@ class Proc {
     }
     return exited() ? status_ : -1;
   }
-  void kill() {  // SIGTERM to this process only
+  void kill(int sig = SIGTERM) {  // to this process only (SIGKILL: no bye, no summary)
     if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
+      ::kill(pid_, sig);
       int st = 0;
       ::waitpid(pid_, &st, 0);
       pid_ = -1;
@@ -519,4 +519,79 @@ TEST_CASE(
   CHECK(brakes - fault <= 2);
   const nlohmann::json s = jsonFile(tmpDir() / "silent.arm" / "summary.json");
   CHECK(s["master_link"]["watchdog_trips"] == 1);
+}
+
+TEST_CASE(
+    "master link: a station killed while coupled, then restarted: the arm latches Failure "
+    "(master_silent), the new station gets a new session and does not move the arm") {
+  // fig11_incremental couples at 1 s and moves the hand 30 cm up from 1.5 s to 3 s: the
+  // second station's samples move a lot while the arm is failed.
+  const std::string file = scenarioPath("fig11_incremental.yaml");
+  const fs::path key = keyFile("restart.key");
+  int port = 0;
+  auto arm = startArm("restart", file, key, "--set duration=4", port);
+  const std::string connect = " --connect udp://127.0.0.1:" + std::to_string(port) + " --key " +
+                              key.string() + " --set duration=4 --out ";
+  auto first = std::make_unique<Proc>(
+      "restart.station1", "master " + file + connect + (tmpDir() / "restart.station1").string());
+  first->waitFor("session up at t = ");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1300));  // coupled
+  first->kill(SIGKILL);  // no bye: the arm's session just goes silent
+  const std::string first_err = first->err();
+  first.reset();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const fs::path second_dir = tmpDir() / "restart.station2";
+  Proc second("restart.station2", "master " + file + connect + second_dir.string());
+  const double t_second = second.waitFor("session up at t = ");  // whole seconds suffice
+  (void)t_second;
+  REQUIRE(arm->wait(30) >= 0);
+  REQUIRE(second.wait(30) >= 0);
+  INFO("station 1: " << first_err << "\nstation 2: " << second.err() << "\narm: " << arm->err());
+  const Log a = readLog(tmpDir() / "restart.arm" / "log.csv");
+  const std::size_t press = a.first(0, [&](std::size_t r) { return a(r, "coupled") > 0.5; });
+  REQUIRE(press < a.rows());
+  const std::size_t fault = a.first(
+      0, [&](std::size_t r) { return a.fault[r].find("master_silent") != std::string::npos; });
+  REQUIRE(fault < a.rows());
+  CHECK(a(fault, "t") > a(press, "t"));
+  // Failure latches (docs/decision-maker.md row 27: only RESET leaves it): to the end, never
+  // coupled again, whatever the new station sends.
+  const std::size_t failure =
+      a.first(fault, [&](std::size_t r) { return a.state[r] == "Failure"; });
+  REQUIRE(failure < a.rows());
+  CHECK(failure - fault <= 1);
+  std::size_t not_failed = 0, coupled = 0;
+  for (std::size_t r = failure; r < a.rows(); ++r) {
+    not_failed += a.state[r] != "Failure";
+    coupled += r > failure && a(r, "coupled") > 0.5;  // the Failure's own row still shows it
+  }
+  CHECK(not_failed == 0);
+  CHECK(coupled == 0);
+  // The second station's session: its samples reached the arm (x_m as the PC logs it moves
+  // with its hand), the tip does not follow them. From 0.2 s after the Failure (the brakes
+  // hold; the stop's jolt is over) to the end.
+  const std::size_t from = a.at(a(failure, "t") + 0.2);
+  REQUIRE(from + 1000 < a.rows());
+  const Eigen::Vector3d tip0 = column3(a, from, "tip"), xm0 = column3(a, from, "xm");
+  double tip_moved = 0.0, xm_moved = 0.0;
+  for (std::size_t r = from; r < a.rows(); ++r) {
+    tip_moved = std::max(tip_moved, (column3(a, r, "tip") - tip0).norm());
+    xm_moved = std::max(xm_moved, (column3(a, r, "xm") - xm0).norm());
+  }
+  INFO("after the Failure: x_m moved " << 1e3 * xm_moved << " mm, the tip " << 1e3 * tip_moved
+                                       << " mm");
+  CHECK(xm_moved > 0.05);    // the new station's hand: up to 3 s
+  CHECK(tip_moved < 1e-4);   // < 0.1 mm
+  const nlohmann::json s = jsonFile(tmpDir() / "restart.arm" / "summary.json");
+  const auto& ml = s["master_link"];
+  INFO(ml.dump());
+  CHECK(ml["sessions"] == 2);  // the restarted station got a new session, not the stale one
+  CHECK(ml["watchdog_trips"] == 1);
+  CHECK(ml["rejected"]["auth"] == 0);
+  CHECK(ml["rejected"]["malformed"] == 0);
+  CHECK(s["teleop"]["couplings"] == 1);
+  const nlohmann::json s2 = jsonFile(second_dir / "summary.json");
+  INFO(s2["master_link"].dump());
+  CHECK(s2["master_link"]["sessions"] == 1);
+  CHECK(s2["master_link"]["accepted"].get<int>() > 1000);  // the arm kept answering it
 }
