@@ -135,7 +135,9 @@ struct Sent {
   bool accepted;
 };
 
-std::uint64_t counted(const Stats& s) { return s.accepted + s.rejected.total() + s.ignored; }
+std::uint64_t counted(const Stats& s) {
+  return s.accepted + s.rejected.total() + s.ignored;
+}
 
 }  // namespace
 
@@ -297,8 +299,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (copy_of) authentic = copy_of->authentic;
     if (d.empty()) continue;  // a zero-length datagram is not one
 
-    UdpSocket& from = route == 0 ? station_side : route == 1 ? stranger : route == 2 ? arm_side
-                                                                                     : stranger;
+    UdpSocket& from = route == 0   ? station_side
+                      : route == 1 ? stranger
+                      : route == 2 ? arm_side
+                                   : stranger;
     const UdpAddress to = to_arm ? arm->localAddress() : station->localAddress();
     const Stats before = to_arm ? arm->stats() : station->stats();
     const std::uint64_t session_before = to_arm ? arm->session() : station->session();

@@ -542,8 +542,7 @@ TEST_CASE(
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const fs::path second_dir = tmpDir() / "restart.station2";
   Proc second("restart.station2", "master " + file + connect + second_dir.string());
-  const double t_second = second.waitFor("session up at t = ");  // whole seconds suffice
-  (void)t_second;
+  second.waitFor("session up at t = ");
   REQUIRE(arm->wait(30) >= 0);
   REQUIRE(second.wait(30) >= 0);
   INFO("station 1: " << first_err << "\nstation 2: " << second.err() << "\narm: " << arm->err());
@@ -580,8 +579,8 @@ TEST_CASE(
   }
   INFO("after the Failure: x_m moved " << 1e3 * xm_moved << " mm, the tip " << 1e3 * tip_moved
                                        << " mm");
-  CHECK(xm_moved > 0.05);    // the new station's hand: up to 3 s
-  CHECK(tip_moved < 1e-4);   // < 0.1 mm
+  CHECK(xm_moved > 0.05);   // the new station's hand: up to 3 s
+  CHECK(tip_moved < 1e-4);  // < 0.1 mm
   const nlohmann::json s = jsonFile(tmpDir() / "restart.arm" / "summary.json");
   const auto& ml = s["master_link"];
   INFO(ml.dump());

@@ -503,13 +503,14 @@ TEST_CASE(
   std::array<std::uint8_t, kMaxDatagram> buf{};
   std::size_t n = 0;
   UdpAddress from;
-  REQUIRE(eventually([&] { return arm.receiveFrom(buf, n, from) == UdpSocket::Receive::kDatagram; }));
+  REQUIRE(
+      eventually([&] { return arm.receiveFrom(buf, n, from) == UdpSocket::Receive::kDatagram; }));
   Header hello;
   REQUIRE(parseHeader(buf, n, hello));
   std::array<std::uint8_t, kHelloPayload> hp{};
   REQUIRE(mlink::open(k.to_arm, std::span<const std::uint8_t>(buf.data(), n), hp));
   std::array<std::uint8_t, kWelcomePayload> w{};
-  std::memcpy(w.data(), &hello.session, 8);  // the station id (little-endian host)
+  std::memcpy(w.data(), &hello.session, 8);      // the station id (little-endian host)
   std::memcpy(w.data() + 16, hp.data() + 8, 8);  // the hello's clock
   const std::uint64_t session = 0x5151515151515151ull;
   std::array<std::uint8_t, kMaxDatagram> out{};
@@ -523,9 +524,9 @@ TEST_CASE(
   const double welcome_rtt = station.stats().rtt.maxSeconds();
   const std::int64_t big = std::numeric_limits<std::int64_t>::max();
   const std::array<std::array<std::int64_t, 2>, 3> cases = {{
-      {big, big / 2},      // an echo far in the future: now - echo - hold overflowed
-      {big, 0},            // in the future, no hold
-      {1, big},            // a hold longer than the clock's whole run
+      {big, big / 2},  // an echo far in the future: now - echo - hold overflowed
+      {big, 0},        // in the future, no hold
+      {1, big},        // a hold longer than the clock's whole run
   }};
   std::uint64_t seq = 1;
   for (const auto& c : cases) {
