@@ -11,6 +11,7 @@
 
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -305,7 +306,10 @@ struct AttackCounts {
   std::uint16_t station_port = 0;
   {
     LoopbackSniffer sniffer(arm_port);
-    for (int i = 0; i < 1000 && captured.size() < 200; ++i) {
+    // Bounded by the wall clock, not by a count of polls: on a loaded machine the station
+    // may take seconds to start, and other traffic to the port ends polls early.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (captured.size() < 200 && std::chrono::steady_clock::now() < give_up) {
       for (auto& d : sniffer.drain(std::chrono::milliseconds(10))) {
         if (d.payload.size() == 176) {  // master samples (the session is up)
           station_port = d.from_port;
@@ -314,7 +318,11 @@ struct AttackCounts {
       }
     }
   }
-  if (captured.size() < 200) ::_exit(3);
+  if (captured.size() < 200) {
+    std::fprintf(stderr, "attacker: captured %zu master samples in 60 s, wanted 200\n",
+                 captured.size());
+    ::_exit(3);
+  }
   RawUdpForger forger;
   remedi::hal::UdpSocket own;
   std::string error;
