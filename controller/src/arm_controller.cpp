@@ -56,6 +56,9 @@ void ArmController::runTeleoperation(double t, std::span<const MasterMessage> ma
   if (o.remote) setReference(teleop_->x_d(), teleop_->R_d());
   master_coupled_ = o.coupled;  // the master-silent watchdog's inputs
   master_fresh_ = o.fresh;
+  master_jump_ = o.master_jump;
+  master_step_ = o.master_step;
+  master_step_limit_ = o.master_step_limit;
 }
 
 std::uint16_t ArmController::brakeMask(const ArmFeedback& fb) {
@@ -186,6 +189,10 @@ const ArmOutputs& ArmController::step(double t, const ArmFeedback& fb,
   mi.tip_moment = out_.h_s.tail<3>().norm();
   mi.master_required = master_coupled_ && dm_.state() == ArmState::kRemoteExamination;
   mi.master_fresh = master_fresh_;
+  mi.master_in_use = teleop_.has_value() && dm_.state() == ArmState::kRemoteExamination;
+  mi.master_jump = master_jump_;
+  mi.master_step = master_step_;
+  mi.master_step_limit = master_step_limit_;
   mi.command_not_finite = non_finite_last_;  // the safety stage's replacements, last tick
   mi.command_not_finite_joint = non_finite_joint_last_;
   // Task space (the mode of the last tick): the tip measured now against the x_sd, R_sd

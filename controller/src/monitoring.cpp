@@ -32,6 +32,7 @@ constexpr const char* kNames[kNumFaultCodes] = {
     "homing_fault",
     "command_refused",
     "ft_implausible",
+    "haptic_jump",
 };
 }  // namespace
 
@@ -90,6 +91,10 @@ Fault Monitoring::firstFault(const MonitoringInputs& in) {
   master_silent_ = (!in.master_required || in.master_fresh) ? 0 : master_silent_ + 1;
   if (master_silent_ > params_.master_timeout_ticks) {
     return fault(FaultCode::kMasterSilent, -1, master_silent_, params_.master_timeout_ticks);
+  }
+  // The doctor's device: a sample no hand can produce (docs/decision-maker.md, haptic_jump).
+  if (in.master_in_use && in.master_jump) {
+    return fault(FaultCode::kHapticJump, -1, in.master_step, in.master_step_limit);
   }
 
   // The PC's own command: a non-finite value that the safety stage had to replace.

@@ -1,5 +1,6 @@
 #include "remedi/controller/teleop_slave.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,10 @@ const SlaveChannelParams& checked(const SlaveChannelParams& p, double dt) {
   check(std::isfinite(p.drift_gain) && p.drift_gain >= 0.0, "drift_gain", ">= 0 1/s", p.drift_gain);
   check(std::isfinite(p.drift_max_speed) && p.drift_max_speed >= 0.0, "drift_max_speed", ">= 0 m/s",
         p.drift_max_speed);
+  check(std::isfinite(p.max_hand_speed) && p.max_hand_speed > 0.0, "max_hand_speed", "> 0 m/s",
+        p.max_hand_speed);
+  check(std::isfinite(p.hand_jump_floor) && p.hand_jump_floor > 0.0, "hand_jump_floor", "> 0 m",
+        p.hand_jump_floor);
   check(p.wave_hold_ticks >= 0, "wave_hold_ticks", ">= 0", p.wave_hold_ticks);
   const auto m = static_cast<int>(p.mode);
   check(m == 0 || m == 1, "mode", "direct or wave (0, 1)", m);
@@ -37,6 +42,9 @@ const SlaveEnd& SlaveChannelEnd::step(double t, std::span<const MasterMessage> a
   const double dt = dt_;
   const bool wave = params_.mode == ChannelMode::kWave;
   slave_.fresh = false;
+  slave_.master_jump = false;
+  slave_.master_step = 0.0;
+  slave_.master_step_limit = 0.0;
   for (const MasterMessage& msg : arrived) {
     const bool fresh = msg.seq > newest_seq_;  // older than one already used: stale
     if (fresh) newest_seq_ = msg.seq;
@@ -45,7 +53,24 @@ const SlaveEnd& SlaveChannelEnd::step(double t, std::span<const MasterMessage> a
     MasterSample& s = slave_.master;
     s.phi_m = msg.phi_m;
     s.pedal = msg.pedal;
-    if (msg.x_m.allFinite()) slave_.x_m_delayed = msg.x_m;
+    if (msg.x_m.allFinite()) {
+      slave_.x_m_delayed = msg.x_m;
+      // Plausibility of the haptic device: a step no hand makes in the senders' time
+      // between the two samples (lost or delayed messages between them count).
+      if (have_last_x_m_) {
+        const double step = (msg.x_m - last_x_m_).norm();
+        const double span = std::max(msg.t_send - last_t_send_, dt);
+        const double limit = std::max(params_.hand_jump_floor, params_.max_hand_speed * span);
+        if (step > limit && step > slave_.master_step) {
+          slave_.master_jump = true;
+          slave_.master_step = step;
+          slave_.master_step_limit = limit;
+        }
+      }
+      last_x_m_ = msg.x_m;
+      last_t_send_ = msg.t_send;
+      have_last_x_m_ = true;
+    }
     if (!wave) {
       s.x_m = msg.x_m;
       s.dx_m = msg.dx_m;
@@ -116,6 +141,9 @@ const TeleopSlaveOutputs& TeleopSlave::step(double t, std::span<const MasterMess
   out_.remote = remote;
   out_.coupled = remote && setpoint_.coupled();
   out_.fresh = se.fresh;
+  out_.master_jump = se.master_jump;
+  out_.master_step = se.master_step;
+  out_.master_step_limit = se.master_step_limit;
   return out_;
 }
 

@@ -372,3 +372,20 @@ TEST_CASE("Issue 15: a moment at the tip that no tip contact makes is ft_implaus
   rig.in.drives_active = true;
   CHECK(name(mon.check(rig.in)) == "ft_implausible");
 }
+
+TEST_CASE("A haptic device jump is haptic_jump in Remote Examination only, with its step") {
+  Rig rig;
+  rig.in.master_jump = true;
+  rig.in.master_step = 0.04;
+  rig.in.master_step_limit = 0.005;
+  Monitoring idle(rig.model, rig.params);  // not in Remote Examination: the arm ignores x_m
+  CHECK_FALSE(idle.check(rig.in).active());
+  rig.in.master_in_use = true;
+  Monitoring mon(rig.model, rig.params);
+  const Fault& f = mon.check(rig.in);
+  CHECK(name(f) == "haptic_jump");
+  CHECK(f.value == 0.04);
+  CHECK(f.limit == 0.005);
+  rig.in.master_jump = false;  // one jumped sample is enough: latched
+  CHECK(name(mon.check(rig.in)) == "haptic_jump");
+}

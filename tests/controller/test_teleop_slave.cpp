@@ -303,3 +303,97 @@ TEST_CASE(
   // (timeout + 1)-th silent tick.
   CHECK(k_fault == k_silent + timeout);
 }
+
+TEST_CASE(
+    "Haptic plausibility: x_m may step by max(hand_jump_floor, max_hand_speed x the senders' "
+    "time), a larger step is master_jump") {
+  SlaveChannelParams p;  // 2 m/s, 5 mm
+  SlaveChannelEnd ch(p, kDt);
+  const Vector3d f = Vector3d::Zero();
+  Vector3d x(0.1, 0.0, 0.0);
+  int k = 0;
+  auto send = [&](const Vector3d& x_m, int ticks_later = 1) {
+    k += ticks_later;
+    const MasterMessage m = message(k, x_m, true);
+    return ch.step(k * kDt, {&m, 1}, f, true);
+  };
+  CHECK_FALSE(send(x).master_jump);  // the first sample: nothing to compare with
+  // A hand at 1.9 m/s steps 1.9 mm per ms, within the 5 mm floor: never a jump.
+  for (int i = 0; i < 50; ++i) {
+    x.x() += 0.0019;
+    REQUIRE_FALSE(send(x).master_jump);
+  }
+  // 4.9 mm in one tick: within the floor; 5.1 mm: beyond it (2 m/s x 1 ms = 2 mm < 5 mm).
+  x.y() += 0.0049;
+  CHECK_FALSE(send(x).master_jump);
+  x.y() += 0.0051;
+  const SlaveEnd& s = send(x);
+  CHECK(s.master_jump);
+  CHECK(s.master_step == Approx(0.0051).epsilon(1e-9));
+  CHECK(s.master_step_limit == Approx(0.005).epsilon(1e-12));
+  CHECK_FALSE(send(x).master_jump);  // the device stays where it jumped: no new step
+  // After 10 lost messages (the senders' clocks 11 ms apart) a hand may have moved
+  // 2 m/s x 11 ms = 22 mm: 21 mm is a hand, 23 mm a jump.
+  x.z() += 0.021;
+  CHECK_FALSE(send(x, 11).master_jump);
+  x.z() += 0.023;
+  const SlaveEnd& late = send(x, 11);
+  CHECK(late.master_jump);
+  CHECK(late.master_step_limit == Approx(0.022).epsilon(1e-9));
+  // A stale message (older sequence) is not compared: only fresh samples count.
+  MasterMessage stale = message(k - 5, Vector3d(5.0, 5.0, 5.0), true);
+  CHECK_FALSE(ch.step((k + 1) * kDt, {&stale, 1}, f, true).master_jump);
+  CHECK_FALSE(send(x).master_jump);
+
+  SlaveChannelParams bad;
+  bad.max_hand_speed = 0.0;
+  CHECK_THROWS_WITH(SlaveChannelEnd(bad, kDt),
+                    Contains("SlaveChannelParams: max_hand_speed: expected > 0 m/s, got 0"));
+  bad = SlaveChannelParams{};
+  bad.hand_jump_floor = -1.0;
+  CHECK_THROWS_WITH(SlaveChannelEnd(bad, kDt), Contains("SlaveChannelParams: hand_jump_floor"));
+}
+
+TEST_CASE(
+    "ArmController::step: a jump of the master's x_m in Remote Examination is haptic_jump, "
+    "Failure with drives off in that tick, x_sd not moved towards the jump") {
+  const RobotModel model = RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
+  ArmControllerParams params;
+  params.arm = scenarios::loadArmParams(test::projectPath("models/arm_params.yaml"));
+  params.ik.q_posture = params.arm.q_init;
+  ArmController arm(model, params);
+  TeleopSlaveParams tp;
+  tp.setpoint.motion_scale = 1.0;
+  arm.enableTeleoperation(tp);
+
+  ArmFeedback fb;
+  fb.fresh = true;
+  fb.q_s = params.arm.q_init;
+  for (auto& f : fb.joint_flags) f = joint_flags::kHomed;
+  arm.startIn(ArmState::kRemoteExamination, fb);
+  const Vector3d v(0.02, 0.0, 0.0);  // the hand [m/s]
+  const int k_press = 20, k_jump = 200;
+  const Vector3d jump(0.04, 0.0, 0.0);
+  for (int k = 0; k < k_jump + 20; ++k) {
+    ++fb.ft.counter;
+    fb.ft.wrench_ft[2] = 1e-3 * std::sin(0.7 * k);
+    const Vector3d x_m = v * (k * kDt) + (k >= k_jump ? jump : Vector3d::Zero());
+    const MasterMessage m = message(k, x_m, k >= k_press);
+    const ArmOutputs& out = arm.step(k * kDt, fb, {&m, 1});
+    INFO("tick " << k);
+    if (k < k_jump) {
+      REQUIRE_FALSE(out.fault.active());
+      REQUIRE(out.state == ArmState::kRemoteExamination);
+      fb.q_s = out.q_sd;
+      continue;
+    }
+    // From the tick the jumped sample arrives: the fault, Failure, drives off, and the
+    // command follows the measured arm (nothing driven towards the jumped x_m).
+    REQUIRE(out.fault.code == FaultCode::kHapticJump);
+    CHECK(out.fault.value == Approx((jump + v * kDt).norm()).epsilon(1e-9));
+    CHECK(out.fault.limit == Approx(tp.channel.hand_jump_floor));
+    REQUIRE(out.state == ArmState::kFailure);
+    REQUIRE(out.c_js == JointSpaceCommand::kDrivesOff);
+    REQUIRE((out.q_sd - fb.q_s).norm() == 0.0);
+  }
+}

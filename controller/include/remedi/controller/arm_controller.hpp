@@ -171,6 +171,8 @@ class ArmController {
   BodyInertia next_tool_;
   std::optional<TeleopSlave> teleop_;
   bool master_coupled_ = false, master_fresh_ = true;
+  bool master_jump_ = false;  // the haptic device's plausibility, this tick (issue 15)
+  double master_step_ = 0.0, master_step_limit_ = 0.0;
   bool started_ = false;
   Vector7d q_sd_prev_ = Vector7d::Zero();
   Vector7d v_limit_ = Vector7d::Zero();

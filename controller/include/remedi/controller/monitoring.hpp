@@ -42,8 +42,11 @@ enum class FaultCode : std::uint8_t {
   /// The F/T's wrench at the probe tip has a moment no contact at the tip can make: the
   /// sensor's offset drifts (or the tool model is wrong).
   kFtImplausible,
+  /// The haptic device's x_m stepped between two master samples further than a hand can
+  /// move in that time (TeleopSlave's plausibility check): its encoder jumped.
+  kHapticJump,
 };
-inline constexpr int kNumFaultCodes = 22;
+inline constexpr int kNumFaultCodes = 23;
 const char* toString(FaultCode c);  ///< "drive_fault", "encoder_jump", ...
 
 struct Fault {
@@ -100,6 +103,12 @@ struct MonitoringInputs {
   double tip_moment = 0.0;       ///< |mu_s|, the processed moment at the tip [N m]
   bool master_required = false;  ///< teleoperation coupled: the master link matters
   bool master_fresh = true;      ///< a master message arrived this tick
+  /// Remote Examination: the arm takes the master's samples (coupled or not). A haptic
+  /// fault below is only read while it is true.
+  bool master_in_use = false;
+  bool master_jump = false;        ///< TeleopSlaveOutputs::master_jump, this tick
+  double master_step = 0.0;        ///< [m]
+  double master_step_limit = 0.0;  ///< [m]
   /// A task-space mode ran last tick (Remote Examination, Hand Lead) with drives tracking:
   /// the tip must follow x_sd, R_sd. The errors below are only read while it is true.
   bool task_space = false;

@@ -33,6 +33,11 @@ struct SlaveChannelParams {
   double drift_max_speed = 0.02;  ///< bound on the correction's speed [m/s]
   int wave_hold_ticks = 20;       ///< a wave is held at most this long without news [ticks]
   Matrix3d R_S0_M0 = Matrix3d::Identity();  ///< the slave's f_s goes to M0 with it
+  /// Haptic device plausibility (issue 15): x_m may move between two fresh messages by at
+  /// most max(hand_jump_floor, max_hand_speed x the senders' time between them); a larger
+  /// step is no hand's motion but the device's encoder jumping (`haptic_jump`).
+  double max_hand_speed = 2.0;     ///< [m/s]
+  double hand_jump_floor = 0.005;  ///< [m]
 };
 
 /// What the slave end knows after a tick: the master as reconstructed, for eq (10).
@@ -43,6 +48,10 @@ struct SlaveEnd {
   bool received_any = false;
   std::int64_t silent_ticks = 0;  ///< ticks since the last fresh message (or the start)
   double age = 0.0;               ///< t - t_send of the newest message [s]
+  /// A fresh message this tick had x_m step implausibly from the previous fresh one.
+  bool master_jump = false;
+  double master_step = 0.0;        ///< the largest such step this tick [m]
+  double master_step_limit = 0.0;  ///< its bound [m]
 };
 
 /// The slave end's wave bookkeeping (M0) and energies [J].
@@ -84,6 +93,9 @@ class SlaveChannelEnd {
   Vector3d x_star_ = Vector3d::Zero();  // the reconstructed x_m [m]
   bool x_star_valid_ = false;
   std::uint32_t newest_seq_ = 0, next_seq_ = 1;
+  Vector3d last_x_m_ = Vector3d::Zero();  // x_m and t_send of the last fresh finite message
+  double last_t_send_ = 0.0;
+  bool have_last_x_m_ = false;
 };
 
 struct TeleopSlaveParams {
@@ -93,9 +105,11 @@ struct TeleopSlaveParams {
 
 /// The PC side's tick, for the arm: the reference while `remote`, the watchdog's inputs.
 struct TeleopSlaveOutputs {
-  bool remote = false;   ///< the arm follows the master: x_d, R_d are this tick's reference
-  bool coupled = false;  ///< remote and the setpoint coupled (the reply's flag)
-  bool fresh = false;    ///< a newer master message arrived (the master-silent watchdog)
+  bool remote = false;       ///< the arm follows the master: x_d, R_d are this tick's reference
+  bool coupled = false;      ///< remote and the setpoint coupled (the reply's flag)
+  bool fresh = false;        ///< a newer master message arrived (the master-silent watchdog)
+  bool master_jump = false;  ///< the haptic device's x_m jumped this tick (SlaveEnd)
+  double master_step = 0.0, master_step_limit = 0.0;  ///< [m]
 };
 
 class TeleopSlave {
