@@ -173,6 +173,8 @@ class SimPlantSide : public PlantSide {
       case FaultType::kFtDrift:
         board_.injectFtDrift(f.drift_rate);
         break;
+      case FaultType::kHapticJump:  // the doctor's side (ArmDriver::hapticJump)
+        break;
     }
   }
   void groundTruth(GroundTruth& out) const override {
@@ -306,7 +308,8 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
     }
   }
   driver_.start(sc_);
-  if (sc_.pc_side == PcSide::kArmManager) arm_ = std::make_unique<ArmDriver>(sc_, options_.master_link);
+  if (sc_.pc_side == PcSide::kArmManager)
+    arm_ = std::make_unique<ArmDriver>(sc_, options_.master_link);
   // At most one refusal per rccs event: the list never grows inside the tick.
   std::size_t rccs_events = 0;
   for (const TimedEvent& e : sc_.timeline)
@@ -374,7 +377,13 @@ void ScenarioRun::applyDueEvents() {
       run.plant_->setTool(e.mass, e.com);
       if (run.arm_) run.arm_->apply(e);
     }
-    void operator()(const FaultEvent& e) { run.plant_->injectFault(e); }
+    void operator()(const FaultEvent& e) {
+      if (e.type == FaultType::kHapticJump) {
+        if (run.arm_) run.arm_->hapticJump(e.step_m);
+        return;
+      }
+      run.plant_->injectFault(e);
+    }
     void operator()(const LinkEvent& e) {
       run.arm_->linkOutage(static_cast<double>(run.k_) * kTickSeconds + e.outage_s);
     }

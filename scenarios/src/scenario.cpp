@@ -67,6 +67,8 @@ const char* toString(FaultType f) {
       return "patient_cough";
     case FaultType::kFtDrift:
       return "ft_drift";
+    case FaultType::kHapticJump:
+      return "haptic_jump";
   }
   return "?";
 }

@@ -332,7 +332,7 @@ void check(FaultEvent& e, const EventContext& c) {
       {"heat_W", false, FaultType::kOverTemperature}, {"loss", false, FaultType::kBoardLink},
       {"delay", false, FaultType::kBoardLink},        {"shift", true, FaultType::kPatientShift},
       {"cough", true, FaultType::kPatientCough},      {"pulse", false, FaultType::kPatientCough},
-      {"rate_N_s", false, FaultType::kFtDrift},
+      {"rate_N_s", false, FaultType::kFtDrift},       {"step", true, FaultType::kHapticJump},
   };
   for (const Owned& o : kOwned) {
     if (e.type == o.owner || !r.has(o.key)) continue;
@@ -344,6 +344,14 @@ void check(FaultEvent& e, const EventContext& c) {
   }
   if (e.type == FaultType::kPatientShift && e.shift_m == 0.0) {
     r.fail(r.quantityKey("shift"), "a shift other than 0", "0");
+  }
+  if (e.type == FaultType::kHapticJump) {
+    if (e.step_m.isZero(0.0))
+      r.fail(r.quantityKey("step"), "a step other than [0, 0, 0]", "[0, 0, 0]");
+    if (!c.sc.master.enabled) {
+      r.fail("type", "a scenario with a master: section (haptic_jump is the doctor's device's)",
+             "'haptic_jump' without one");
+    }
   }
   if (e.type == FaultType::kBoardLink && !r.has("loss") && !r.has("delay")) {
     c.r.failMissing("loss", "at least one of loss, delay (both 0 ends the link fault)");

@@ -63,8 +63,16 @@ std::span<const MasterMessage> TeleopDriver::toArm(double t) {
   }
   // docs/teleoperation.md, "One tick, in order".
   network_.setLinkDown(t < outage_until_);
-  const MasterSample& m =
+  const MasterSample& hand =
       regulated_ ? regulated_->step(t, feedback_.force()) : hand_->step(t, feedback_.force());
+  // The device reports where its encoders say the dummy is: the hand, plus a haptic_jump.
+  const MasterSample* reported = &hand;
+  if (haptic_jumped_) {
+    device_ = hand;
+    device_.x_m += haptic_offset_;
+    reported = &device_;
+  }
+  const MasterSample& m = *reported;
   const sim::MasterEnd& me = network_.masterStep(t, m);
   feedback_.update(me.f_s, me.coupled);
   tick_.pedal = m.pedal;

@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -340,6 +341,40 @@ TEST_CASE("a milder cough and a shift of the patient are absorbed below 40 N", "
   }
 }
 
+TEST_CASE("a haptic device's encoder jump is caught at the PC, and the tip does not follow it",
+          "[cli][faults]") {
+  const Log log = run(scenarioPath("faults_haptic_jump.yaml"), "haptic_jump");
+  // The jump in the master's own logged x_m (the device's report, M0 = S0 here): the first
+  // step between two rows beyond 5 mm, a step no hand makes in 1 ms.
+  auto xm = [&](std::size_t r) {
+    return std::array<double, 3>{log(r, "xm_x"), log(r, "xm_y"), log(r, "xm_z")};
+  };
+  auto dist = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                     (a[2] - b[2]) * (a[2] - b[2]));
+  };
+  const std::size_t jump =
+      log.first(1, [&](std::size_t r) { return dist(xm(r), xm(r - 1)) > 0.005; });
+  REQUIRE(jump < log.rows());
+  CHECK(dist(xm(jump), xm(jump - 1)) > 0.035);  // the scenario's 40 mm
+  // The sample reaches the PC over the 20 ms link: detected in that tick.
+  const std::size_t d = detection(log, "haptic_jump");
+  CHECK(d == jump + 20);
+  requireNoFaultBefore(log, d);
+  requireSafeFrom(log, d, "haptic_jump");
+  // The master now reports x_m 40 mm from where it was; the tip stays where it was when the
+  // jump happened (breathing under a braked arm moves it by less than a millimetre).
+  const std::size_t end = log.rows() - 1;
+  CHECK(log(end, "xm_x") - log(jump - 1, "xm_x") > 0.035);
+  for (std::size_t r = jump; r < log.rows(); ++r) {
+    INFO("row " << r);
+    REQUIRE(std::abs(log(r, "tip_x") - log(jump - 1, "tip_x")) < 0.003);
+    REQUIRE(std::abs(log(r, "tip_y") - log(jump - 1, "tip_y")) < 0.003);
+  }
+  WARN("haptic_jump: the device jumped at t = " << log(jump, "t") << " s, detected at t = "
+                                                << log(d, "t") << " s (link 20 ms)");
+}
+
 TEST_CASE("the new fault types' keys are checked with file:line errors", "[cli][faults]") {
   const auto refused = [](const std::string& name, const std::string& event,
                           const std::string& expected) {
@@ -363,6 +398,12 @@ TEST_CASE("the new fault types' keys are checked with file:line errors", "[cli][
   refused("no_pulse", "{t: 0, event: fault, type: patient_cough, cough_mm: 10}", "pulse");
   refused("drift_elsewhere", "{t: 0, event: fault, type: ft_nan, rate_N_s: 1}",
           "rate_N_s only with type: ft_drift");
+  refused("haptic_no_master", "{t: 0, event: fault, type: haptic_jump, step_mm: [10, 0, 0]}",
+          "a master: section");
+  refused("haptic_zero", "{t: 0, event: fault, type: haptic_jump, step_m: [0, 0, 0]}",
+          "a step other than [0, 0, 0]");
+  refused("step_elsewhere", "{t: 0, event: fault, type: ft_nan, step_mm: [10, 0, 0]}",
+          "only with type: haptic_jump");
   refused("heat_zero", "{t: 0, event: fault, type: over_temperature, joint: 2, heat_W: 0}",
           "heat_W");
 }

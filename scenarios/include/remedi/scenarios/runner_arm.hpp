@@ -43,6 +43,10 @@ class ArmDriver {
   void linkOutage(double until) {
     if (teleop_) teleop_->linkOutage(until);
   }
+  /// The haptic device's position encoder jumps by step [m] (M0) from now on (FaultEvent).
+  void hapticJump(const Vector3d& step_M0) {
+    if (teleop_) teleop_->hapticJump(step_M0);
+  }
 
   /// This tick's command from the state just read and what read() returned.
   void command(std::int64_t k, const hal::JointsState& state, hal::HalStatus status,

@@ -383,8 +383,9 @@ enum class FaultType : std::uint8_t {
   kPatientShift,     ///< the patient shifts: the skin steps by `shift` along its normal
   kPatientCough,     ///< the patient coughs: the skin rises by `cough` over `pulse`
   kFtDrift,          ///< the F/T's force offsets grow at `rate_N_s`
+  kHapticJump,       ///< the doctor's haptic device's position encoder jumps by `step` (M0)
 };
-inline constexpr FaultType kLastFaultType = FaultType::kFtDrift;
+inline constexpr FaultType kLastFaultType = FaultType::kHapticJump;
 const char* toString(FaultType f);
 /// Faults of one joint (the event names it).
 inline bool isJointFault(FaultType t) {
@@ -402,11 +403,12 @@ struct FaultEvent {
   double offset_rad = 0.0;  ///< kMisHoming: the error of the latched offset [rad]
   double heat_w = 0.0;      ///< kOverTemperature: extra heat in the winding [W]
   double loss = std::numeric_limits<double>::quiet_NaN();  ///< kBoardLink: fraction lost [-]
-  double delay_s = 0.0;     ///< kBoardLink: latency of every state [s]
-  double shift_m = 0.0;     ///< kPatientShift: the skin's step along its normal [m]
-  double cough_m = 0.0;     ///< kPatientCough: the skin's peak rise [m]
-  double pulse_s = 0.0;     ///< kPatientCough: the cough's length [s]
-  double drift_rate = 0.0;  ///< kFtDrift: growth of each force channel's offset [N/s]
+  double delay_s = 0.0;                ///< kBoardLink: latency of every state [s]
+  double shift_m = 0.0;                ///< kPatientShift: the skin's step along its normal [m]
+  double cough_m = 0.0;                ///< kPatientCough: the skin's peak rise [m]
+  double pulse_s = 0.0;                ///< kPatientCough: the cough's length [s]
+  double drift_rate = 0.0;             ///< kFtDrift: growth of each force channel's offset [N/s]
+  Vector3d step_m = Vector3d::Zero();  ///< kHapticJump: the reported x_m's offset [m], M0
   /// Every type by its toString() name.
   static std::span<const Named<FaultType>> types();
   template <class A>
@@ -419,7 +421,7 @@ struct FaultEvent {
                      "`ft_saturated`, `ft_nan`, `ft_frozen`, `ft_error`, `board_silent`, "
                      "`estop_wire_cut`, `brake_slip`, `power_loss`, `ft_unplugged`, "
                      "`mis_homing`, `over_temperature`, `board_link`, `patient_shift`, "
-                     "`patient_cough`, `ft_drift` (required)"},
+                     "`patient_cough`, `ft_drift`, `haptic_jump` (required)"},
              type, types());
     // The joint of a joint's fault, the jump of encoder_jump; refused with the other types
     // (check() in scenario_timeline.cpp).
@@ -533,6 +535,19 @@ struct FaultEvent {
                        "channel's offset grows that fast"},
                drift_rate);
     });
+    a.onlyIf(type == FaultType::kHapticJump, [&] {
+      a.vector3({.name = "step",
+                 .dim = Dimension::kLength,
+                 .presence = Presence::kRequired,
+                 .min = -1.0,
+                 .max = 1.0,
+                 .missing = "the haptic device's position jump [dx, dy, dz] in M0",
+                 .doc = "[dx, dy, dz] (M0, each within ±1 m, not all 0), required with "
+                        "haptic_jump and only with it: the device's reported x_m is off by "
+                        "that much from t on; needs a `master:` section (the in-process "
+                        "doctor)"},
+                step_m);
+    });
   }
 };
 
@@ -643,7 +658,8 @@ inline constexpr std::tuple kEventRegistry{
          "joint is off by `offset`; `over_temperature`: `heat_W` more in the joint's winding; "
          "`board_link`: the board's states are lost (`loss`) and delayed (`delay`) from t on; "
          "`patient_shift`, `patient_cough`: the patient moves beyond breathing; `ft_drift`: the "
-         "F/T's force offsets grow at `rate_N_s` "
+         "F/T's force offsets grow at `rate_N_s`; `haptic_jump`: the doctor's haptic device's "
+         "position encoder jumps by `step` (M0), the simulated doctor's master only "
          "(docs/decision-maker.md, faults)"}},
     EventRow<LinkEvent>{
         {"link", EventSide::kArmManager, false,

@@ -63,6 +63,13 @@ class TeleopDriver {
   const sim::ForceFeedback& feedback() const { return feedback_; }
   /// Both directions of the channel lose every message until time `until` [s].
   void linkOutage(double until) { outage_until_ = until; }
+  /// The simulated haptic device's encoder jumps: the x_m it reports (and the log's x_m) is
+  /// off by step [m] (M0) from the next tick on, on top of any earlier jump. No effect on a
+  /// remote station (its device is its own).
+  void hapticJump(const Vector3d& step_M0) {
+    haptic_offset_ += step_M0;
+    haptic_jumped_ = true;
+  }
   /// Master-silent faults latched while this driver ran (rising edges).
   std::uint64_t watchdogTrips() const { return watchdog_trips_; }
   bool remote() const { return remote_ != nullptr; }
@@ -75,7 +82,10 @@ class TeleopDriver {
   std::unique_ptr<sim::ForceRegulatingHand> regulated_;
   const TeleopSlave* pc_ = nullptr;
   TeleopTick tick_;
-  double outage_until_ = -1.0;  // [s]
+  double outage_until_ = -1.0;                 // [s]
+  Vector3d haptic_offset_ = Vector3d::Zero();  // the device encoder's jump [m], M0
+  bool haptic_jumped_ = false;
+  MasterSample device_;  // the device's report this tick, after a jump
   hal::mlink::MasterLinkArm* remote_ = nullptr;
   std::uint32_t newest_seq_ = 0;
   std::uint64_t watchdog_trips_ = 0;
