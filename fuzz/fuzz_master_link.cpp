@@ -92,24 +92,6 @@ bool sameVec(const Vector3d& v, const std::uint8_t* p) {
   return true;
 }
 
-std::size_t plainSize(Type t) {
-  switch (t) {
-    case Type::kHello:
-      return kHelloPayload;
-    case Type::kWelcome:
-      return kWelcomePayload;
-    case Type::kMaster:
-      return kMasterPayload;
-    case Type::kSlave:
-      return kSlavePayload;
-    case Type::kBye:
-      return kByePayload;
-    case Type::kNotice:
-      return kNoticePayload;
-  }
-  return 0;
-}
-
 LinkKey fixedKey() {
   LinkKey k;
   for (std::size_t i = 0; i < k.bytes.size(); ++i) k.bytes[i] = static_cast<std::uint8_t>(i);
@@ -248,7 +230,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const std::uint8_t sb = in.u8();
       h.seq = sb == 255 ? in.u64() : sb;
       std::array<std::uint8_t, 256> p{};
-      const std::size_t plen = plainSize(type);
+      const std::size_t plen = payloadSize(type);
       for (std::size_t i = 0; i < plen; ++i) p[i] = in.u8();
       if (fix) {
         switch (type) {

@@ -80,24 +80,6 @@ std::uint64_t randomNonZero64() {
   return v;
 }
 
-std::size_t payloadSize(Type t) {
-  switch (t) {
-    case Type::kHello:
-      return kHelloPayload;
-    case Type::kWelcome:
-      return kWelcomePayload;
-    case Type::kMaster:
-      return kMasterPayload;
-    case Type::kSlave:
-      return kSlavePayload;
-    case Type::kBye:
-      return kByePayload;
-    case Type::kNotice:
-      return kNoticePayload;
-  }
-  return 0;
-}
-
 // The values of a sample's payload are checked after its tag: finite numbers, flags 0 or 1,
 // reserved bytes zero (one encoding per message).
 bool decodeMaster(const std::uint8_t* p, MasterMessage& m) {
@@ -122,6 +104,24 @@ bool decodeSlave(const std::uint8_t* p, SlaveMessage& s) {
 }
 
 }  // namespace
+
+std::size_t payloadSize(Type t) {
+  switch (t) {
+    case Type::kHello:
+      return kHelloPayload;
+    case Type::kWelcome:
+      return kWelcomePayload;
+    case Type::kMaster:
+      return kMasterPayload;
+    case Type::kSlave:
+      return kSlavePayload;
+    case Type::kBye:
+      return kByePayload;
+    case Type::kNotice:
+      return kNoticePayload;
+  }
+  return 0;
+}
 
 std::size_t datagramSize(Type type) {
   const std::size_t p = payloadSize(type);

@@ -44,6 +44,8 @@ enum class Type : std::uint8_t {
 /// Payload sizes [bytes] (plaintext); a sealed datagram is header + payload + tag.
 inline constexpr std::size_t kHelloPayload = 16, kWelcomePayload = 24, kMasterPayload = 136,
                              kSlavePayload = 88, kByePayload = 8, kNoticePayload = 8;
+/// The plaintext payload size of a datagram of type `t` (the k...Payload above).
+std::size_t payloadSize(Type t);
 /// The whole datagram of each type [bytes]: 56, 64, 176, 128, 48, 32.
 std::size_t datagramSize(Type type);
 
