@@ -25,7 +25,9 @@ using nlohmann::json;
 using remedi::test::HeadlessChromium;
 namespace fs = std::filesystem;
 
-constexpr double kBrowserBudget = 25.0;  // [s] per browser session, start to close
+// [s] per browser session, start to close: a guard against a hung browser, not a speed
+// bound (a session takes 3-10 s alone, and over 25 s beside another test on 2 loaded cores).
+constexpr double kBrowserBudget = 90.0;
 
 const fs::path& dir() {
   static const fs::path d = remedi::test::tmpDirOf("remedi_report_browser");
@@ -216,7 +218,7 @@ TEST_CASE("report in chromium: abdominal_exam with every panel and its data and 
 
   HeadlessChromium browser(1400, 1000, kBrowserBudget);
   browser.open(fileUrl(html));
-  REQUIRE(browser.waitFor("document.body.getAttribute('data-ready') === '1'", 15));
+  REQUIRE(browser.waitFor("document.body.getAttribute('data-ready') === '1'", 45));
   const json page = browser.evaluate(kPageState);
   INFO(page.dump());
   requireNoErrors(browser, page);
@@ -302,7 +304,7 @@ TEST_CASE(
   REQUIRE(r.status == 0);
   HeadlessChromium browser(1280, 900, kBrowserBudget);
   browser.open(fileUrl(out / "report.html"));
-  REQUIRE(browser.waitFor("document.body.getAttribute('data-ready') === '1'", 15));
+  REQUIRE(browser.waitFor("document.body.getAttribute('data-ready') === '1'", 45));
   CHECK(browser.waitFor("document.querySelector('video').readyState >= 1", 5));
   const json page = browser.evaluate(kPageState);
   INFO(page.dump());
@@ -350,7 +352,7 @@ TEST_CASE("report in chromium: a failed run opens at its first failed expectatio
 
   HeadlessChromium browser(1280, 900, kBrowserBudget);
   browser.open(fileUrl(out / "report.html"));
-  REQUIRE(browser.waitFor("document.body.getAttribute('data-ready') === '1'", 15));
+  REQUIRE(browser.waitFor("document.body.getAttribute('data-ready') === '1'", 45));
   const json page = browser.evaluate(kPageState);
   INFO(page.dump());
   requireNoErrors(browser, page);

@@ -44,9 +44,9 @@ TEST_CASE("sweep report in chromium: heat maps, distributions and the failed run
   }
   REQUIRE(counted.size() == 8);
 
-  HeadlessChromium browser(1400, 1000, 25.0);
+  HeadlessChromium browser(1400, 1000, 90.0);  // a hang guard, as kBrowserBudget
   browser.open("file://" + (dir / "out/sweep.html").string());
-  REQUIRE(browser.waitFor("document.body.getAttribute('data-ready') === '1'", 15));
+  REQUIRE(browser.waitFor("document.body.getAttribute('data-ready') === '1'", 45));
   const json page = browser.evaluate(R"JS((function () {
     var maps = {};
     document.querySelectorAll('table.heat').forEach(function (t) {
