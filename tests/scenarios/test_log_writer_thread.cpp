@@ -68,7 +68,8 @@ TEST_CASE("log.csv from the writer thread is the caller's file byte for byte") {
   {
     CsvLogWriter w(b.string(), 8192, LogThread::kWriter);
     REQUIRE(w.threaded());
-    test::AllocationCounter counter;  // the tick's side allocates nothing
+    // The tick's side allocates nothing (the writer thread is not the tick).
+    test::AllocationCounter counter(test::AllocationScope::kThisThread);
     for (const LogRow& r : rows) w.write(r);
     CHECK(counter.count() == 0);
     CHECK(w.rows() == rows.size());

@@ -1,5 +1,7 @@
 #include "support/alloc_counter.hpp"
 
+#include <pthread.h>
+
 #include <atomic>
 #include <cstdlib>
 
@@ -20,8 +22,15 @@
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<std::size_t> g_count{0};
+std::atomic<bool> g_this_thread_only{false};
+std::atomic<pthread_t> g_thread{};
 inline void note() {
-  if (g_counting.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+  if (!g_counting.load(std::memory_order_relaxed)) return;
+  if (g_this_thread_only.load(std::memory_order_relaxed) &&
+      !pthread_equal(pthread_self(), g_thread.load(std::memory_order_relaxed))) {
+    return;
+  }
+  g_count.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
@@ -80,11 +89,13 @@ int posix_memalign(void** out, size_t alignment, size_t size) {
 #endif
 
 namespace remedi::test {
-AllocationCounter::AllocationCounter() {
+AllocationCounter::AllocationCounter(AllocationScope scope) {
 #ifdef REMEDI_ALLOC_COUNTER_ASAN
   (void)g_hooks_installed;
 #endif
   g_count = 0;
+  g_thread = pthread_self();
+  g_this_thread_only = scope == AllocationScope::kThisThread;
   g_counting = true;
 }
 AllocationCounter::~AllocationCounter() {

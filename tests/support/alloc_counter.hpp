@@ -7,9 +7,15 @@
 
 namespace remedi::test {
 
+/// Whose allocations count: the whole process's, or only those of the thread that made the
+/// counter (the tick's side of a component that hands work to a thread of its own; the
+/// sanitizers' runtime allocates on such threads for its own bookkeeping).
+enum class AllocationScope { kProcess, kThisThread };
+
 class AllocationCounter {
  public:
-  AllocationCounter();   ///< starts counting from zero
+  /// Starts counting from zero.
+  explicit AllocationCounter(AllocationScope scope = AllocationScope::kProcess);
   ~AllocationCounter();  ///< stops counting
   std::size_t count() const;
 };
