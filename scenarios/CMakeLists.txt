@@ -54,6 +54,7 @@ add_library(remedi_scenario_run
   src/runner.cpp
   src/runner_arm.cpp
   src/runner_joint_level.cpp
+  src/runner_world.cpp
   src/teleop.cpp
   src/video_recorder.cpp
 )

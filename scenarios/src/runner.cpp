@@ -9,6 +9,7 @@
 
 #include <time.h>
 
+#include "remedi/scenarios/runner_world.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
 #include "remedi/sim/plant.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
@@ -94,25 +95,19 @@ class SimPlantSide : public PlantSide {
   /// scene's own warnings (a NaN in the MJCF) count as the run's.
   SimPlantSide(sim::SimJointsController& board, SilenceableBoard& link, sim::TissueContact& tissue,
                int warnings_before)
-      : board_(board), link_(link), tissue_(tissue), warnings_before_(warnings_before) {
+      : board_(board),
+        link_(link),
+        tissue_(tissue),
+        world_(board),
+        warnings_before_(warnings_before) {
     sim::Plant& plant = board_.plant();
     plant_warnings_before_ = plant.warningCount();
     last_time_ = plant.time();
-    probe_body_ = plant.id(mjOBJ_BODY, "probe");
-    const mjModel* m = plant.model();
-    mass0_ = m->body_mass[probe_body_];
-    for (int i = 0; i < 3; ++i) inertia0_[i] = m->body_inertia[3 * probe_body_ + i];
   }
   void setDigitalInput(std::uint32_t bit, bool on) override { board_.setDigitalInput(bit, on); }
   void setPush(const Vector3d& f_S0) override { tissue_.setPush(f_S0); }
-  void setTool(double mass, const Vector3d& com_ft) override {
-    // The probe body's frame is the F/T frame (models/remedi_scene.xml). The inertia keeps
-    // its shape, scaled by mass. The scenario format bounds mass and com (tool event), so
-    // this never throws inside the tick.
-    Vector3d inertia;
-    for (int i = 0; i < 3; ++i) inertia[i] = inertia0_[i] * mass / mass0_;
-    board_.plant().setBodyInertia(probe_body_, mass, com_ft, inertia);
-  }
+  void setTool(double mass, const Vector3d& com_ft) override { world_.setTool(mass, com_ft); }
+  void applyWorld(const WorldEvent& e) override { world_.apply(e); }
   void injectFault(const FaultEvent& f) override {
     switch (f.type) {
       case FaultType::kDrive:
@@ -244,12 +239,10 @@ class SimPlantSide : public PlantSide {
   sim::SimJointsController& board_;
   SilenceableBoard& link_;
   sim::TissueContact& tissue_;
+  WorldSide world_;  // tool and world events (runner_world.hpp)
   int warnings_before_ = 0;
   int plant_warnings_before_ = 0;
   double last_time_ = 0.0;  // [s]
-  int probe_body_ = -1;
-  double mass0_ = 1.0;
-  std::array<double, 3> inertia0_{};
   sim::UltrasoundImager* imager_ = nullptr;
   int us_period_ = 1;
   mutable long us_tick_ = 0;
@@ -302,8 +295,8 @@ ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, Plant
       throw InputError(sc_.source + (e.line > 0 ? ":" + std::to_string(e.line) : "") +
                        ": timeline[" + std::to_string(i) +
                        "].event: expected events a board without the simulated plant can run "
-                       "(input, push, tool and fault act on the simulated arm, which a real or "
-                       "emulated board behind --hal does not expose), got '" +
+                       "(input, push, tool, fault and world act on the simulated arm, which a "
+                       "real or emulated board behind --hal does not expose), got '" +
                        type + "' at t = " + formatNumber(e.t) + " s");
     }
   }
@@ -387,6 +380,7 @@ void ScenarioRun::applyDueEvents() {
     void operator()(const LinkEvent& e) {
       run.arm_->linkOutage(static_cast<double>(run.k_) * kTickSeconds + e.outage_s);
     }
+    void operator()(const WorldEvent& e) { run.plant_->applyWorld(e); }
   };
   if (push_end_ >= 0 && push_end_ <= k_) {  // the assistant lets go
     plant_->setPush(Vector3d::Zero());
@@ -710,7 +704,7 @@ RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSid
 RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   sim::installMujocoWarningHandler();  // no MUJOCO_LOG.TXT in the working directory
   const int warnings_before = sim::mujocoWarningsSeen();
-  sim::Plant plant(sc.scene_path);
+  sim::Plant plant = makeScenePlant(sc);         // with the obstacles of world events, if any
   sim::TissueContact tissue(plant, sc.patient);  // the probe on the patient's skin
   sim::SimJointsController board(plant, *sc.model, sc.firmware, sc.plant, sc.seed);
   board.reset(sc.q0, sc.initial != InitialCondition::kPowerOff);

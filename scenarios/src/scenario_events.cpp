@@ -20,6 +20,13 @@ const char* toString(MoveProfile) {
   return "quintic";
 }
 
+const char* toString(WorldType t) {
+  for (const auto& n : kWorldTypes) {
+    if (n.value == t) return n.name;
+  }
+  return "?";
+}
+
 int findEventType(std::string_view name) {
   for (std::size_t i = 0; i < kEventInfos.size(); ++i) {
     if (name == kEventInfos[i].name) return static_cast<int>(i);

@@ -358,6 +358,59 @@ void check(FaultEvent& e, const EventContext& c) {
   }
 }
 
+void check(WorldEvent& e, const EventContext& c) {
+  const MapReader& r = c.r;
+  // The keys of each type, only with it (KeyLister lists them all for the unknown-key check).
+  struct Owned {
+    const char* key;
+    bool quantity;
+    bool (*owns)(const WorldEvent&);
+    const char* owner;
+  };
+  static constexpr Owned kOwned[] = {
+      {"mass_kg", false, [](const WorldEvent& w) { return w.type == WorldType::kPayload; },
+       "type: payload"},
+      {"com", true, [](const WorldEvent& w) { return w.type == WorldType::kPayload; },
+       "type: payload"},
+      {"link", false, [](const WorldEvent& w) { return w.type == WorldType::kObstacle; },
+       "type: obstacle"},
+      {"shape", false, [](const WorldEvent& w) { return w.type == WorldType::kObstacle; },
+       "type: obstacle"},
+      {"position", true, [](const WorldEvent& w) { return w.type == WorldType::kObstacle; },
+       "type: obstacle"},
+      {"half_size", true,
+       [](const WorldEvent& w) {
+         return w.type == WorldType::kObstacle && w.shape == ObstacleShape::kBox;
+       },
+       "type: obstacle, shape: box"},
+      {"radius", true,
+       [](const WorldEvent& w) {
+         return w.type == WorldType::kObstacle && w.shape == ObstacleShape::kSphere;
+       },
+       "type: obstacle, shape: sphere"},
+      {"joint", false,
+       [](const WorldEvent& w) {
+         return w.type == WorldType::kFriction || w.type == WorldType::kEncoderSlip;
+       },
+       "type: friction or encoder_slip"},
+      {"scale", false, [](const WorldEvent& w) { return w.type == WorldType::kFriction; },
+       "type: friction"},
+      {"counts", false, [](const WorldEvent& w) { return w.type == WorldType::kEncoderSlip; },
+       "type: encoder_slip"},
+  };
+  for (const Owned& o : kOwned) {
+    if (o.owns(e) || !r.has(o.key)) continue;
+    const std::string key = o.quantity ? r.quantityKey(o.key) : std::string(o.key);
+    r.fail(key, key + " only with " + o.owner, describe(r.node()[key]));
+  }
+  if (e.type == WorldType::kObstacle && e.link != std::floor(e.link)) {
+    r.fail("link", "a link number 1..7", describe(r.get("link")));
+  }
+  if (e.type == WorldType::kEncoderSlip && (e.counts != std::floor(e.counts) || e.counts == 0.0)) {
+    r.fail("counts", "a whole number of counts other than 0", describe(r.get("counts")));
+  }
+}
+
 void precheck(LinkEvent&, const EventContext& c) {
   if (!c.sc.master.enabled) {
     c.r.fail("event", "a scenario with a master: section (the link is the master's)",
@@ -448,6 +501,13 @@ std::vector<TimedEvent> parseTimeline(const Source& src, const YAML::Node& node,
     }
     te.line = e.Mark().line >= 0 ? e.Mark().line + 1 : 0;
     out.push_back(te);
+  }
+  // Each obstacle has its own geom in the scene built for the scenario (world_obstacle<N>).
+  int obstacles = 0;
+  for (TimedEvent& te : out) {
+    if (auto* w = std::get_if<WorldEvent>(&te.action); w && w->type == WorldType::kObstacle) {
+      w->obstacle = obstacles++;
+    }
   }
   if (have_misfit) {
     const std::string arm_manager =

@@ -176,6 +176,8 @@ Plant::Plant(Plant&& other) noexcept
       site_tip_(other.site_tip_),
       frictionloss_(other.frictionloss_),
       damping_(other.damping_),
+      friction_scale_(other.friction_scale_),
+      brake_engaged_(other.brake_engaged_),
       sensor_force_adr_(other.sensor_force_adr_),
       sensor_torque_adr_(other.sensor_torque_adr_) {
   other.model_ = nullptr;
@@ -311,8 +313,21 @@ void Plant::setBrake(int joint, bool engaged, double holding_torque, bool slippi
   // implicitly by MuJoCo's Euler integrator, so it is stable at any value.
   constexpr double kBrakeDamping = 1.0e6;  // [N m s/rad]
   const int dof = dof_adr_[joint];
-  model_->dof_frictionloss[dof] = engaged ? holding_torque : frictionloss_[joint];
-  model_->dof_damping[dof] = engaged && !slipping ? kBrakeDamping : damping_[joint];
+  brake_engaged_[joint] = engaged;
+  model_->dof_frictionloss[dof] = engaged ? holding_torque : jointFrictionLoss(joint);
+  model_->dof_damping[dof] = engaged && !slipping ? kBrakeDamping : jointDamping(joint);
+}
+
+void Plant::setFrictionScale(int joint, double scale) {
+  friction_scale_[joint] = scale;
+  if (brake_engaged_[joint]) return;  // the brake's values until it is released
+  const int dof = dof_adr_[joint];
+  model_->dof_frictionloss[dof] = jointFrictionLoss(joint);
+  model_->dof_damping[dof] = jointDamping(joint);
+}
+
+void Plant::placeWorldGeom(int geom, const Vector3d& pos_S0) {
+  for (int k = 0; k < 3; ++k) model_->geom_pos[3 * geom + k] = pos_S0[k];
 }
 
 Vector7d Plant::q() const {

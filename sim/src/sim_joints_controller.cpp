@@ -35,6 +35,7 @@ void SimJointsController::reset(const Vector7d& q, bool homed) {
   drive_fault_.fill(DriveFault::kNone);
   encoder_fault_.fill(EncoderFault::kNone);
   encoder_jump_.fill(0.0);
+  slip_counts_.fill(0);
   ft_fault_ = FtFault::kNone;
   temperature_.fill(thermal_.ambient);
   extra_heat_.fill(0.0);
@@ -169,7 +170,7 @@ void SimJointsController::sample() {
   for (int i = 0; i < kNumJoints; ++i) {
     // Counts are quantised to whole encoder edges on the motor shaft.
     const double true_counts = (q[i] + encoder_jump_[i]) * counts_per_rad_[i];
-    std::int64_t counts = edgesBelow(true_counts) + powerup_counts_[i];
+    std::int64_t counts = edgesBelow(true_counts) + powerup_counts_[i] + slip_counts_[i];
     if (encoder_fault_[i] == EncoderFault::kFrozen) counts = frozen_counts_[i];
     sample_.encoder_counts[i] = counts;
     // Home switch: a cam that is on for every angle above the switch's edge; the encoder
@@ -178,7 +179,7 @@ void SimJointsController::sample() {
     sample_.edge_counts[i] =
         edgesBelow((params_.home_angle[i] + encoder_jump_[i] + mis_homing_[i]) *
                    counts_per_rad_[i]) +
-        powerup_counts_[i];
+        powerup_counts_[i] + slip_counts_[i];
   }
 }
 

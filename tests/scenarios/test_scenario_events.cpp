@@ -59,6 +59,11 @@ timeline:
   - {t: 1.0, event: fault, type: encoder_jump, joint: 2, jump_deg: 3}
   - {t: 1.1, event: fault, type: ft_nan}
   - {t: 1.2, event: joint_command, mode: hold}
+  - {t: 1.3, event: world, type: payload, mass_kg: 0.5, com_mm: [0, 0, 60]}
+  - {t: 1.4, event: world, type: obstacle, link: 4, shape: box, position_mm: [400, 0, 300], half_size_mm: [10, 20, 30]}
+  - {t: 1.5, event: world, type: obstacle, link: 5, shape: sphere, position_m: [0.4, 0.1, 0.3], radius_mm: 30}
+  - {t: 1.6, event: world, type: friction, joint: 3, scale: 2}
+  - {t: 1.7, event: world, type: encoder_slip, joint: 5, counts: -8}
 )yaml";
 
 const char* const kArmManager = R"yaml(duration: 2

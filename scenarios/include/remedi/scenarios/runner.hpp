@@ -75,6 +75,8 @@ class PlantSide {
   virtual void setTool(double /*mass*/, const Vector3d& /*com_ft*/) {}
   /// A hardware fault from now on (drives, encoders, F/T, the board's link).
   virtual void injectFault(const FaultEvent& /*fault*/) {}
+  /// A hidden change of the world from now on (issue 18's `world` event).
+  virtual void applyWorld(const WorldEvent& /*event*/) {}
   virtual void groundTruth(GroundTruth& out) const = 0;
   /// Physics warnings so far (MuJoCo's instabilities), for the summary.
   virtual int warningCount() const { return 0; }

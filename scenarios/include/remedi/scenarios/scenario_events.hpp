@@ -568,6 +568,136 @@ struct LinkEvent {
   }
 };
 
+// ---- Hidden differences of the world (issue 18, the shadow twin) ------------------------
+
+/// What a `world` event changes in the simulated world. None of it is told to the PC side
+/// (nor to a shadow): it models what happened, not what the engineers believe.
+enum class WorldType : std::uint8_t {
+  kPayload,      ///< an extra mass rigidly attached to the probe (the F/T weighs it)
+  kObstacle,     ///< a rigid box or sphere appears in the scene (S0), in a link's way
+  kFriction,     ///< a joint's friction (dry and viscous) is scaled
+  kEncoderSlip,  ///< a joint's encoder count slips by whole counts (the arm does not move)
+};
+const char* toString(WorldType t);
+inline constexpr Named<WorldType> kWorldTypes[] = {{"payload", WorldType::kPayload},
+                                                   {"obstacle", WorldType::kObstacle},
+                                                   {"friction", WorldType::kFriction},
+                                                   {"encoder_slip", WorldType::kEncoderSlip}};
+enum class ObstacleShape : std::uint8_t { kBox, kSphere };
+inline constexpr Named<ObstacleShape> kObstacleShapes[] = {{"box", ObstacleShape::kBox},
+                                                           {"sphere", ObstacleShape::kSphere}};
+
+/// A hidden change of the simulated world from t on (plant side only).
+struct WorldEvent {
+  WorldType type = WorldType::kPayload;
+  double mass = 0.0;                          ///< kPayload [kg]
+  Vector3d com = Vector3d(0.0, 0.0, 0.06);    ///< kPayload: its centre, F/T frame [m]
+  double link = 0.0;                          ///< kObstacle: the arm link (1..7) it is for
+  ObstacleShape shape = ObstacleShape::kBox;  ///< kObstacle
+  Vector3d position = Vector3d::Zero();       ///< kObstacle: its centre, S0 [m]
+  Vector3d half_size = Vector3d::Zero();      ///< kObstacle box: half-extents [m]
+  double radius = 0.0;                        ///< kObstacle sphere [m]
+  int joint = -1;                             ///< kFriction, kEncoderSlip: 0-based
+  double scale = 1.0;                         ///< kFriction [-]
+  double counts = 0.0;                        ///< kEncoderSlip [counts], a whole number
+  int obstacle = -1;  ///< kObstacle: its geom `world_obstacle<N>` in the scene (set at load)
+  template <class A>
+  void serialize(A& a) {
+    a.choice({.name = "type",
+              .presence = Presence::kRequired,
+              .what = "a world type",
+              .doc = "`payload`, `obstacle`, `friction`, `encoder_slip` (required)"},
+             type, std::span<const Named<WorldType>>(kWorldTypes));
+    a.onlyIf(type == WorldType::kPayload, [&] {
+      a.number({.name = "mass_kg",
+                .presence = Presence::kRequired,
+                .min = 0.0,
+                .max = 5.0,
+                .open_min = true,
+                .missing = "the payload's mass in kg",
+                .doc = "0 … 5, required with payload and only with it"},
+               mass);
+      a.vector3({.name = "com",
+                 .dim = Dimension::kLength,
+                 .min = -0.5,
+                 .max = 0.5,
+                 .doc = "[x, y, z] with payload only: its centre of mass in the F/T frame "
+                        "(= the probe body's frame, z along the probe), default [0, 0, 0.06] "
+                        "m, on the probe's axis"},
+                com);
+    });
+    a.onlyIf(type == WorldType::kObstacle, [&] {
+      a.number({.name = "link",
+                .presence = Presence::kRequired,
+                .min = 1.0,
+                .max = 7.0,
+                .missing = "the arm link (1..7) the obstacle is placed for",
+                .doc = "1 … 7, required with obstacle and only with it: the link (MJCF body "
+                       "`link<N>`) placed to hit it (the ground truth of the scenario)"},
+               link);
+      a.choice({.name = "shape", .doc = "`box` (the default) or `sphere`, with obstacle only"},
+               shape, std::span<const Named<ObstacleShape>>(kObstacleShapes));
+      a.vector3({.name = "position",
+                 .dim = Dimension::kLength,
+                 .presence = Presence::kRequired,
+                 .min = -3.0,
+                 .max = 3.0,
+                 .missing = "the obstacle's centre [x, y, z] in S0",
+                 .doc = "[x, y, z] (S0), required with obstacle: its centre"},
+                position);
+      a.onlyIf(shape == ObstacleShape::kBox, [&] {
+        a.vector3({.name = "half_size",
+                   .dim = Dimension::kLength,
+                   .presence = Presence::kRequired,
+                   .min = 0.001,
+                   .max = 1.0,
+                   .missing = "the box's half-extents [hx, hy, hz]",
+                   .doc = "[hx, hy, hz] 0.001 … 1 m, required with a box"},
+                  half_size);
+      });
+      a.onlyIf(shape == ObstacleShape::kSphere, [&] {
+        a.quantity({.name = "radius",
+                    .dim = Dimension::kLength,
+                    .presence = Presence::kRequired,
+                    .min = 0.001,
+                    .max = 1.0,
+                    .missing = "the sphere's radius",
+                    .doc = "0.001 … 1 m, required with a sphere"},
+                   radius);
+      });
+    });
+    a.onlyIf(type == WorldType::kFriction || type == WorldType::kEncoderSlip, [&] {
+      a.jointNumber({.name = "joint",
+                     .presence = Presence::kRequired,
+                     .missing = "the joint (1..7)",
+                     .doc = "1 … 7, required with friction and encoder_slip"},
+                    joint);
+    });
+    a.onlyIf(type == WorldType::kFriction, [&] {
+      a.number({.name = "scale",
+                .presence = Presence::kRequired,
+                .min = 0.0,
+                .max = 100.0,
+                .missing = "the friction's scale factor",
+                .doc = "0 … 100, required with friction and only with it: the joint's dry "
+                       "(Coulomb) friction and viscous damping in the plant times this"},
+               scale);
+    });
+    a.onlyIf(type == WorldType::kEncoderSlip, [&] {
+      a.number({.name = "counts",
+                .presence = Presence::kRequired,
+                .min = -100000.0,
+                .max = 100000.0,
+                .missing = "the slip in encoder counts",
+                .doc = "a whole number ≠ 0 within ±100000, required with encoder_slip and "
+                       "only with it: the count the joint's encoder reads is off by that many "
+                       "edges from t on (models/plant.yaml: gear × 4 × encoder_lines per "
+                       "turn)"},
+               counts);
+    });
+  }
+};
+
 // ---- The registry -------------------------------------------------------------------------
 
 /// The PC side an event type needs (docs/scenarios.md, "PC side").
@@ -667,6 +797,14 @@ inline constexpr std::tuple kEventRegistry{
          "(counted in summary.json's link counters); needs a `master:` section. Shorter than "
          "`monitoring.master_timeout_ticks` the arm holds the last reference; longer, "
          "monitoring reports `master_silent` (scenarios/teleop_link_loss.yaml)"}},
+    EventRow<WorldEvent>{
+        {"world", EventSide::kEither, true,
+         "a hidden change of the simulated world from t on (issue 18), told to neither the PC "
+         "side nor a shadow: `payload` adds a mass rigidly to the probe (below the F/T, which "
+         "weighs it); `obstacle` places a rigid box or sphere (pre-declared in the scene of "
+         "a scenario that has one, parked out of reach until t) where a link hits it; "
+         "`friction` scales the joint's dry friction and damping in the plant; "
+         "`encoder_slip` shifts the joint's encoder count (the arm does not move)"}},
 };
 
 namespace detail {

@@ -98,6 +98,19 @@ class Plant {
   /// term, so the joint creeps under any load above it.
   void setBrake(int joint, bool engaged, double holding_torque, bool slipping = false);
 
+  /// Scales joint i's friction in the plant (issue 18's `world` friction event): its dry
+  /// friction (dof_frictionloss) and viscous damping (dof_damping) become `scale` times the
+  /// MJCF's, now while its brake is released and on every release after. Allocation-free.
+  void setFrictionScale(int joint, double scale);
+  /// The MJCF's dry friction [N m] and damping [N m s/rad] of joint i, times its scale.
+  double jointFrictionLoss(int joint) const {
+    return frictionloss_[joint] * friction_scale_[joint];
+  }
+  double jointDamping(int joint) const { return damping_[joint] * friction_scale_[joint]; }
+  /// Moves a geom of the world body to `pos_S0` [m] (an obstacle appearing). The collision
+  /// gate sees the change (ContactGate::staticsUnchanged) and renews its bound. Allocation-free.
+  void placeWorldGeom(int geom, const Vector3d& pos_S0);
+
   double time() const { return data_->time; }               ///< [s]
   double timestep() const { return model_->opt.timestep; }  ///< [s]
   Vector7d q() const;                                       ///< [rad]
@@ -147,6 +160,8 @@ class Plant {
   int site_flange_ = -1, site_ft_ = -1, site_tip_ = -1;
   std::array<double, kNumJoints> frictionloss_{};  // MJCF values, restored on brake release
   std::array<double, kNumJoints> damping_{};
+  std::array<double, kNumJoints> friction_scale_ = {1, 1, 1, 1, 1, 1, 1};
+  std::array<bool, kNumJoints> brake_engaged_{};
   int sensor_force_adr_ = -1, sensor_torque_adr_ = -1;
 };
 

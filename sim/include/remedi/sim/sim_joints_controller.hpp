@@ -63,6 +63,14 @@ class SimJointsController : public hal::JointsController {
   /// The F/T's force channels drift: each offset grows by `rate` [N/s] from now on (a
   /// strain-gauge bridge warming up), on top of the other faults.
   void injectFtDrift(double rate_N_s) { ft_drift_rate_ = rate_N_s; }
+  /// Issue 18: the joint's encoder slips by `counts` whole edges from now on (its disc
+  /// turns on the motor shaft): the count read, and the count at the home switch's edge, are
+  /// off by that many; the arm does not move. Adds up over slips.
+  void injectEncoderSlip(int joint, std::int64_t counts) { slip_counts_[joint] += counts; }
+  /// The slips so far [counts].
+  const std::array<std::int64_t, kNumJoints>& encoderSlip() const { return slip_counts_; }
+  /// Counts per joint radian of each encoder (models/plant.yaml).
+  double encoderCountsPerRad(int joint) const { return counts_per_rad_[joint]; }
   /// Extra heat in the joint's winding from now on [W].
   void injectHeat(int joint, double watts) { extra_heat_[joint] += watts; }
   /// The winding temperatures [degC].
@@ -99,6 +107,7 @@ class SimJointsController : public hal::JointsController {
   std::array<EncoderFault, kNumJoints> encoder_fault_{};
   std::array<std::int64_t, kNumJoints> frozen_counts_{};
   std::array<double, kNumJoints> encoder_jump_{};
+  std::array<std::int64_t, kNumJoints> slip_counts_{};
   FtFault ft_fault_ = FtFault::kNone;
   FirmwareSample sample_;
   FirmwareOutput out_;
