@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "remedi/hal/udp_socket.hpp"
+#include "remedi/scenarios/runner_world.hpp"
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
 #include "remedi/sim/board_emulator.hpp"
@@ -57,6 +58,11 @@ extern "C" void onEmulatorSignal(int) {
 
 void printPort(std::uint16_t port, void*) {
   std::cerr << "remedi emulate: listening on port " << port << "\n";
+}
+
+// The scenario's plant-side timeline, before each board period (EmulatorOptions).
+void beforePeriod(std::uint64_t period, void* timeline) {
+  static_cast<scenarios::BoardTimeline*>(timeline)->beforePeriod(static_cast<std::int64_t>(period));
 }
 
 int runEmulator(const GlobalOptions& global, const EmulateCliOptions& o) {
@@ -126,10 +132,19 @@ int runEmulator(const GlobalOptions& global, const EmulateCliOptions& o) {
   const scenarios::Scenario sc = scenarios::loadScenario(path, load);
 
   sim::installMujocoWarningHandler();
-  sim::Plant plant(sc.scene_path);
+  sim::Plant plant = scenarios::makeScenePlant(sc);  // with the world events' obstacles
   sim::TissueContact tissue(plant, sc.patient);
   sim::SimJointsController board(plant, *sc.model, sc.firmware, sc.plant, sc.seed);
   board.reset(sc.q0, sc.initial != scenarios::InitialCondition::kPowerOff);
+  // A scenario given: its plant-side events (input, push, tool, the board's and plant's
+  // faults, world) run here, at the ticks the in-process run applies them; the PC's run
+  // of the same file leaves them to the board (`remedi run --hal-plant-events board`).
+  std::unique_ptr<scenarios::BoardTimeline> timeline;
+  if (!o.scenario.empty()) {
+    timeline = std::make_unique<scenarios::BoardTimeline>(sc, board, tissue);
+    options.before_period = beforePeriod;
+    options.period_user = timeline.get();
+  }
 
   std::signal(SIGINT, onEmulatorSignal);
   std::signal(SIGTERM, onEmulatorSignal);
@@ -172,7 +187,8 @@ void addEmulateCommand(CLI::App& app, const GlobalOptions& global, Runner& selec
   cmd->add_option("--listen", o->listen, "HOST:PORT to bind (port 0: any free port)")
       ->capture_default_str();
   cmd->add_option("--scenario", o->scenario,
-                  "take the plant, firmware and initial condition from this scenario");
+                  "take the plant, firmware and initial condition from this scenario, and run "
+                  "its plant-side events (input, push, tool, fault, world) on the board side");
   cmd->add_flag("--lockstep", o->lockstep,
                 "one board period per valid command: deterministic (the default)");
   cmd->add_flag("--realtime", o->realtime, "run 1 kHz on the wall clock; report its timing");

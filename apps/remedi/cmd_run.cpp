@@ -42,10 +42,11 @@ struct RunCliOptions {
   bool quiet = false;
   int decimate = 0;
   std::string hal;
-  std::string hal_key;     // --hal-key FILE
-  int hal_max_missed = 0;  // --hal-max-missed N (0: the default)
-  int rt_priority = 80;    // --realtime: SCHED_FIFO priority, 0 = none
-  int cpu = -1;            // --realtime: CPU to pin the loop to
+  std::string hal_key;                      // --hal-key FILE
+  int hal_max_missed = 0;                   // --hal-max-missed N (0: the default)
+  std::string hal_plant_events = "refuse";  // --hal-plant-events refuse|board
+  int rt_priority = 80;                     // --realtime: SCHED_FIFO priority, 0 = none
+  int cpu = -1;                             // --realtime: CPU to pin the loop to
   bool no_mlock = false;
   CLI::Option* seed_option = nullptr;
   CLI::Option* decimate_option = nullptr;
@@ -290,6 +291,13 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
   cmd->add_option("--hal-key", opt->hal_key,
                   "with --hal: the board link's pre-shared key file (64 hex digits, mode 600): "
                   "every datagram carries a MAC");
+  cmd->add_option("--hal-plant-events", opt->hal_plant_events,
+                  "with --hal: the plant-side events (input, push, tool, fault, world): "
+                  "`refuse` (exit 2: no plant behind the link) or `board` (the board runs "
+                  "them: `remedi emulate --scenario` of the same file; the run keeps their PC "
+                  "parts)")
+      ->check(CLI::IsMember({"refuse", "board"}))
+      ->capture_default_str();
   cmd->add_option("--hal-max-missed", opt->hal_max_missed,
                   "with --hal: consecutive ticks without a state before the link fails (and "
                   "the monitoring's board_timeout_ticks for this run); default: 50 with "
@@ -350,6 +358,11 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         throw scenarios::InputError(
             std::string(opt->hal_key.empty() ? "--hal-max-missed" : "--hal-key") +
             ": expected --hal udp://HOST:PORT (a board link), got the simulated arm");
+      }
+      if (opt->hal.empty() && opt->hal_plant_events != "refuse") {
+        throw scenarios::InputError(
+            "--hal-plant-events: expected --hal udp://HOST:PORT (a board link), got the "
+            "simulated arm (which runs the plant-side events itself)");
       }
       scenarios::LoadOptions load;
       load.root = global.root;
@@ -448,6 +461,7 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         hal::UdpJointsController board(udp);
         run.link_stats = &board.stats();
         run.lockstep = !opt->realtime;
+        run.plant_events_on_board = opt->hal_plant_events == "board";
         run.hal_error_text = [&board] { return std::string(board.lastError()); };
         // No plant behind a UDP board: plant-side events are an InputError here. The loop
         // brings the board up and down (runLoop), on every exit path.

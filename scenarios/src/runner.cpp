@@ -287,7 +287,7 @@ constexpr std::size_t kSummaryReserveBytes = 64 * 1024;
 ScenarioRun::ScenarioRun(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
                          const RunOptions& options)
     : sc_(sc), board_(board), plant_(plant), options_(options), checker_(sc.expectations) {
-  if (!plant_) {
+  if (!plant_ && !options_.plant_events_on_board) {
     for (std::size_t i = 0; i < sc_.timeline.size(); ++i) {
       const TimedEvent& e = sc_.timeline[i];
       if (!needsPlant(e.action)) continue;
@@ -352,6 +352,7 @@ void ScenarioRun::applyDueEvents() {
       }
     }
     void operator()(const InputEvent& e) {
+      if (!run.plant_) return;  // the board's (RunOptions::plant_events_on_board)
       if (e.arm_secured >= 0) {
         run.plant_->setDigitalInput(digital_inputs::kArmSecured, e.arm_secured > 0);
       }
@@ -363,11 +364,12 @@ void ScenarioRun::applyDueEvents() {
     void operator()(const ReferenceEvent& e) { run.arm_->apply(e, run.k_, run.state_); }
     void operator()(const AdmittanceEvent& e) { run.arm_->apply(e); }
     void operator()(const PushEvent& e) {
+      if (!run.plant_) return;
       run.plant_->setPush(e.force);
       run.push_end_ = e.duration_s > 0.0 ? run.k_ + std::llround(e.duration_s / kTickSeconds) : -1;
     }
     void operator()(const ToolEvent& e) {
-      run.plant_->setTool(e.mass, e.com);
+      if (run.plant_) run.plant_->setTool(e.mass, e.com);
       if (run.arm_) run.arm_->apply(e);
     }
     void operator()(const FaultEvent& e) {
@@ -375,12 +377,14 @@ void ScenarioRun::applyDueEvents() {
         if (run.arm_) run.arm_->hapticJump(e.step_m);
         return;
       }
-      run.plant_->injectFault(e);
+      if (run.plant_) run.plant_->injectFault(e);
     }
     void operator()(const LinkEvent& e) {
       run.arm_->linkOutage(static_cast<double>(run.k_) * kTickSeconds + e.outage_s);
     }
-    void operator()(const WorldEvent& e) { run.plant_->applyWorld(e); }
+    void operator()(const WorldEvent& e) {
+      if (run.plant_) run.plant_->applyWorld(e);
+    }
   };
   if (push_end_ >= 0 && push_end_ <= k_) {  // the assistant lets go
     plant_->setPush(Vector3d::Zero());

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "remedi/scenarios/yaml_util.hpp"
+
 namespace remedi::scenarios {
 namespace {
 
@@ -133,6 +135,137 @@ void WorldSide::apply(const WorldEvent& e) {
     case WorldType::kEncoderSlip:
       board_.injectEncoderSlip(e.joint, static_cast<std::int64_t>(std::llround(e.counts)));
       break;
+  }
+}
+
+bool injectBoardFault(const FaultEvent& f, sim::SimJointsController& board,
+                      sim::TissueContact& tissue) {
+  switch (f.type) {
+    case FaultType::kDrive:
+      board.injectDriveFault(f.joint, sim::DriveFault::kDriveError);
+      return true;
+    case FaultType::kOverCurrent:
+      board.injectDriveFault(f.joint, sim::DriveFault::kOverCurrent);
+      return true;
+    case FaultType::kEncoderFrozen:
+      board.injectEncoderFault(f.joint, sim::EncoderFault::kFrozen);
+      return true;
+    case FaultType::kEncoderJump:
+      board.injectEncoderFault(f.joint, sim::EncoderFault::kJump, f.jump_rad);
+      return true;
+    case FaultType::kFtSaturated:
+      board.injectFtFault(sim::FtFault::kSaturated);
+      return true;
+    case FaultType::kFtNan:
+      board.injectFtFault(sim::FtFault::kNaN);
+      return true;
+    case FaultType::kFtFrozen:
+      board.injectFtFault(sim::FtFault::kFrozen);
+      return true;
+    case FaultType::kFtError:
+      board.injectFtFault(sim::FtFault::kError);
+      return true;
+    case FaultType::kEstopWireCut:
+      board.cutEstopWire();
+      return true;
+    case FaultType::kBrakeSlip:
+      board.injectBrakeSlip(f.joint);
+      return true;
+    case FaultType::kFtUnplugged:
+      board.injectFtFault(sim::FtFault::kUnplugged);
+      return true;
+    case FaultType::kMisHoming:
+      board.injectMisHoming(f.joint, f.offset_rad);
+      return true;
+    case FaultType::kOverTemperature:
+      board.injectHeat(f.joint, f.heat_w);
+      return true;
+    case FaultType::kPatientShift:
+      tissue.shift(board.plant().time(), f.shift_m);
+      return true;
+    case FaultType::kPatientCough:
+      tissue.cough(board.plant().time(), f.cough_m, f.pulse_s);
+      return true;
+    case FaultType::kFtDrift:
+      board.injectFtDrift(f.drift_rate);
+      return true;
+    case FaultType::kBoardSilent:
+    case FaultType::kBoardLink:
+    case FaultType::kPowerLoss:
+    case FaultType::kHapticJump:
+      break;
+  }
+  return false;
+}
+
+std::string boardRefusal(const Scenario& sc) {
+  for (std::size_t i = 0; i < sc.timeline.size(); ++i) {
+    const TimedEvent& e = sc.timeline[i];
+    const auto* f = std::get_if<FaultEvent>(&e.action);
+    if (!f || (f->type != FaultType::kBoardSilent && f->type != FaultType::kBoardLink &&
+               f->type != FaultType::kPowerLoss)) {
+      continue;
+    }
+    return sc.source + (e.line > 0 ? ":" + std::to_string(e.line) : "") + ": timeline[" +
+           std::to_string(i) +
+           "].type: expected a fault the emulated board runs (the link's board_silent and "
+           "board_link, and power_loss, are the in-process run's; behind --hal use `remedi "
+           "emulate --withhold-states`), got '" +
+           toString(f->type) + "' at t = " + formatNumber(e.t) + " s";
+  }
+  return "";
+}
+
+BoardTimeline::BoardTimeline(const Scenario& sc, sim::SimJointsController& board,
+                             sim::TissueContact& tissue)
+    : sc_(sc), board_(board), tissue_(tissue), world_(board) {
+  const std::string refusal = boardRefusal(sc);
+  if (!refusal.empty()) throw InputError(refusal);
+}
+
+struct BoardTimeline::Visitor {
+  BoardTimeline& b;
+  std::int64_t tick;
+  bool operator()(const InputEvent& e) {
+    if (e.arm_secured >= 0) {
+      b.board_.setDigitalInput(digital_inputs::kArmSecured, e.arm_secured > 0);
+    }
+    if (e.emergency_button >= 0) {
+      b.board_.setDigitalInput(digital_inputs::kEmergencyButton, e.emergency_button > 0);
+    }
+    return true;
+  }
+  bool operator()(const PushEvent& e) {
+    b.tissue_.setPush(e.force);
+    b.push_end_ = e.duration_s > 0.0 ? tick + std::llround(e.duration_s / kTickSeconds) : -1;
+    return true;
+  }
+  bool operator()(const ToolEvent& e) {
+    b.world_.setTool(e.mass, e.com);
+    return true;
+  }
+  bool operator()(const FaultEvent& e) { return injectBoardFault(e, b.board_, b.tissue_); }
+  bool operator()(const WorldEvent& e) {
+    b.world_.apply(e);
+    return true;
+  }
+  template <class E>
+  bool operator()(const E&) {
+    return false;  // the PC side's
+  }
+};
+
+void BoardTimeline::beforePeriod(std::int64_t tick) {
+  // The in-process order of ScenarioRun::applyDueEvents(): the assistant lets go, then the
+  // events due, in file order.
+  if (push_end_ >= 0 && push_end_ <= tick) {
+    tissue_.setPush(Vector3d::Zero());
+    push_end_ = -1;
+  }
+  const auto& timeline = sc_.timeline;
+  while (next_ < timeline.size() && timeline[next_].tick <= tick) {
+    if (std::visit(Visitor{*this, tick}, timeline[next_].action)) ++applied_;
+    ++next_;
   }
 }
 

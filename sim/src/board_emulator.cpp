@@ -65,8 +65,15 @@ BoardEmulator::BoardEmulator(SimJointsController& board, const EmulatorOptions& 
 }
 
 void BoardEmulator::applyCommand(const hal::JointsCommand& cmd) {
+  beforePeriod();
   board_.write(cmd);  // one 1 ms board period
   ++report_.periods;
+}
+
+void BoardEmulator::beforePeriod() {
+  if (!linked_) return;
+  if (options_.before_period) options_.before_period(session_periods_, options_.period_user);
+  ++session_periods_;
 }
 
 bool BoardEmulator::withheld(std::uint64_t session_period) const {
@@ -121,6 +128,8 @@ EmulatorReport BoardEmulator::runLockstep() {
       if (rx.link_start) {
         // No period runs and no mode changes: the state as it is, which the PC adopts
         // before its first command (a repeated link start gets the same answer again).
+        linked_ = true;
+        session_periods_ = 0;
         answer(true);
         continue;
       }
@@ -156,6 +165,8 @@ EmulatorReport BoardEmulator::runRealtime() {
       if (poll != hal::UdpBoardEndpoint::Poll::kCommand) break;
       if (rx.link_start) {
         link_start = true;
+        linked_ = true;
+        session_periods_ = 0;
         last_.c_js = linkStartMode(last_.c_js);  // a link start enables nothing
       } else {
         last_ = rx.command;

@@ -110,6 +110,12 @@ struct RunOptions {
   /// must equal the in-process run's: a tick whose read() or write() is not ok breaks that,
   /// and the run fails (RunResult::lockstep_broken, summary.json "hal_lockstep_broken").
   bool lockstep = false;
+  /// Without a plant (a board behind --hal): the plant-side events (input, push, tool,
+  /// fault, world) are the board's, which runs the same scenario (`remedi emulate
+  /// --scenario S.yaml`, `remedi run --hal-plant-events board`): the run leaves them to it
+  /// and keeps their PC parts (a tool's `declare`, haptic_jump). Otherwise they are an
+  /// InputError there.
+  bool plant_events_on_board = false;
   /// With `lockstep`: why the board failed (e.g. UdpJointsController::lastError()), asked
   /// once at the end for summary.json "hal_lockstep_error".
   std::function<std::string()> hal_error_text;

@@ -11,6 +11,7 @@
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/sim/plant.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
+#include "remedi/sim/tissue.hpp"
 
 namespace remedi::scenarios {
 
@@ -56,5 +57,42 @@ class WorldSide {
   Vector3d payload_second_ = Vector3d::Zero();  // sum m_i c_i^2 per axis [kg m^2]
   std::vector<int> obstacle_geoms_;
 };
+
+/// A plant or board fault (fault event) on the simulated board, as the in-process run
+/// injects it; false (nothing done) for the faults that are not the board's or the plant's:
+/// the link's (board_silent, board_link: the in-process run's SilenceableBoard), power_loss
+/// (the board's silence while off is the link's too) and haptic_jump (the doctor's side).
+bool injectBoardFault(const FaultEvent& f, sim::SimJointsController& board,
+                      sim::TissueContact& tissue);
+
+/// The scenario's plant-side timeline on the board side (`remedi emulate --scenario`): the
+/// input, push, tool (the probe; `declare` is the PC's), fault (the plant's and board's)
+/// and world events, each before the board period of its tick, as the in-process run applies
+/// them before the write of that tick. The PC side (`remedi run --hal ...
+/// --hal-plant-events board`) runs the rest. Allocation-free in beforePeriod().
+class BoardTimeline {
+ public:
+  /// Throws InputError naming the first event the board side cannot run (boardRefusal()).
+  BoardTimeline(const Scenario& sc, sim::SimJointsController& board, sim::TissueContact& tissue);
+  /// Before board period `tick` (0: the first command of the PC's run): the events due.
+  /// Each event runs once, in the first session that reaches its tick.
+  void beforePeriod(std::int64_t tick);
+  /// Plant-side events applied so far.
+  std::size_t applied() const { return applied_; }
+
+ private:
+  struct Visitor;
+  const Scenario& sc_;
+  sim::SimJointsController& board_;
+  sim::TissueContact& tissue_;
+  WorldSide world_;
+  std::size_t next_ = 0;
+  std::size_t applied_ = 0;
+  std::int64_t push_end_ = -1;
+};
+
+/// "" when every plant-side event of the scenario can run on the emulated board; otherwise
+/// the error for the first that cannot (a fault of the link, or power_loss).
+std::string boardRefusal(const Scenario& sc);
 
 }  // namespace remedi::scenarios

@@ -44,6 +44,13 @@ struct EmulatorOptions {
     std::uint64_t count = 0;
   };
   std::vector<Withhold> withhold_states;
+  /// Called before each board period of a session with its number in the session: 0 is the
+  /// period of the first command after the link start (lockstep: the PC's tick k runs period
+  /// k; realtime: the periods since the link start, whatever arrived). The scenario's
+  /// plant-side timeline hooks in here (`remedi emulate --scenario`). Not called before the
+  /// first link start.
+  void (*before_period)(std::uint64_t period, void* user) = nullptr;
+  void* period_user = nullptr;
   const std::atomic<bool>* stop = nullptr;
   /// Called once the socket is bound, with its port (tests use an ephemeral port).
   void (*on_listening)(std::uint16_t port, void* user) = nullptr;
@@ -95,6 +102,9 @@ class BoardEmulator {
   hal::JointsCommand last_;
   EmulatorReport report_;
   std::uint64_t session_period_ = 0;  // periods since the last link start
+  void beforePeriod();
+  bool linked_ = false;                // a link start was seen
+  std::uint64_t session_periods_ = 0;  // before_period's count in this session
 };
 
 /// The emulator report as JSON (printed by `remedi emulate` when it ends, and written by
