@@ -117,6 +117,39 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
     shapes_.push_back(s);
   }
   view_fraction_.assign(view_names_.size(), 0.0);
+  // Each line's direction in the scan plane (lineGeometry()), computed once: the same
+  // expressions as there, so the same bits.
+  {
+    const double dtheta = 2.0 * half_sector_ / lines_;
+    line_cos_.resize(static_cast<std::size_t>(lines_));
+    line_sin_.resize(static_cast<std::size_t>(lines_));
+    for (int i = 0; i < lines_; ++i) {
+      const double theta = -half_sector_ + (i + 0.5) * dtheta;
+      line_cos_[static_cast<std::size_t>(i)] = std::cos(theta);
+      line_sin_[static_cast<std::size_t>(i)] = std::sin(theta);
+    }
+  }
+  // A sphere round each shape (at exhalation; it moves with the shape), with a margin far
+  // above rounding: a line that misses it by more cannot have a sample inside the shape.
+  constexpr double kBoundMargin = 1e-3;  // [m]
+  for (Shape& sh : shapes_) {
+    switch (sh.kind) {
+      case OrganShapeKind::kEllipsoid:
+        sh.bound_c = sh.c;
+        sh.bound_r = sh.size.maxCoeff();
+        break;
+      case OrganShapeKind::kBox:
+        sh.bound_c = sh.c;
+        sh.bound_r = sh.size.norm();
+        break;
+      case OrganShapeKind::kCapsule:
+        sh.bound_c = sh.c + 0.5 * sh.length * sh.axis;
+        sh.bound_r = 0.5 * sh.length + sh.size.x();
+        break;
+    }
+    sh.bound_r += kBoundMargin;
+  }
+  near_.resize(shapes_.size());
   labels_.assign(static_cast<std::size_t>(samples_), kAir);
   amp_.assign(static_cast<std::size_t>(samples_), 0.0f);
   base_db_.assign(static_cast<std::size_t>(samples_), 0.0f);
@@ -176,10 +209,8 @@ Vector3d UltrasoundImager::planeToTorso(const ScanState& s, const Eigen::Vector2
 
 void UltrasoundImager::lineGeometry(const ScanState& s, int i, Vector3d& origin, Vector3d& dir,
                                     Vector3d& element) const {
-  const double dtheta = 2.0 * half_sector_ / lines_;
-  const double theta = -half_sector_ + (i + 0.5) * dtheta;
   const Vector3d x = s.R_TP.col(0), y = s.R_TP.col(1);
-  dir = std::cos(theta) * x + std::sin(theta) * y;
+  dir = line_cos_[static_cast<std::size_t>(i)] * x + line_sin_[static_cast<std::size_t>(i)] * y;
   if (probe_.kind == ProbeKind::kConvex) {
     // The face is an arc of radius R about a virtual apex R behind P; lines are its normals.
     const Vector3d apex = s.p_TP - probe_.radius * x;
@@ -302,6 +333,18 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
   const float grey_per_db = 255.0f / dr;
   const double inv_cell = 1.0 / imaging_.speckle_cell;
   const std::size_t n = static_cast<std::size_t>(samples_);
+  // The shapes whose bounding sphere (moved by breathing) meets the fan's: the disc of the
+  // scan plane the lines sweep, about the convex probe's virtual apex or the phased array's
+  // face centre. The others cannot paint a sample of any line.
+  const Vector3d z_plane = s.R_TP.col(2);
+  const double apex_r = probe_.kind == ProbeKind::kConvex ? probe_.radius : 0.0;
+  const Vector3d fan_c = s.p_TP - apex_r * s.R_TP.col(0);
+  const double fan_r = apex_r + probe_.depth;
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    const Shape& sh = shapes_[k];
+    const Vector3d w = sh.bound_c + s.breathing * sh.shift - fan_c;
+    near_[k] = std::abs(w.dot(z_plane)) <= sh.bound_r && w.norm() <= fan_r + sh.bound_r;
+  }
   int coupled = 0;
   for (int i = 0; i < lines_; ++i) {
     std::uint8_t* grey = lines_grey_.data() + static_cast<std::size_t>(i) * n;
@@ -333,10 +376,33 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
       }
     }
     for (std::size_t k = 0; k < shapes_.size(); ++k) {
+      if (!near_[k]) continue;
+      const Shape& sh = shapes_[k];
+      // The line's samples lie on the segment o .. o + depth d (d is a unit vector): skip the
+      // shape when the segment misses its bounding sphere.
+      const Vector3d w = sh.bound_c + s.breathing * sh.shift - o;
+      const double along = std::clamp(w.dot(d), 0.0, probe_.depth);
+      if ((w - along * d).squaredNorm() > sh.bound_r * sh.bound_r) continue;
       double t0, t1;
-      if (intersect(shapes_[k], o, d, s.breathing, t0, t1) && t1 >= 0.0) {
+      if (intersect(sh, o, d, s.breathing, t0, t1) && t1 >= 0.0) {
         paint(t0, t1, static_cast<int>(k));
       }
+    }
+    if (!with_image) {
+      // The view fractions only: the same sums in the same order as the image's pass below
+      // (the same bits), without its echo arithmetic. Nothing is added after a shadow.
+      for (std::size_t j = 0; j < n; ++j) {
+        const int label = labels_[j];
+        if (label == kAir) break;
+        const int tissue =
+            label < 0 ? anatomy_.background : shapes_[static_cast<std::size_t>(label)].tissue;
+        if (label >= 0) {
+          view_fraction_[static_cast<std::size_t>(shapes_[static_cast<std::size_t>(label)].view)] +=
+              sample_area_[j];
+        }
+        if (anatomy_.tissues[static_cast<std::size_t>(tissue)].reflector) break;
+      }
+      continue;
     }
     // Along the line.
     float att = 0.0f, tgc = 0.0f;

@@ -309,3 +309,102 @@ TEST_CASE("forming and measuring allocate nothing (the log's pass runs in the 1 
   us.form(s);
   CHECK(count.count() == 0);
 }
+
+namespace {
+// Whether p lies in the organ (the shape's own definition, breathing applied).
+bool insideOrgan(const OrganShape& o, const Vector3d& p, double breathing) {
+  const Vector3d c = o.center_T + breathing * o.breathing_shift_T;
+  const Matrix3d R = (Eigen::AngleAxisd(o.euler.x(), Vector3d::UnitX()) *
+                      Eigen::AngleAxisd(o.euler.y(), Vector3d::UnitY()) *
+                      Eigen::AngleAxisd(o.euler.z(), Vector3d::UnitZ()))
+                         .toRotationMatrix();
+  const Vector3d l = R.transpose() * (p - c);
+  switch (o.kind) {
+    case OrganShapeKind::kEllipsoid:
+      return l.cwiseQuotient(o.size).squaredNorm() <= 1.0;
+    case OrganShapeKind::kBox:
+      return (l.cwiseAbs() - o.size).maxCoeff() <= 0.0;
+    case OrganShapeKind::kCapsule: {
+      const Vector3d b = o.to_T + breathing * o.breathing_shift_T;
+      const double s = std::clamp((p - c).dot(b - c) / (b - c).squaredNorm(), 0.0, 1.0);
+      return (p - (c + s * (b - c))).norm() <= o.size.x();
+    }
+  }
+  return false;
+}
+}  // namespace
+
+TEST_CASE(
+    "view fractions: the area of the sample cells whose centre is in each organ, also "
+    "for organs that graze the fan's plane, its far end and its edge") {
+  // Oracle: the fan's sample centres and cell areas from the probe's geometry (line i at
+  // theta_i from the virtual apex, sample j at (j + 1/2) dr along it), each in the last organ
+  // that contains it. The organs sit where a wrong shortcut in the scan (a shape skipped as
+  // out of reach) would lose them: 0.5 mm inside the plane's reach, at the fan's depth, at
+  // the sector's edge, brought into the plane only by breathing; and one far away.
+  AnatomyParams a = homogeneous();
+  auto organ = [](const char* name, OrganShapeKind kind, Vector3d c, Vector3d size) {
+    OrganShape o;
+    o.name = o.view = name;
+    o.kind = kind;
+    o.center_T = c;
+    o.size = size;
+    return o;
+  };
+  const ProbeImagingParams p = convex();
+  const ScanState s0 = onTop(0.015);
+  const Vector3d apex = s0.p_TP - p.radius * s0.R_TP.col(0);
+  const double half = 0.5 * p.sector_deg * std::numbers::pi / 180.0;
+  const double edge = half - 0.02;  // [rad] just inside the sector
+  a.organs = {
+      organ("graze", OrganShapeKind::kEllipsoid, Vector3d(0.0, 0.0195, 0.10),
+            Vector3d::Constant(0.02)),
+      organ("deep", OrganShapeKind::kCapsule, Vector3d(-0.03, -0.1, 0.036), Vector3d(0.006, 0, 0)),
+      organ("edge", OrganShapeKind::kBox,
+            apex + (p.radius + 0.08) *
+                       (std::cos(edge) * s0.R_TP.col(0) + std::sin(edge) * s0.R_TP.col(1)),
+            Vector3d(0.01, 0.006, 0.008)),
+      organ("breathing", OrganShapeKind::kEllipsoid, Vector3d(-0.02, 0.045, 0.12),
+            Vector3d(0.025, 0.025, 0.02)),
+      organ("far", OrganShapeKind::kEllipsoid, Vector3d(0.0, 0.15, 0.1), Vector3d::Constant(0.02)),
+  };
+  a.organs[1].to_T = Vector3d(-0.03, 0.1, 0.036);
+  a.organs[2].euler = Vector3d(0.3, 0.2, 0.5);
+  a.organs[3].breathing_shift_T = Vector3d(0.0, -0.035, 0.0);
+  UltrasoundImager us(a, ImagingParams{}, p, sphereSkin(), 1);
+  ScanState s = s0;
+  s.breathing = 1.0;
+  us.measure(s);
+  const std::vector<double> measured(us.viewFractions().begin(), us.viewFractions().end());
+  us.form(s);
+  const std::vector<double> formed(us.viewFractions().begin(), us.viewFractions().end());
+
+  const double dr = p.depth / p.samples, dtheta = 2.0 * half / p.lines;
+  std::vector<double> area(a.organs.size(), 0.0);
+  double fan = 0.0;
+  for (int i = 0; i < p.lines; ++i) {
+    REQUIRE(us.lineCoupled(i));
+    const double theta = -half + (i + 0.5) * dtheta;
+    const Vector3d d = std::cos(theta) * s.R_TP.col(0) + std::sin(theta) * s.R_TP.col(1);
+    for (int j = 0; j < p.samples; ++j) {
+      const double r = (j + 0.5) * dr;
+      const double cell = (p.radius + r) * dtheta * dr;
+      fan += cell;
+      const Vector3d x = apex + (p.radius + r) * d;
+      REQUIRE(x.norm() < kSkinRadius);  // in the skin: no air on the way
+      int in = -1;
+      for (std::size_t k = 0; k < a.organs.size(); ++k) {
+        if (insideOrgan(a.organs[k], x, s.breathing)) in = static_cast<int>(k);
+      }
+      if (in >= 0) area[static_cast<std::size_t>(in)] += cell;
+    }
+  }
+  REQUIRE(us.viewNames().size() == a.organs.size());
+  for (std::size_t k = 0; k < a.organs.size(); ++k) {
+    INFO(a.organs[k].name);
+    CHECK(formed[k] == Approx(area[k] / fan).margin(1e-12));
+    CHECK(measured[k] == formed[k]);  // the log's pass: the image pass's sums, bit for bit
+    if (a.organs[k].name != "far") CHECK(area[k] / fan > 1e-4);  // each one is in the fan
+  }
+  CHECK(area.back() == 0.0);
+}

@@ -10,8 +10,9 @@
 //    every sample; a later shape wins where shapes overlap; outside the skin is air;
 //  - echo [dB] = 20 log10(echogenicity x speckle) - attenuation + TGC + gain, where speckle is
 //    a Rayleigh amplitude fixed per cube of `speckle_cell` in the tissue's own frame (it moves
-//    with breathing), seeded, averaged over three samples along the line (the pulse); attenuation is the round trip 2 alpha f z summed over the tissues
-//    crossed, plus the transmission loss of each boundary; TGC adds 2 alpha_tgc f z back;
+//    with breathing), seeded, averaged over three samples along the line (the pulse); attenuation
+//    is the round trip 2 alpha f z summed over the tissues crossed, plus the transmission loss of
+//    each boundary; TGC adds 2 alpha_tgc f z back;
 //  - boundaries echo `specular_gain` times their pressure reflection coefficient
 //    |Z2 - Z1| / (Z2 + Z1); behind bone (20 dB/(cm MHz)) nothing comes back: the shadow;
 //  - log compression: grey = 255 (echo_dB + DR) / DR, clipped;
@@ -90,6 +91,8 @@ class UltrasoundImager {
     Vector3d shift;  // at full inhalation
     int tissue;
     int view;
+    Vector3d bound_c = Vector3d::Zero();  // a sphere round the shape at exhalation, with a margin
+    double bound_r = 0.0;
   };
   void scan(const ScanState& s, bool with_image);
   void lineGeometry(const ScanState& s, int i, Vector3d& origin, Vector3d& dir,
@@ -117,6 +120,8 @@ class UltrasoundImager {
   int lines_ = 0, samples_ = 0;
   double dr_ = 0.0;  // sample spacing [m]
   double half_sector_ = 0.0;
+  std::vector<double> line_cos_, line_sin_;  // line i's direction in the scan plane
+  std::vector<char> near_;   // per shape, at this scan: its bounding sphere meets the fan's
   std::vector<int> labels_;  // shape index per sample of one line, -1 background, -2 air
   std::vector<std::uint8_t> lines_grey_;  // lines x samples
   std::vector<std::uint8_t> line_coupled_;
