@@ -29,11 +29,9 @@ bool mayRunOnTwoCpus() {
   return CPU_COUNT(&set) >= 2;
 }
 
-// %.9g without printf, as std::to_chars(general, 9) writes it (log_number.hpp); the row's
-// room (kMaxRowBytes) covers the formatter's scratch past each number.
-char* appendNumber(char* p, char* /*end*/, double v) {
-  return formatLogNumber(p, v);
-}
+// Numbers: %.9g without printf, as std::to_chars(general, 9) writes it (log_number.hpp); the
+// row's room (kMaxRowBytes) covers the formatter's scratch past each number and the cached
+// texts' fixed-size copies (CsvLogWriter::appendColumn).
 
 char* appendText(char* p, const char* s) {
   const std::size_t n = std::strlen(s);
@@ -153,24 +151,43 @@ void CsvLogWriter::drain() {
   // given after this (tail_'s release/acquire orders its writes before ours).
 }
 
+char* CsvLogWriter::appendColumn(char* p, int column, double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  CachedNumber& c = cached_[static_cast<std::size_t>(column)];
+  if (c.length != 0 && c.bits == bits) {  // the same double: the same text
+    std::memcpy(p, c.text, sizeof c.text);
+    return p + c.length;
+  }
+  char* const end = formatLogNumber(p, v);
+  const auto length = static_cast<std::size_t>(end - p);
+  if (length <= sizeof c.text) {
+    std::memcpy(c.text, p, length);
+    c.length = static_cast<std::uint32_t>(length);
+    c.bits = bits;
+  } else {
+    c.length = 0;
+  }
+  return end;
+}
+
 void CsvLogWriter::format(const LogRow& row) {
   if (!file_.ok()) return;  // lost: rows() - rowsWritten() says how many
   if (buffer_.size() - used_ < kMaxRowBytes) flushBuffer();
   char* p = buffer_.data() + used_;
-  char* const end = buffer_.data() + buffer_.size();
-  p = appendNumber(p, end, row.v[col::kT]);
+  p = formatLogNumber(p, row.v[col::kT]);  // t changes every row
   *p++ = ',';
   p = appendText(p, row.state);
   for (int i = 1; i < col::kCount; ++i) {
     *p++ = ',';
-    p = appendNumber(p, end, row.v[i]);
+    p = appendColumn(p, i, row.v[i]);
   }
   *p++ = ',';
   p = appendText(p, row.fault.data());
   if (imaging_) {
     for (int i = 0; i < kNumUsColumns; ++i) {
       *p++ = ',';
-      p = appendNumber(p, end, row.v[col::kUs + i]);
+      p = appendColumn(p, col::kUs + i, row.v[col::kUs + i]);
     }
   }
   *p++ = '\n';

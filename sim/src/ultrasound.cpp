@@ -390,17 +390,26 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
     }
     if (!with_image) {
       // The view fractions only: the same sums in the same order as the image's pass below
-      // (the same bits), without its echo arithmetic. Nothing is added after a shadow.
-      for (std::size_t j = 0; j < n; ++j) {
+      // (the same bits), without its echo arithmetic, a run of one label at a time in a
+      // register. Nothing is added after a shadow: of a reflector, its first sample only.
+      for (std::size_t j = 0; j < n;) {
         const int label = labels_[j];
         if (label == kAir) break;
+        std::size_t end = j + 1;
+        while (end < n && labels_[end] == label) ++end;
         const int tissue =
             label < 0 ? anatomy_.background : shapes_[static_cast<std::size_t>(label)].tissue;
+        const bool reflector = anatomy_.tissues[static_cast<std::size_t>(tissue)].reflector;
+        if (reflector) end = j + 1;
         if (label >= 0) {
-          view_fraction_[static_cast<std::size_t>(shapes_[static_cast<std::size_t>(label)].view)] +=
-              sample_area_[j];
+          double& fraction = view_fraction_[static_cast<std::size_t>(
+              shapes_[static_cast<std::size_t>(label)].view)];
+          double sum = fraction;
+          for (std::size_t k = j; k < end; ++k) sum += sample_area_[k];
+          fraction = sum;
         }
-        if (anatomy_.tissues[static_cast<std::size_t>(tissue)].reflector) break;
+        if (reflector) break;
+        j = end;
       }
       continue;
     }

@@ -110,6 +110,15 @@ class CsvLogWriter {
   std::uint64_t rows_written_ = 0;
   bool header_buffered_ = true;
   bool imaging_ = false;
+  // Per numeric column, the last value's bits and text: many columns hold their value for
+  // many rows (flags, held imaging columns, NaN blocks), and a repeat is a copy.
+  struct CachedNumber {
+    std::uint64_t bits = 0;
+    std::uint32_t length = 0;  // 0: nothing cached yet
+    char text[20] = {};
+  };
+  std::array<CachedNumber, col::kCount + kNumUsColumns> cached_{};
+  char* appendColumn(char* p, int column, double v);
 };
 
 }  // namespace remedi::scenarios
