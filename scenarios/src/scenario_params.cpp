@@ -218,6 +218,22 @@ InputError locate(const InputError& e, const Source& src, const std::string& sec
 
 void resolveParameters(const Source& src, const MapReader& top, Scenario& sc) {
   std::vector<std::vector<Override>> overrides;
+  // The defaults alone first, so that an error in models/ is reported as such: each file's
+  // tree is read by its loader before the scenario's overrides are merged into it (one parse
+  // per file; yaml-cpp's parse is most of a short run's start-up).
+  sim::PlantParams plant_defaults;
+  FirmwareParams firmware_defaults;
+  ArmParams arm;
+  arm.q_init = sc.q_init;
+  arm.q_park = sc.q_park;
+  auto checkDefaults = [&](const std::string& section, const YAML::Node& tree,
+                           const std::string& file) {
+    if (section == "plant") plant_defaults = loadPlantParams(tree, file);
+    if (section == "firmware")
+      firmware_defaults = loadFirmwareParams(tree, file, *sc.model, plant_defaults);
+    if (section == "patient") loadPatientParams(tree, file);
+    if (section == "controller") loadControllerParams(tree, file, arm, firmware_defaults);
+  };
   for (const SectionDef& def : kSections) {
     ParameterSection s;
     s.name = def.name;
@@ -227,6 +243,7 @@ void resolveParameters(const Source& src, const MapReader& top, Scenario& sc) {
       if (!s.tree.IsMap()) {
         fail(s.default_file, s.tree, "(top level)", "a mapping of parameters", describe(s.tree));
       }
+      checkDefaults(def.name, s.tree, s.default_file);
     } else {
       s.tree = YAML::Node(YAML::NodeType::Map);
     }
@@ -238,19 +255,10 @@ void resolveParameters(const Source& src, const MapReader& top, Scenario& sc) {
     }
     sc.parameters.push_back(s);
   }
-  // The defaults alone first, so that an error in models/ is reported as such.
   const std::string& plant_file = sc.parameters[0].default_file;
   const std::string& firmware_file = sc.parameters[1].default_file;
   const std::string& patient_file = sc.parameters[2].default_file;
   const std::string& controller_file = sc.parameters[3].default_file;
-  const sim::PlantParams plant_defaults = loadPlantParams(loadYamlFile(plant_file), plant_file);
-  const FirmwareParams firmware_defaults =
-      loadFirmwareParams(loadYamlFile(firmware_file), firmware_file, *sc.model, plant_defaults);
-  loadPatientParams(loadYamlFile(patient_file), patient_file);
-  ArmParams arm;
-  arm.q_init = sc.q_init;
-  arm.q_park = sc.q_park;
-  loadControllerParams(loadYamlFile(controller_file), controller_file, arm, firmware_defaults);
   try {
     sc.plant = loadPlantParams(sc.parameters[0].tree, kMerged);
   } catch (const InputError& e) {
