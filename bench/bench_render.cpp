@@ -71,6 +71,7 @@ static void BM_VideoFrame(benchmark::State& state) {
   {
     sim::VideoOptions vo{.width = w, .height = h};
     if (const char* e = std::getenv("REMEDI_EXP_PRESET")) vo.preset = e;
+    if (const char* e = std::getenv("REMEDI_EXP_THREADS")) vo.threads = std::atoi(e);
     sim::VideoWriter writer(path.string(), vo);
     for (int i = 0; i < 3; ++i, ++frames) {  // warm-up: llvmpipe compiles its shaders
       swing();

@@ -150,6 +150,8 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
     sh.bound_r += kBoundMargin;
   }
   near_.resize(shapes_.size());
+  spans_.reserve(skins_.size() + shapes_.size());
+  cuts_.reserve(2 * (skins_.size() + shapes_.size()) + 2);
   labels_.assign(static_cast<std::size_t>(samples_), kAir);
   amp_.assign(static_cast<std::size_t>(samples_), 0.0f);
   base_db_.assign(static_cast<std::size_t>(samples_), 0.0f);
@@ -323,6 +325,47 @@ void UltrasoundImager::measure(const ScanState& s) {
   scan(s, false);
 }
 
+void UltrasoundImager::measureLine() {
+  // The view fractions only, from the line's spans: the same sums in the same order as the
+  // image's pass in scan() (the same bits), without its echo arithmetic and without a label
+  // per sample. The spans' ends cut the line into pieces each of one label (the last span
+  // that covers it); a piece's cells are summed in a register. Nothing is added after a
+  // shadow: of a reflector, its first sample only; nothing beyond air.
+  cuts_.clear();
+  cuts_.push_back(0);
+  cuts_.push_back(samples_);
+  for (const Span& sp : spans_) {
+    cuts_.push_back(sp.j0);
+    cuts_.push_back(sp.j1 + 1);
+  }
+  std::sort(cuts_.begin(), cuts_.end());
+  for (std::size_t c = 0; c + 1 < cuts_.size(); ++c) {
+    const int a = cuts_[c], b = cuts_[c + 1];
+    if (a == b) continue;
+    if (a >= samples_) break;
+    int label = kAir;
+    for (std::size_t k = spans_.size(); k-- > 0;) {
+      if (spans_[k].j0 <= a && spans_[k].j1 >= b - 1) {
+        label = spans_[k].label;
+        break;
+      }
+    }
+    if (label == kAir) break;
+    const int tissue =
+        label < 0 ? anatomy_.background : shapes_[static_cast<std::size_t>(label)].tissue;
+    const bool reflector = anatomy_.tissues[static_cast<std::size_t>(tissue)].reflector;
+    if (label >= 0) {
+      double& fraction =
+          view_fraction_[static_cast<std::size_t>(shapes_[static_cast<std::size_t>(label)].view)];
+      double sum = fraction;
+      const int end = reflector ? a + 1 : b;
+      for (int j = a; j < end; ++j) sum += sample_area_[static_cast<std::size_t>(j)];
+      fraction = sum;
+    }
+    if (reflector) break;
+  }
+}
+
 void UltrasoundImager::scan(const ScanState& s, bool with_image) {
   std::fill(view_fraction_.begin(), view_fraction_.end(), 0.0);
   const double f_mhz = probe_.frequency * 1e-6;
@@ -357,14 +400,15 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
       continue;
     }
     ++coupled;
-    // Labels: air, then the skin's inside, then the shapes in order.
-    std::fill(labels_.begin(), labels_.end(), kAir);
+    // Labels: air, then the skin's inside, then the shapes in order; each as the span of
+    // samples it paints, a later span over an earlier one.
+    spans_.clear();
     auto paint = [&](double t0, double t1, int label) {
       // samples whose centre (j + 0.5) dr lies in [t0, t1]
       const double a = std::ceil(t0 / dr_ - 0.5), b = std::floor(t1 / dr_ - 0.5);
       const int j0 = static_cast<int>(std::max(a, 0.0));
       const int j1 = static_cast<int>(std::min(b, static_cast<double>(samples_ - 1)));
-      for (int j = j0; j <= j1; ++j) labels_[static_cast<std::size_t>(j)] = label;
+      if (j0 <= j1) spans_.push_back({j0, j1, label});
     };
     for (const SkinEllipsoid& sk : skins_) {
       Vector3d sa = sk.semi_axes;
@@ -389,29 +433,12 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
       }
     }
     if (!with_image) {
-      // The view fractions only: the same sums in the same order as the image's pass below
-      // (the same bits), without its echo arithmetic, a run of one label at a time in a
-      // register. Nothing is added after a shadow: of a reflector, its first sample only.
-      for (std::size_t j = 0; j < n;) {
-        const int label = labels_[j];
-        if (label == kAir) break;
-        std::size_t end = j + 1;
-        while (end < n && labels_[end] == label) ++end;
-        const int tissue =
-            label < 0 ? anatomy_.background : shapes_[static_cast<std::size_t>(label)].tissue;
-        const bool reflector = anatomy_.tissues[static_cast<std::size_t>(tissue)].reflector;
-        if (reflector) end = j + 1;
-        if (label >= 0) {
-          double& fraction = view_fraction_[static_cast<std::size_t>(
-              shapes_[static_cast<std::size_t>(label)].view)];
-          double sum = fraction;
-          for (std::size_t k = j; k < end; ++k) sum += sample_area_[k];
-          fraction = sum;
-        }
-        if (reflector) break;
-        j = end;
-      }
+      measureLine();
       continue;
+    }
+    std::fill(labels_.begin(), labels_.end(), kAir);
+    for (const Span& sp : spans_) {
+      std::fill(labels_.begin() + sp.j0, labels_.begin() + sp.j1 + 1, sp.label);
     }
     // Along the line.
     float att = 0.0f, tgc = 0.0f;

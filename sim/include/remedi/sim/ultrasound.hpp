@@ -95,6 +95,7 @@ class UltrasoundImager {
     double bound_r = 0.0;
   };
   void scan(const ScanState& s, bool with_image);
+  void measureLine();  // the view fractions of the line whose spans_ scan() made
   void lineGeometry(const ScanState& s, int i, Vector3d& origin, Vector3d& dir,
                     Vector3d& element) const;
   bool intersect(const Shape& sh, const Vector3d& o, const Vector3d& d, double breathing,
@@ -121,7 +122,12 @@ class UltrasoundImager {
   double dr_ = 0.0;  // sample spacing [m]
   double half_sector_ = 0.0;
   std::vector<double> line_cos_, line_sin_;  // line i's direction in the scan plane
-  std::vector<char> near_;   // per shape, at this scan: its bounding sphere meets the fan's
+  std::vector<char> near_;  // per shape, at this scan: its bounding sphere meets the fan's
+  struct Span {
+    int j0, j1, label;  // samples j0..j1 painted with the label
+  };
+  std::vector<Span> spans_;  // one line's, in painting order (reserved: no allocation)
+  std::vector<int> cuts_;    // measureLine()'s piece boundaries
   std::vector<int> labels_;  // shape index per sample of one line, -1 background, -2 air
   std::vector<std::uint8_t> lines_grey_;  // lines x samples
   std::vector<std::uint8_t> line_coupled_;
