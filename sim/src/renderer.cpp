@@ -5,11 +5,13 @@
 #include <GL/osmesa.h>
 #include <dlfcn.h>
 #include <png.h>
+#include <sched.h>
 
 #include <time.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -39,9 +41,22 @@ struct OsMesa {
   std::string error;  // why it could not be loaded; empty when loaded
 };
 
+// CPUs this process may run on (its affinity: taskset, a container's cpuset).
+int usableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
+  return CPU_COUNT(&set);
+}
+
 const OsMesa& osmesa() {
   static const OsMesa api = [] {
     OsMesa a;
+    // llvmpipe rasterises on as many threads as the machine has CPUs. On one usable CPU those
+    // threads only take turns with the run and ffmpeg: rasterising on the drawing thread is
+    // cheaper (BM_VideoFrame pinned to one core: rasterisation 25.7 -> 19.0 ms a frame, the
+    // exam's video 76.8 -> 72.9 s). Set before the library reads it; the user's value wins.
+    if (usableCpus() == 1) setenv("LP_NUM_THREADS", "0", 0);
     void* lib = nullptr;
     std::string tried;
     for (const char* name :
