@@ -162,7 +162,7 @@ char* CsvLogWriter::appendColumn(char* p, int column, double v) {
   char* const end = formatLogNumber(p, v);
   const auto length = static_cast<std::size_t>(end - p);
   if (length <= sizeof c.text) {
-    std::memcpy(c.text, p, length);
+    std::memcpy(c.text, p, sizeof c.text);  // a fixed size: a few moves, not a call
     c.length = static_cast<std::uint32_t>(length);
     c.bits = bits;
   } else {
