@@ -1,8 +1,15 @@
 #include "remedi/controller/kinematics.hpp"
 
+#include <array>
+#include <cstdint>
+#include <cstring>
+
 namespace remedi {
 
-void forwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
+namespace {
+
+// The chain itself.
+void computeForwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
   Isometry3d X_S0_parent = Isometry3d::Identity();
   for (int i = 0; i < kNumJoints; ++i) {
     const Isometry3d X_S0_joint = X_S0_parent * model.jointOrigins()[i];
@@ -18,6 +25,47 @@ void forwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsDat
   data.X_S0_flange = X_S0_L7 * model.X_L7_flange();
   data.X_S0_ft = X_S0_L7 * model.X_L7_ft();
   data.X_S0_P = X_S0_L7 * model.X_L7_tip();
+}
+
+// The last two results of this thread, by model and angles. A tick asks for the same FK more
+// than once: the controller at the measured angles, the IK at its command, then the board's
+// gravity compensation at the measured angles again. FK is a function of the model and the
+// bits of q alone, so a kept result is the one the chain would give, bit for bit.
+struct KeptKinematics {
+  std::uint64_t model = 0;  // RobotModel::instance(); 0: empty
+  Vector7d q = Vector7d::Zero();
+  KinematicsData data;
+  std::uint64_t used = 0;
+};
+struct KinematicsMemo {
+  std::array<KeptKinematics, 2> kept;
+  std::uint64_t clock = 0;
+};
+thread_local KinematicsMemo t_memo;
+
+bool sameBits(const Vector7d& a, const Vector7d& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * kNumJoints) == 0;
+}
+
+}  // namespace
+
+void forwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
+  KinematicsMemo& memo = t_memo;
+  const std::uint64_t id = model.instance();
+  ++memo.clock;
+  for (KeptKinematics& k : memo.kept) {
+    if (k.model == id && sameBits(k.q, q)) {
+      if (&data != &k.data) data = k.data;
+      k.used = memo.clock;
+      return;
+    }
+  }
+  computeForwardKinematics(model, q, data);
+  KeptKinematics& oldest = memo.kept[0].used <= memo.kept[1].used ? memo.kept[0] : memo.kept[1];
+  oldest.model = id;
+  oldest.q = q;
+  oldest.data = data;
+  oldest.used = memo.clock;
 }
 
 Matrix67d pointJacobian(const KinematicsData& data, const Vector3d& p_S0) {

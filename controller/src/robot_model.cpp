@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -163,6 +164,11 @@ BodyInertia transformed(const Isometry3d& X_AB, const BodyInertia& in_B) {
   out.com = X_AB * in_B.com;
   out.inertia_com = X_AB.linear() * in_B.inertia_com * X_AB.linear().transpose();
   return out;
+}
+
+std::uint64_t RobotModel::nextInstance() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
 }
 
 RobotModel RobotModel::fromUrdfFile(const std::string& path, const std::string& base_link,

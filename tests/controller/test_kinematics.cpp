@@ -1,6 +1,9 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "remedi/controller/kinematics.hpp"
@@ -133,4 +136,35 @@ TEST_CASE("The allocation counter sees heap allocations") {
   std::vector<double> values(100, dynamic(0, 0));
   CHECK(counter.count() >= 2);
   CHECK(values.size() == 100);
+}
+
+TEST_CASE("FK results are the model's and the angles' own: another model, other angles in turn") {
+  // forwardKinematics keeps its last results (the tick asks for the same FK twice); whatever
+  // it keeps, each answer must be the DH oracle's for that model and those angles. Model B is
+  // the arm with its probe 1 cm longer: the tip 205 mm along the flange z axis, not 195.
+  std::ifstream in(test::projectPath("models/remedi_arm.urdf"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const std::string tip = "<origin xyz=\"0 0 0.16\" rpy=\"0 -1.5707963267948966 0\"/>";
+  const std::size_t at = urdf.find(tip);
+  REQUIRE(at != std::string::npos);
+  urdf.replace(at, tip.size(), "<origin xyz=\"0 0 0.17\" rpy=\"0 -1.5707963267948966 0\"/>");
+  const RobotModel longer = RobotModel::fromUrdfString(urdf, "longer probe");
+  test::RandomConfigurations random(armModel(), 11);
+  std::vector<Vector7d> qs;
+  for (int k = 0; k < 3; ++k) qs.push_back(random.withinLimits());
+  KinematicsData data;
+  for (int round = 0; round < 4; ++round) {
+    for (const Vector7d& q : qs) {
+      const Eigen::Matrix4d T = test::dhFlange(q);
+      const Vector3d flange = T.block<3, 1>(0, 3), z7 = T.block<3, 1>(0, 2);
+      for (const RobotModel* model : {&armModel(), &longer, &armModel()}) {
+        forwardKinematics(*model, q, data);
+        const double length = model == &longer ? 0.205 : 0.195;
+        CHECK((data.X_S0_P.translation() - (flange + length * z7)).norm() < 1e-12);
+        CHECK((data.X_S0_flange.matrix() - T).cwiseAbs().maxCoeff() < 1e-12);
+      }
+    }
+  }
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -28,9 +29,9 @@ struct JointLimits {
 
 /// Mass properties of one body, expressed in that body's frame.
 struct BodyInertia {
-  double mass = 0.0;                               ///< [kg]
-  Vector3d com = Vector3d::Zero();                 ///< centre of mass [m]
-  Matrix3d inertia_com = Matrix3d::Zero();         ///< inertia about the centre of mass [kg m^2]
+  double mass = 0.0;                        ///< [kg]
+  Vector3d com = Vector3d::Zero();          ///< centre of mass [m]
+  Matrix3d inertia_com = Matrix3d::Zero();  ///< inertia about the centre of mass [kg m^2]
 };
 
 /// The 7-DoF serial arm: base (frame S0) -> joint 1 ... joint 7 -> flange -> F/T -> tip P.
@@ -42,7 +43,8 @@ class RobotModel {
  public:
   /// Loads the URDF at `path`. Throws ModelError on a missing file, malformed XML or a
   /// chain that is not 7 revolute joints from `base_link` to `tip_link`.
-  static RobotModel fromUrdfFile(const std::string& path, const std::string& base_link = "base_link",
+  static RobotModel fromUrdfFile(const std::string& path,
+                                 const std::string& base_link = "base_link",
                                  const std::string& tip_link = "tip");
   /// Same, from a string; `source` names it in error messages.
   static RobotModel fromUrdfString(const std::string& urdf_xml, const std::string& source,
@@ -71,8 +73,14 @@ class RobotModel {
   /// Checks q against the position limits; returns the first joint outside, or -1.
   int firstJointOutsideLimits(const Vector7d& q) const;
 
+  /// A number unique to this model among the process's loaded models (its copies share it:
+  /// they hold the same values). Results computed from the model can be kept by it.
+  std::uint64_t instance() const { return instance_; }
+
  private:
   RobotModel() = default;
+  static std::uint64_t nextInstance();
+  std::uint64_t instance_ = nextInstance();
 
   std::array<std::string, kNumJoints> joint_names_;
   std::array<JointLimits, kNumJoints> limits_;
