@@ -29,9 +29,9 @@ struct JointLimits {
 
 /// Mass properties of one body, expressed in that body's frame.
 struct BodyInertia {
-  double mass = 0.0;                        ///< [kg]
-  Vector3d com = Vector3d::Zero();          ///< centre of mass [m]
-  Matrix3d inertia_com = Matrix3d::Zero();  ///< inertia about the centre of mass [kg m^2]
+  double mass = 0.0;                               ///< [kg]
+  Vector3d com = Vector3d::Zero();                 ///< centre of mass [m]
+  Matrix3d inertia_com = Matrix3d::Zero();         ///< inertia about the centre of mass [kg m^2]
 };
 
 /// The 7-DoF serial arm: base (frame S0) -> joint 1 ... joint 7 -> flange -> F/T -> tip P.
@@ -43,8 +43,7 @@ class RobotModel {
  public:
   /// Loads the URDF at `path`. Throws ModelError on a missing file, malformed XML or a
   /// chain that is not 7 revolute joints from `base_link` to `tip_link`.
-  static RobotModel fromUrdfFile(const std::string& path,
-                                 const std::string& base_link = "base_link",
+  static RobotModel fromUrdfFile(const std::string& path, const std::string& base_link = "base_link",
                                  const std::string& tip_link = "tip");
   /// Same, from a string; `source` names it in error messages.
   static RobotModel fromUrdfString(const std::string& urdf_xml, const std::string& source,
