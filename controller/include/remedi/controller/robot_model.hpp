@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -71,8 +72,14 @@ class RobotModel {
   /// Checks q against the position limits; returns the first joint outside, or -1.
   int firstJointOutsideLimits(const Vector7d& q) const;
 
+  /// A number unique to this model among the process's loaded models (its copies share it:
+  /// they hold the same values). Results computed from the model can be kept by it.
+  std::uint64_t instance() const { return instance_; }
+
  private:
   RobotModel() = default;
+  static std::uint64_t nextInstance();
+  std::uint64_t instance_ = nextInstance();
 
   std::array<std::string, kNumJoints> joint_names_;
   std::array<JointLimits, kNumJoints> limits_;
