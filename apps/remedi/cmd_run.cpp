@@ -21,6 +21,7 @@
 #include "remedi/controller/tick.hpp"
 #include "remedi/hal/link_key.hpp"
 #include "remedi/hal/master_link.hpp"
+#include "remedi/hal/mirror.hpp"
 #include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_joints_controller.hpp"
 #include "remedi/hal/udp_socket.hpp"
@@ -56,6 +57,7 @@ struct RunCliOptions {
   std::string master_listen;        // --master-listen udp://HOST:PORT (issue 17)
   std::string key;                  // --key FILE: the master link's pre-shared key
   std::string log_thread = "auto";  // --log-thread auto|on|off
+  std::string mirror;               // --mirror udp://HOST:PORT: a shadow (issue 18)
 };
 
 std::atomic<bool> g_stop{false};
@@ -310,6 +312,9 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
   cmd->add_option("--fps", opt->fps, "video frame rate [1/s]")
       ->capture_default_str()
       ->check(CLI::Range(1, 120));
+  cmd->add_option("--mirror", opt->mirror,
+                  "send every tick's command and state to a shadow (`remedi shadow`), "
+                  "udp://HOST:PORT (docs/mirror-protocol.md); never blocks the run");
   cmd->add_option("--master-listen", opt->master_listen,
                   "take the master samples from the doctor's station over the network "
                   "(`remedi master ... --connect`): udp://HOST:PORT; needs --realtime and --key "
@@ -424,6 +429,28 @@ void addRunCommand(CLI::App& app, const GlobalOptions& global, Runner& selected)
         parseSize(opt->size, v.width, v.height);
         v.fps = opt->fps;
         run.video = v;
+      }
+      // The mirror to a shadow (issue 18): non-blocking, its errors counted, never thrown.
+      hal::MirrorJointsController mirror;
+      if (!opt->mirror.empty()) {
+        hal::UdpAddress to;
+        std::string error;
+        if (!hal::mlink::parseUdpUrl(opt->mirror, "--mirror", to, error)) {
+          throw scenarios::InputError(error);
+        }
+        hal::mirror::StartInfo start;
+        start.dt = kTickPeriod_s;
+        start.seed = sc.seed;
+        start.scenario_hash = hal::mirror::fnv1a64(scenarios::resolvedScenarioYaml(sc));
+        start.run_id = start.scenario_hash ^ (sc.seed * 0x9E3779B97F4A7C15ull) ^
+                       static_cast<std::uint64_t>(::getpid());
+        for (std::size_t i = 0; i < sc.name.size() && i + 1 < start.name.size(); ++i) {
+          start.name[i] = sc.name[i];
+        }
+        if (!mirror.open(to, start, error)) {
+          throw scenarios::InputError("--mirror " + opt->mirror + ": " + error);
+        }
+        run.mirror = &mirror;
       }
       run.realtime = opt->realtime;
       hal::PeriodicPacer pacer;  // one tick, kTickPeriod

@@ -611,6 +611,10 @@ RunResult ScenarioRun::finish() {
     r.master_link.lost = options_.master_link->lostSoFar();
     if (arm_ && arm_->teleop()) r.master_link.watchdog_trips = arm_->teleop()->watchdogTrips();
   }
+  if (options_.mirror) {
+    r.has_mirror = true;
+    r.mirror = options_.mirror->stats();
+  }
   if (options_.link_stats) {
     r.has_link = true;
     r.link = *options_.link_stats;
@@ -703,6 +707,11 @@ RunResult runLoop(ScenarioRun& run, const LoopHooks& hooks) {
 
 RunResult runScenario(const Scenario& sc, hal::JointsController& board, PlantSide* plant,
                       const RunOptions& options) {
+  if (options.mirror && options.mirror->inner() != &board) {
+    options.mirror->setInner(board);  // the mirror forwards to the board (issue 18)
+    ScenarioRun run(sc, *options.mirror, plant, options);
+    return runLoop(run);
+  }
   ScenarioRun run(sc, board, plant, options);
   return runLoop(run);
 }
@@ -756,7 +765,12 @@ RunResult runScenario(const Scenario& sc, const RunOptions& options) {
   }
   // The run sees the caller's stop flag itself (RunOptions::stop): an interrupted run with
   // pictures is marked interrupted like one without.
-  ScenarioRun run(sc, link, &side, options);
+  hal::JointsController* board_seen = &link;
+  if (options.mirror) {
+    options.mirror->setInner(link);  // the mirror forwards to the board (issue 18)
+    board_seen = options.mirror;
+  }
+  ScenarioRun run(sc, *board_seen, &side, options);
   sim::OverlayInfo overlay;
   overlay.orientation_method = method;
   LoopHooks hooks;

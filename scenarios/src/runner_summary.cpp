@@ -226,6 +226,12 @@ nlohmann::json summaryObject(const Scenario& sc, const RunResult& r) {
     if (r.lockstep_broken) out["hal_lockstep_error"] = r.lockstep_error;
   }
   if (r.has_teleop) out["teleop"] = teleopJson(sc, r.teleop);
+  if (r.has_mirror) {
+    out["mirror"] = {{"sent", r.mirror.sent},
+                     {"send_errors", r.mirror.send_errors},
+                     {"ticks", r.mirror.ticks},
+                     {"last_errno", r.mirror.last_errno}};
+  }
   if (r.has_master_link) out["master_link"] = nlohmann::json::parse(masterLinkJson(r.master_link));
   if (r.has_rccs) out["rccs"] = rccsJson(r);
   if (r.has_realtime) out["realtime"] = realtimeJson(r);

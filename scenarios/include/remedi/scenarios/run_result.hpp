@@ -11,6 +11,7 @@
 
 #include "remedi/controller/decision_maker.hpp"
 #include "remedi/hal/master_link.hpp"
+#include "remedi/hal/mirror.hpp"
 #include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_link_stats.hpp"
 #include "remedi/scenarios/expectation_spec.hpp"
@@ -83,6 +84,8 @@ struct RunResult {
   bool has_realtime = false;      ///< RunOptions::pacer: summary.json "realtime"
   hal::RealtimeFigures realtime;  ///< with has_realtime
   hal::RealtimePolicy realtime_policy;
+  bool has_mirror = false;      ///< RunOptions::mirror: summary.json "mirror" (issue 18)
+  hal::MirrorStats mirror;
   bool has_master_link = false;  ///< RunOptions::master_link: summary.json "master_link"
   MasterLinkFigures master_link;
   bool has_teleop = false;

@@ -27,6 +27,7 @@
 #include "remedi/controller/kinematics.hpp"
 #include "remedi/hal/joints_controller.hpp"
 #include "remedi/hal/master_link.hpp"
+#include "remedi/hal/mirror.hpp"
 #include "remedi/hal/realtime.hpp"
 #include "remedi/hal/udp_link_stats.hpp"
 #include "remedi/scenarios/expectation.hpp"
@@ -126,6 +127,10 @@ struct RunOptions {
   /// Where log.csv's rows are formatted (log.hpp): by default on a writer thread when the
   /// process may use a second CPU. The file's bytes are the same either way.
   LogThread log_thread = LogThread::kAuto;
+  /// The mirror to a shadow (`--mirror`, issue 18; hal/mirror.hpp): runScenario() wraps the
+  /// board in it (setInner), so every tick's command and state also go to the shadow; its
+  /// counters go into summary.json "mirror". Owned by the caller; opened before the run.
+  hal::MirrorJointsController* mirror = nullptr;
 };
 
 /// The board could not be brought up: configure() or activate() failed (nothing written).
