@@ -50,6 +50,7 @@ add_subdirectory(sim)
 add_subdirectory(scenarios)
 add_subdirectory(report)
 add_subdirectory(sweep)
+add_subdirectory(shadow)
 add_subdirectory(apps)
 add_subdirectory(fuzz)
 

@@ -44,5 +44,7 @@ void addKeygenCommand(CLI::App& app, const GlobalOptions& global, Runner& select
 void addMasterCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 /// `remedi relay`: a UDP forwarder with seeded impairments per direction (issue 17).
 void addRelayCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
+/// `remedi shadow`: the shadow twin beside a mirrored run (issue 18, docs/shadow.md).
+void addShadowCommand(CLI::App& app, const GlobalOptions& global, Runner& selected);
 
 }  // namespace remedi::app

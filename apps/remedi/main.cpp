@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   addKeygenCommand(app, global, selected);
   addMasterCommand(app, global, selected);
   addRelayCommand(app, global, selected);
+  addShadowCommand(app, global, selected);
 
   try {
     app.parse(argc, argv);
