@@ -93,6 +93,7 @@ bool Shadow::handLead(double t) const {
 }
 
 void Shadow::restartObservation() {
+  e_last_.setZero();
   observing_ticks_ = 0;
   r_.setZero();
   fric_.setZero();
@@ -251,7 +252,10 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
   if (settled_before) {
     for (int j = 0; j < kNumJoints; ++j) {
       const double c = e[j] * cpr_[static_cast<std::size_t>(j)];
-      if (std::abs(c) > P.encoder_counts) {
+      const double c_last = e_last_[j] * cpr_[static_cast<std::size_t>(j)];
+      // A step of the count: the innovation jumps from its noise to above the threshold in
+      // one tick (a torque, however large, makes it grow over several).
+      if (std::abs(c) > P.encoder_counts && std::abs(c_last) < P.encoder_quiet * P.encoder_counts) {
         raise(tick, "encoder", j + 1, 0, c, P.encoder_counts, "counts", std::round(c));
         e[j] = 0.0;  // the model takes the new zero as it is
         q_pred[j] = s1.q_s[j];
@@ -262,6 +266,7 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
   // The observer (docs/shadow.md): state (q, v, d) per joint, corrected by the innovation
   // with gains placing the error dynamics' three poles at exp(-omega dt); d is the external
   // joint torque, (M + h D) e / dt^2 the torque that one step's innovation stands for.
+  e_last_ = out.e_q;
   std::fill(vec_nv_.begin(), vec_nv_.end(), 0.0);
   for (int j = 0; j < kNumJoints; ++j) {
     vec_nv_[static_cast<std::size_t>(dadr_[static_cast<std::size_t>(j)])] = e[j];
@@ -317,6 +322,8 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
       int over = 0;
       bool strong = false;
       for (int j = 0; j < kNumJoints; ++j) {
+        // A joint whose friction was found to have changed is explained by it.
+        if (latched_[kFriction][static_cast<std::size_t>(j) + 1]) continue;
         const double x = std::abs(r_[j]) / P.collision_torque[static_cast<std::size_t>(j)];
         if (x > 1.0) over += 1;
         // One joint alone is a collision only when it is not friction's pattern (a torque
@@ -332,15 +339,8 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
       }
       rearm(kCollision, 0, below);
       if (collision_count_ >= P.collision_ticks && !latched_[kCollision][0]) {
-        // The link: the most distal joint that takes part (a force on link L loads the joints
-        // 1..L only).
-        int link = 1;
-        for (int j = 0; j < kNumJoints; ++j) {
-          if (std::abs(r_[j]) >
-              P.collision_part * P.collision_torque[static_cast<std::size_t>(j)]) {
-            link = j + 1;
-          }
-        }
+        // The link (attributeLink): the most distal loaded one.
+        const int link = attributeLink();
         latched_[kCollision][0] = true;
         fric_.setZero();  // the collision's torque is not the joints' friction
         raise(tick, "collision", link, link, r_[link - 1],
@@ -374,6 +374,20 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
   }
   prev_ = tick;
   return true;
+}
+
+int Shadow::attributeLink() const {
+  // A force on link L loads joints 1..L only: the most distal joint whose residual takes part
+  // is L's. A force through joint L+1's axis on link L+1 (a hit on its joint housing) loads
+  // the same joints, so torques alone cannot tell link L from L+1: both are candidates.
+  const ShadowParams& P = config_.params;
+  int link = 1;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (std::abs(r_[j]) > P.collision_part * P.collision_torque[static_cast<std::size_t>(j)]) {
+      link = j + 1;
+    }
+  }
+  return link;
 }
 
 void Shadow::rearm(int kind, int joint, bool below) {

@@ -131,6 +131,12 @@ std::string shadowJson(const Shadow& s, const ShadowRunResult& res, const Shadow
                         {"unit", a.unit}};
     if (a.joint > 0) x["joint"] = a.joint;
     if (a.link > 0) x["link"] = a.link;
+    if (a.kind == "collision") {
+      // The candidates: a force through the next joint's axis loads the same joints.
+      nlohmann::json links = nlohmann::json::array({a.link});
+      if (a.link < kNumJoints) links.push_back(a.link + 1);
+      x["links"] = links;
+    }
     if (a.kind == "payload") x["mass_kg"] = a.estimate;
     if (a.kind == "encoder") x["slip_counts"] = a.estimate;
     if (a.kind == "friction") x["extra_friction_Nm"] = a.estimate;

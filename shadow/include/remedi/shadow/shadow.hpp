@@ -50,6 +50,8 @@ struct ShadowParams {
   double collision_part = 0.5;
   /// encoder: a position residual doublet (+d then about -d) above this [counts]
   double encoder_counts = 3.0;
+  /// ... from an innovation below this fraction of the threshold the tick before [-]
+  double encoder_quiet = 0.5;
   /// friction: the mean of r_j sign(dq_j) over moving ticks (|dq_j| > friction_velocity),
   /// an exponential average with `friction_tau` of motion, above this [N m]
   std::array<double, kNumJoints> friction_torque{0.1, 0.11, 0.1, 0.1, 0.1, 0.1, 0.1};
@@ -152,6 +154,7 @@ class Shadow {
   void raise(const hal::mirror::TickInfo& tick, const char* kind, int joint, int link,
              double residual, double threshold, const char* unit, double estimate);
   void rearm(int kind, int joint, bool below);
+  int attributeLink() const;
   static constexpr std::size_t kMaxListed = 1000;  // alarms and resyncs kept in the lists
 
   ShadowConfig config_;
@@ -168,6 +171,7 @@ class Shadow {
   hal::mirror::TickInfo prev_;
   Vector7d q_hat_ = Vector7d::Zero(), v_hat_ = Vector7d::Zero();
   std::array<double, 3> gain_{};
+  Vector7d e_last_ = Vector7d::Zero();
   Vector7d tau_current_ = Vector7d::Zero();
   Vector7d r_ = Vector7d::Zero();
   Vector7d fric_ = Vector7d::Zero();
