@@ -40,3 +40,6 @@ target_link_libraries(remedi_tests_report PRIVATE remedi::report PNG::PNG)
 # The sweep library's own tests (stats, planning, the sweep file); the CLI's are in apps/.
 remedi_test_folder(sweep)
 target_link_libraries(remedi_tests_sweep PRIVATE remedi::sweep remedi::scenario_format)
+# The shadow twin's library (issue 18); its CLI's tests are in apps/ ("shadow: ...").
+remedi_test_folder(shadow)
+target_link_libraries(remedi_tests_shadow PRIVATE remedi::shadow)

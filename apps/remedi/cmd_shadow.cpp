@@ -23,6 +23,7 @@ struct ShadowCliOptions {
   double duration = 0.0;
   double drop = 0.0;
   double idle = 3.0;
+  double late = 0.0;
 };
 
 std::atomic<bool> g_stop_shadow{false};
@@ -68,6 +69,7 @@ int runShadowCommand(const GlobalOptions& global, const ShadowCliOptions& o) {
   run.duration_s = o.duration;
   run.drop = o.drop;
   run.idle_s = o.idle;
+  run.late_s = o.late;
   run.scenario_path = path;
   std::signal(SIGINT, onShadowSignal);
   std::signal(SIGTERM, onShadowSignal);
@@ -120,6 +122,9 @@ void addShadowCommand(CLI::App& app, const GlobalOptions& global, Runner& select
                   "end when the mirror has been silent this long after its first tick, its end "
                   "marker lost [s] (0: never)")
       ->capture_default_str();
+  cmd->add_option("--start-late", o->late,
+                  "test option: ignore the run's first T seconds of ticks, as a shadow started "
+                  "that late would");
   cmd->add_option("--drop", o->drop,
                   "test option: discard the tick datagrams whose tick modulo 1000 is below "
                   "drop x 1000 (a burst lost every second)");

@@ -111,6 +111,7 @@ std::string shadowJson(const Shadow& s, const ShadowRunResult& res, const Shadow
   j["datagrams"] = res.datagrams;
   j["invalid_datagrams"] = res.invalid;
   j["dropped_by_option"] = res.dropped;
+  j["ignored_before_late_start"] = res.before_start;
   j["idle_end"] = res.idle;
   j["queue_overflow"] = res.overflow;
   j["receive_buffer_bytes"] = res.receive_buffer;
@@ -282,6 +283,10 @@ ShadowRunResult runShadow(Shadow& shadow, const ShadowRunOptions& o) {
         break;
       case hal::mirror::Decoded::kTick:
         any = true;
+        if (tick.t < o.late_s) {
+          res.before_start += 1;
+          break;
+        }
         if (drop_below > 0 && tick.tick % 1000 < drop_below) {
           res.dropped += 1;
           break;

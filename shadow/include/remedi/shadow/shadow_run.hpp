@@ -43,6 +43,9 @@ struct ShadowRunOptions {
   /// Ends the shadow when no datagram arrived for this long after the first tick [s] (the
   /// run is over and its end marker was lost); 0: never.
   double idle_s = 3.0;
+  /// Test option: ignores the tick datagrams of the run's first `late_s` seconds, as a
+  /// shadow started that late would (it then resynchronises: "late_start").
+  double late_s = 0.0;
   const std::atomic<bool>* stop = nullptr;
   std::function<void(std::uint16_t)> on_listening;  ///< the bound port
   std::string scenario_path;                        ///< for shadow.json
@@ -53,7 +56,7 @@ struct ShadowRunResult {
   bool stopped = false, timed_out = false, idle = false;
   std::uint64_t overflow = 0;  ///< datagrams lost because the queue was full
   int receive_buffer = 0;      ///< the socket's receive buffer, as the kernel granted [bytes]
-  std::uint64_t datagrams = 0, invalid = 0, dropped = 0;
+  std::uint64_t datagrams = 0, invalid = 0, dropped = 0, before_start = 0;
   std::string error;  ///< socket or output failure
 };
 
