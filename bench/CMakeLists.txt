@@ -8,3 +8,6 @@ target_compile_definitions(remedi_bench PRIVATE REMEDI_BENCH_ROOT="${REMEDI_SOUR
 # The ultrasound image (issue 19).
 target_sources(remedi_bench PRIVATE bench_ultrasound.cpp)
 target_sources(remedi_bench PRIVATE bench_master_link.cpp)  # issue 17: the master link
+# Issue 18: the shadow twin's tick.
+target_sources(remedi_bench PRIVATE bench_shadow.cpp)
+target_link_libraries(remedi_bench PRIVATE remedi::shadow)
