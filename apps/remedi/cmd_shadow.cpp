@@ -95,10 +95,7 @@ int runShadowCommand(const GlobalOptions& global, const ShadowCliOptions& o) {
   }
   if (!r.error.empty()) {
     std::cerr << "remedi shadow: " << r.error << "\n";
-    return r.datagrams == 0 && model->ticksReceived() == 0 &&
-                   r.error.find("bind") != std::string::npos
-               ? kExitInvalidInput
-               : kExitIoError;
+    return r.listening ? kExitIoError : kExitInvalidInput;  // unbindable: invalid --listen
   }
   return kExitOk;
 }

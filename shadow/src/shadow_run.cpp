@@ -54,8 +54,8 @@ bool ResidualsCsv::open(const std::string& path, std::string& error) {
     error = path + ": cannot be written";
     return false;
   }
-  static char buffer[1 << 16];
-  std::setvbuf(f_, buffer, _IOFBF, sizeof(buffer));
+  buffer_.resize(std::size_t{1} << 16);
+  std::setvbuf(f_, buffer_.data(), _IOFBF, buffer_.size());
   const std::string h = header();
   if (std::fputs(h.c_str(), f_) < 0) failed_ = true;
   return true;
@@ -193,6 +193,7 @@ ShadowRunResult runShadow(Shadow& shadow, const ShadowRunOptions& o) {
     res.error = error;
     return res;
   }
+  res.listening = true;
   res.receive_buffer = socket.setReceiveBuffer(16 << 20);
   if (o.on_listening) o.on_listening(socket.localAddress().port);
   ResidualsCsv csv;

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include <thread>
 #include <variant>
 
+#include "remedi/hal/mirror.hpp"
 #include "remedi/hal/udp_socket.hpp"
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/scenarios/scenario_events.hpp"
@@ -98,6 +100,15 @@ class ShadowProcess {
     return nlohmann::json::parse(slurp(dir_ / "shadow.json"));
   }
   const fs::path& dir() const { return dir_; }
+  /// SIGTERM (its own process only); returns its exit status.
+  int terminate() {
+    REQUIRE(pid_ > 0);
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
 
  private:
   fs::path dir_, err_;
@@ -315,4 +326,34 @@ TEST_CASE("shadow: a mirror to a port nobody listens on leaves the run's log byt
   CHECK(summary["mirror"]["sent"].get<int>() + summary["mirror"]["send_errors"].get<int>() ==
         17001 + 4);
   CHECK(nlohmann::json::parse(slurp(without / "summary.json")).count("mirror") == 0);
+}
+
+TEST_CASE("shadow: SIGTERM mid-run writes what it has and exits 0") {
+  ShadowProcess shadow("sigterm", shadowScenario("shadow_nominal"), "--idle 0");
+  // 100 tick datagrams of a run that never ends (no end marker), sent from here.
+  hal::UdpSocket tx;
+  std::string error;
+  REQUIRE(tx.open(hal::UdpAddress{}, error));
+  hal::UdpAddress to;
+  REQUIRE(hal::resolveIpv4(
+      "127.0.0.1", static_cast<std::uint16_t>(std::stoi(shadow.mirror().substr(16))), to, error));
+  std::array<std::uint8_t, hal::mirror::kMaxSize> buf{};
+  hal::mirror::TickInfo t;
+  t.run_id = 42;
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    t.tick = k;
+    t.t = 0.001 * static_cast<double>(k);
+    const std::size_t n = hal::mirror::encode(t, buf);
+    REQUIRE(tx.sendTo(std::span<const std::uint8_t>(buf.data(), n), to));
+  }
+  // The shadow has them when its residuals.csv would hold them; give it time to read.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  CHECK(shadow.terminate() == 0);
+  const auto j = nlohmann::json::parse(slurp(shadow.dir() / "shadow.json"));
+  INFO(j.dump(2));
+  CHECK(j["stopped"] == true);
+  CHECK(j["ended"] == false);
+  CHECK(j["ticks_received"] == 100);
+  const std::string csv = slurp(shadow.dir() / "residuals.csv");
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 100 + 1);  // the header and 100 rows
 }

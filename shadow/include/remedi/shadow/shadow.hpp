@@ -4,19 +4,19 @@
 // and where the thresholds come from. The shadow only reports: nothing here commands an arm.
 //
 // One observer step per mirrored tick (Shadow::onTick):
-//  - the joint state is slaved to the measurement: the MuJoCo plant is put at the measured
-//    (q_s, dq_s) of tick k, driven for one 1 ms step by the torque the drives applied in
-//    that period (the measured demand tau_d through the drives' current-loop lag), plus the
-//    external wrench the F/T sensor measured on the probe (an input, never a residual, so
-//    contact with the patient or the assistant's hand explains itself), plus the observer's
-//    external-torque estimate r;
-//  - r is De Luca's generalized-momentum observer in discrete form:
-//    r(k+1) = r(k) + K_I M(q_k) (dq_s(k+1) - dq_pred(k+1)), i.e. r follows the joint torque
-//    that the model misses through a first-order lag of 1/K_I;
-//  - the position residual is the measured step minus the model's: a jump of the encoder
-//    that no torque explains shows as a +d, -d doublet of it;
-//  - the F/T residual (free space) is the measured wrench minus the model's reading (bias
-//    tared by the shadow itself).
+//  - the MuJoCo plant of the believed scene is put at the observer's state (q, v) of tick k
+//    and stepped 1 ms, driven by the torque the drives applied in that period (the measured
+//    demand tau_d through the drives' current-loop lag), the external wrench the F/T sensor
+//    measured on the probe (an input, never a residual there, so contact with the patient or
+//    the assistant's hand explains itself) and the observer's disturbance estimate d;
+//  - the innovation e = q_s(k+1) - q_pred corrects (q, v, d): q += l0 e, v += l1 e / dt,
+//    d += l2 (M + h D) e / dt^2, the gains placing the error dynamics' three poles at
+//    exp(-omega dt) (observerGains). d is the external joint torque the model misses (the
+//    disturbance-observer form of De Luca's momentum residual, driven by the encoder angles
+//    instead of the board's velocity estimate);
+//  - an encoder step shows as a jump of the innovation in one tick, which no torque makes;
+//  - the F/T residual (free space) is the measured wrench minus the shadow's own tare minus
+//    the model's reading.
 #pragma once
 
 #include <array>

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "remedi/hal/udp_socket.hpp"
 #include "remedi/scenarios/scenario.hpp"
@@ -30,6 +31,7 @@ class ResidualsCsv {
 
  private:
   std::FILE* f_ = nullptr;
+  std::vector<char> buffer_;  // stdio's buffer: whole rows
   bool failed_ = false;
 };
 
@@ -52,7 +54,8 @@ struct ShadowRunOptions {
 };
 
 struct ShadowRunResult {
-  bool ended = false;  ///< the end marker arrived
+  bool listening = false;  ///< the socket was bound (else `error` says why)
+  bool ended = false;      ///< the end marker arrived
   bool stopped = false, timed_out = false, idle = false;
   std::uint64_t overflow = 0;  ///< datagrams lost because the queue was full
   int receive_buffer = 0;      ///< the socket's receive buffer, as the kernel granted [bytes]
