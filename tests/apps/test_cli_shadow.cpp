@@ -357,3 +357,72 @@ TEST_CASE("shadow: SIGTERM mid-run writes what it has and exits 0") {
   const std::string csv = slurp(shadow.dir() / "residuals.csv");
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 100 + 1);  // the header and 100 rows
 }
+
+namespace {
+
+// `remedi emulate --lockstep --scenario S --listen 127.0.0.1:0 --once` in the background.
+class EmulatorProcess {
+ public:
+  EmulatorProcess(const std::string& name, const std::string& scenario)
+      : err_(tmpDir() / (name + ".emulate.err")) {
+    const std::string cmd = "exec " + std::string(REMEDI_BINARY) +
+                            " emulate --listen 127.0.0.1:0 --lockstep --once --duration 120 "
+                            "--scenario " +
+                            scenario + " >/dev/null 2>" + err_.string() + " </dev/null";
+    pid_ = ::fork();
+    REQUIRE(pid_ >= 0);
+    if (pid_ == 0) {
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    const std::string marker = "listening on port ";
+    for (int i = 0; i < 3000 && port_ == 0; ++i) {
+      const std::string err = slurp(err_);
+      const auto at = err.find(marker);
+      if (at != std::string::npos && err.find('\n', at) != std::string::npos) {
+        port_ = std::atoi(err.c_str() + at + marker.size());
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+    REQUIRE(port_ > 0);
+  }
+  ~EmulatorProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);  // its own process only
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
+  }
+  std::string hal() const { return "udp://127.0.0.1:" + std::to_string(port_); }
+
+ private:
+  fs::path err_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+};
+
+}  // namespace
+
+TEST_CASE("shadow: behind --hal (remedi emulate), nominal raises nothing, a payload is found") {
+  SECTION("the abdominal examination, 61 s") {
+    EmulatorProcess board("hal_abdominal", shadowScenario("abdominal_exam"));
+    const Pair p = runWithShadow("hal_abdominal", "abdominal_exam",
+                                 "--hal " + board.hal() + " --hal-plant-events board");
+    CHECK(p.shadow["alarms"].empty());
+    CHECK(p.shadow["ticks_received"] == 61001);
+    CHECK(p.shadow["lost"] == 0);
+  }
+  SECTION("shadow_payload: the board's world event, found as in process") {
+    double t_ev = 0.0;
+    const scenarios::WorldEvent w = worldEvent("shadow_payload", t_ev);
+    EmulatorProcess board("hal_payload", shadowScenario("shadow_payload"));
+    const Pair p = runWithShadow("hal_payload", "shadow_payload",
+                                 "--hal " + board.hal() + " --hal-plant-events board");
+    const auto& alarms = p.shadow["alarms"];
+    REQUIRE(alarms.size() == 1);
+    CHECK(alarms[0]["kind"] == "payload");
+    CHECK(alarms[0]["t"].get<double>() - t_ev <= 0.5);
+    CHECK(alarms[0]["mass_kg"].get<double>() == Approx(w.mass).epsilon(0.15));
+  }
+}
