@@ -89,3 +89,44 @@ static void BM_ShadowTick(benchmark::State& state) {
   state.counters["alarms"] = static_cast<double>(s->alarmCount());
 }
 BENCHMARK(BM_ShadowTick)->Unit(benchmark::kMicrosecond);
+
+namespace {
+
+// A board that does nothing: the mirror's own cost.
+class NullBoard : public hal::JointsController {
+ public:
+  hal::HalStatus configure() override { return hal::HalStatus::kOk; }
+  hal::HalStatus activate() override { return hal::HalStatus::kOk; }
+  hal::HalStatus deactivate() override { return hal::HalStatus::kOk; }
+  hal::HalStatus read(hal::JointsState&) override { return hal::HalStatus::kOk; }
+  hal::HalStatus write(const hal::JointsCommand&) override { return hal::HalStatus::kOk; }
+};
+
+}  // namespace
+
+// What --mirror adds to one tick: read() and write() forwarded, the datagram encoded and
+// handed to the kernel (a loopback port nobody listens on).
+static void BM_MirrorTick(benchmark::State& state) {
+  NullBoard board;
+  hal::MirrorJointsController mirror;
+  mirror.setInner(board);
+  hal::UdpSocket probe;
+  std::string error;
+  hal::UdpAddress local;
+  local.ipv4 = 0x7F000001;
+  probe.open(local, error);
+  const hal::UdpAddress to = probe.localAddress();
+  probe.close();
+  mirror.open(to, hal::mirror::StartInfo{}, error);
+  mirror.configure();
+  mirror.activate();
+  hal::JointsState s;
+  hal::JointsCommand c;
+  for (auto _ : state) {
+    mirror.read(s);
+    mirror.write(c);
+    c.sequence += 1;
+  }
+  state.counters["send_errors"] = static_cast<double>(mirror.stats().send_errors);
+}
+BENCHMARK(BM_MirrorTick)->Unit(benchmark::kMicrosecond);
