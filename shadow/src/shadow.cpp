@@ -94,6 +94,7 @@ bool Shadow::handLead(double t) const {
 
 void Shadow::restartObservation() {
   e_last_.setZero();
+  was_settled_ = false;
   observing_ticks_ = 0;
   r_.setZero();
   fric_.setZero();
@@ -236,8 +237,26 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
   // The F/T sample of state k arrives with tick k+1 (the board samples it after its step).
   const Vector6d e_ft = s1.ft.wrench_ft - bias_ - ft_free;
   if (!tared_ && observing_ticks_ >= 20 && !out.hand_lead) {
-    tare_sum_ += s1.ft.wrench_ft - ft_free;
-    if (++tare_n_ >= P.tare_ticks) {
+    // Free space only: a reading further from the model than a sensor's bias can be is a
+    // contact (a shadow started late, the probe on the patient): the window starts again.
+    // A bias is constant: a window whose force spreads more than tare_spread (a contact
+    // coming or going) starts again too.
+    const Vector6d diff = s1.ft.wrench_ft - ft_free;
+    if (tare_n_ == 0) {
+      tare_min_ = tare_max_ = diff.head<3>();
+    } else {
+      tare_min_ = tare_min_.cwiseMin(diff.head<3>());
+      tare_max_ = tare_max_.cwiseMax(diff.head<3>());
+    }
+    if (diff.head<3>().norm() > P.tare_max_force ||
+        (tare_max_ - tare_min_).maxCoeff() > P.tare_spread) {
+      tare_n_ = 0;
+      tare_sum_.setZero();
+    } else {
+      tare_sum_ += diff;
+      tare_n_ += 1;
+    }
+    if (tare_n_ >= P.tare_ticks) {
       bias_ = tare_sum_ / static_cast<double>(tare_n_);
       tared_ = true;
     }
@@ -296,8 +315,14 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
   out.e_f_S0 = out.contact ? Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()) : e_f;
   out.r = r_;
 
-  // Friction: the mean of r_j sign(dq_j) over the joint's motion.
-  for (int j = 0; j < kNumJoints; ++j) {
+  // Friction: the mean of r_j sign(dq_j) over the joint's motion, from the first settled tick
+  // on (before it, r still holds the settling or the untared F/T's contact).
+  if (settled && !was_settled_) {
+    fric_.setZero();
+    moving_ticks_.fill(0);
+  }
+  was_settled_ = settled;
+  for (int j = 0; j < kNumJoints && settled; ++j) {
     const double v = v_hat_[j];
     if (std::abs(v) > P.friction_velocity) {
       fric_[j] += (dt / P.friction_tau) * (r_[j] * (v > 0 ? 1.0 : -1.0) - fric_[j]);

@@ -283,6 +283,17 @@ TEST_CASE("shadow: a late start and lost datagrams resynchronise, without false 
     CHECK(p.shadow["alarms"].empty());
     CHECK(p.shadow["ticks_observed"].get<int>() > 11000);  // 12 s left of 17
   }
+  SECTION("started 20 s into the abdominal examination, the probe on the patient") {
+    // It cannot tare its F/T in contact: it waits for free space (the lift-off at about
+    // 47 s), raises nothing meanwhile, and tares there.
+    const Pair p = runWithShadow("late_contact", "abdominal_exam", "", "--start-late 20");
+    CHECK(p.shadow["resyncs"][0]["reason"] == "late_start");
+    CHECK(p.shadow["alarms"].empty());
+    CHECK(p.shadow["ft_tared"] == true);
+    for (int k = 0; k < 3; ++k) {
+      CHECK(std::abs(p.shadow["ft_bias"][k].get<double>()) < 3.0);
+    }
+  }
   SECTION("20 datagrams of every 1000 lost") {
     const Pair p = runWithShadow("drop", "shadow_nominal", "", "--drop 0.02");
     const auto& resyncs = p.shadow["resyncs"];

@@ -41,6 +41,9 @@ struct ShadowParams {
   double omega = 150.0;
   int settle_ticks = 100;  ///< after a (re)start of observation no alarm for this long [ticks]
   int tare_ticks = 200;    ///< F/T bias: the mean residual over this many free ticks [ticks]
+  /// ... in a row, each within this of the model (a larger one is a contact, not a bias) [N]
+  double tare_max_force = 3.0;
+  double tare_spread = 0.5;  ///< ... and the window's force within this on each axis [N]
   /// collision: |r_j| above this on >= 2 joints, or above 3x it on one, for
   /// `collision_ticks` ticks in a row [N m]
   std::array<double, kNumJoints> collision_torque{1.8, 0.9, 1.3, 0.35, 0.1, 0.1, 0.05};
@@ -172,6 +175,8 @@ class Shadow {
   Vector7d q_hat_ = Vector7d::Zero(), v_hat_ = Vector7d::Zero();
   std::array<double, 3> gain_{};
   Vector7d e_last_ = Vector7d::Zero();
+  Vector3d tare_min_ = Vector3d::Zero(), tare_max_ = Vector3d::Zero();
+  bool was_settled_ = false;
   Vector7d tau_current_ = Vector7d::Zero();
   Vector7d r_ = Vector7d::Zero();
   Vector7d fric_ = Vector7d::Zero();
