@@ -57,7 +57,7 @@ struct ShadowParams {
   double encoder_quiet = 0.5;
   /// friction: the mean of r_j sign(dq_j) over moving ticks (|dq_j| > friction_velocity),
   /// an exponential average with `friction_tau` of motion, above this [N m]
-  std::array<double, kNumJoints> friction_torque{0.1, 0.11, 0.1, 0.1, 0.1, 0.1, 0.1};
+  std::array<double, kNumJoints> friction_torque{0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1};
   double friction_velocity = 0.02;  ///< [rad/s]
   double friction_tau = 0.3;        ///< [s] of motion
   int friction_min_ticks = 300;     ///< moving ticks since the observation began [ticks]
