@@ -244,18 +244,18 @@ ShadowRunResult runShadow(Shadow& shadow, const ShadowRunOptions& o) {
   const auto drop_below = static_cast<std::uint64_t>(std::llround(o.drop * 1000.0));
   bool any = false;
   while (true) {
+    // A stop request and the duration are honoured also while datagrams keep coming.
+    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.stop && o.stop->load()) {
+      res.stopped = true;
+      break;
+    }
+    if (o.duration_s > 0.0 && now >= o.duration_s) {
+      res.timed_out = true;
+      break;
+    }
     const std::uint64_t t = ring->tail.load(std::memory_order_relaxed);
     if (t == ring->head.load(std::memory_order_acquire)) {
-      const double now =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (o.stop && o.stop->load()) {
-        res.stopped = true;
-        break;
-      }
-      if (o.duration_s > 0.0 && now >= o.duration_s) {
-        res.timed_out = true;
-        break;
-      }
       if (socket_failed.load()) {
         res.error = "receive failed (errno " + std::to_string(socket.lastErrno()) + ")";
         break;
