@@ -72,3 +72,13 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   target_link_options(remedi_fuzz_master_link PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+# The mirror's datagram decoder (what `remedi shadow` reads from its port): arbitrary bytes,
+# and the round trip of whatever decodes.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(remedi_fuzz_mirror fuzz_mirror.cpp)
+  target_link_libraries(remedi_fuzz_mirror PRIVATE remedi::hal remedi_warnings)
+  target_compile_options(remedi_fuzz_mirror PRIVATE -fsanitize=fuzzer,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  target_link_options(remedi_fuzz_mirror PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (the wire format, the sequence filter, the two endpoint state
-# machines, the scenario reader, the master link's two receivers) with clang in
+# machines, the scenario reader, the master link's two receivers, the mirror's decoder) with clang in
 # build-fuzz/ and runs each for a bounded time: SECONDS in total, split evenly among the
 # targets (at least 1 s each). Usage: scripts/fuzz.sh [SECONDS] (default 30). Exits non-zero on a crash,
 # a leak, a sanitizer report, an input that runs over 10 s or one that needs over 1 GB (the
@@ -20,8 +20,8 @@ build="$root/build-fuzz"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DBUILD_TESTING=OFF -DREMEDI_FUZZ_INSTRUMENT_LIBS=ON >/dev/null
 cmake --build "$build" --target remedi_fuzz_wire remedi_fuzz_wire_filter remedi_fuzz_endpoints \
-  remedi_fuzz_scenario_reader remedi_fuzz_master_link -j2 -- --no-print-directory
-targets=5
+  remedi_fuzz_scenario_reader remedi_fuzz_master_link remedi_fuzz_mirror -j2 -- --no-print-directory
+targets=6
 each=$(( seconds / targets )); [ "$each" -ge 1 ] || each=1
 
 artifacts="$build/fuzz-artifacts"
@@ -54,3 +54,7 @@ fuzz scenario_reader "$root/fuzz/corpus/scenario_reader" -max_len=4096
 # target seals with a fixed key (fuzz/make_master_link_corpus.py wrote the seeds: sessions,
 # replays, a flipped bit, another key, a takeover, the station's welcome), garbage.
 fuzz master_link "$root/fuzz/corpus/master_link" -max_len=4096
+# The mirror's decoder (what `remedi shadow` reads): garbage and the three datagram kinds,
+# seeded by fuzz/corpus/mirror (a valid start, tick and end from the documented layout:
+# fuzz/make_mirror_corpus.py wrote them).
+fuzz mirror "$root/fuzz/corpus/mirror" -max_len=1024
