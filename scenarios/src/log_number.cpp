@@ -1,6 +1,7 @@
 #include "remedi/scenarios/log_number.hpp"
 
 #include <array>
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +19,24 @@ constexpr std::array<double, kExactPowers + 1> makePowers() {
   return p;
 }
 constexpr std::array<double, kExactPowers + 1> kPowers = makePowers();
+
+static_assert(std::endian::native == std::endian::little, "the digit word is read little-endian");
+
+// 10^n for n in [kMinTen, kMaxTen], near enough to choose the decimal exponent of |v| before
+// scaling (the scaled value's range check still decides): most numbers scale once.
+constexpr int kMinTen = -2 * kExactPowers, kMaxTen = 2 * kExactPowers;
+constexpr std::array<double, kMaxTen - kMinTen + 1> makeTens() {
+  std::array<double, kMaxTen - kMinTen + 1> t{};
+  for (int n = kMinTen; n <= kMaxTen; ++n) {
+    const int m = n < 0 ? -n : n;
+    const double p = m <= kExactPowers ? kPowers[static_cast<std::size_t>(m)]
+                                       : kPowers[kExactPowers] *
+                                             kPowers[static_cast<std::size_t>(m - kExactPowers)];
+    t[static_cast<std::size_t>(n - kMinTen)] = n < 0 ? 1.0 / p : p;
+  }
+  return t;
+}
+constexpr std::array<double, kMaxTen - kMinTen + 1> kTens = makeTens();
 
 constexpr char kPairs[] =
     "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
@@ -81,6 +100,10 @@ char* formatLogNumber(char* p, double v) {
   // The decimal exponent: floor(log10 2^e) from the binary exponent e (78913 / 2^18 is
   // log10 2 to 6 digits), then put right by the scaled value.
   int e10 = ((biased - 1023) * 78913) >> 18;
+  if (e10 + 1 >= kMinTen && e10 + 1 <= kMaxTen &&
+      a >= kTens[static_cast<std::size_t>(e10 + 1 - kMinTen)]) {
+    ++e10;
+  }
   double s = 0.0;
   if (!scaled(a, 8 - e10, s)) return fallback(p, v);
   if (s < 1e8) {
@@ -108,8 +131,12 @@ char* formatLogNumber(char* p, double v) {
   std::memcpy(d + 5, kPairs + 2 * (lo / 100u), 2);
   std::memcpy(d + 7, kPairs + 2 * (lo % 100u), 2);
   std::memset(d + 9, '0', 7);
-  int last = 8;  // the last significant digit (trailing zeros dropped)
-  while (last > 0 && d[last] == '0') --last;
+  // The last significant digit (trailing zeros dropped): the highest of d[1..8] that is not
+  // '0', found at once from the eight characters read as one little-endian word.
+  std::uint64_t tail_digits;
+  std::memcpy(&tail_digits, d + 1, sizeof tail_digits);
+  tail_digits ^= 0x3030303030303030u;  // '0' -> 0
+  const int last = tail_digits == 0 ? 0 : 8 - std::countl_zero(tail_digits) / 8;
 
   // Fixed-size copies (a few bytes past the returned end get written, see the header).
   if (bits >> 63) *p++ = '-';
