@@ -8,23 +8,44 @@ namespace remedi {
 
 namespace {
 
+// One pose as a rotation and a translation, for the chain's products: the same Eigen
+// expressions as Isometry3d's product (linear = A.linear() B.linear(), translation =
+// A.linear() b + a), so the same sums in the same order and bit for bit its results, but
+// inline and on 3x3 storage instead of a call per product on 4x4.
+struct Pose {
+  Eigen::Matrix3d R;
+  Vector3d t;
+};
+
+inline Pose operator*(const Pose& a, const Isometry3d& b) {
+  const Eigen::Matrix3d R_b = b.linear();
+  const Vector3d t_b = b.translation();
+  return {a.R * R_b, a.R * t_b + a.t};
+}
+
+inline void store(const Pose& a, Isometry3d& X) {
+  X.matrix().setIdentity();
+  X.linear() = a.R;
+  X.translation() = a.t;
+}
+
 // The chain itself.
 void computeForwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
-  Isometry3d X_S0_parent = Isometry3d::Identity();
+  const Vector3d zero(0.0, 0.0, 0.0);  // a joint's rotation has no translation
+  Pose X_S0_parent{Eigen::Matrix3d::Identity(), zero};
   for (int i = 0; i < kNumJoints; ++i) {
-    const Isometry3d X_S0_joint = X_S0_parent * model.jointOrigins()[i];
+    const Pose X_S0_joint = X_S0_parent * model.jointOrigins()[i];
     const Vector3d& axis = model.jointAxes()[i];
-    data.axis_S0[i] = X_S0_joint.linear() * axis;
-    data.p_S0_J[i] = X_S0_joint.translation();
-    Isometry3d X_joint_L = Isometry3d::Identity();
-    X_joint_L.linear() = Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
-    data.X_S0_L[i] = X_S0_joint * X_joint_L;
-    X_S0_parent = data.X_S0_L[i];
+    data.axis_S0[i] = X_S0_joint.R * axis;
+    data.p_S0_J[i] = X_S0_joint.t;
+    const Eigen::Matrix3d R_joint_L = Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
+    X_S0_parent = Pose{X_S0_joint.R * R_joint_L, X_S0_joint.R * zero + X_S0_joint.t};
+    store(X_S0_parent, data.X_S0_L[i]);
   }
-  const Isometry3d& X_S0_L7 = data.X_S0_L[kNumJoints - 1];
-  data.X_S0_flange = X_S0_L7 * model.X_L7_flange();
-  data.X_S0_ft = X_S0_L7 * model.X_L7_ft();
-  data.X_S0_P = X_S0_L7 * model.X_L7_tip();
+  const Pose& X_S0_L7 = X_S0_parent;
+  store(X_S0_L7 * model.X_L7_flange(), data.X_S0_flange);
+  store(X_S0_L7 * model.X_L7_ft(), data.X_S0_ft);
+  store(X_S0_L7 * model.X_L7_tip(), data.X_S0_P);
 }
 
 // The last two results of this thread, by model and angles. A tick asks for the same FK more

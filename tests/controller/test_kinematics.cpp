@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -167,4 +168,55 @@ TEST_CASE("FK results are the model's and the angles' own: another model, other 
       }
     }
   }
+}
+
+TEST_CASE("FK is bit for bit the chain of Isometry3d products, signed zeros included") {
+  // The logs must not change by a byte: forwardKinematics computes on 3x3 rotations, and
+  // every result must be the very doubles of the chain written with Eigen's Isometry3d
+  // products (X_parent * origin, then the joint's AngleAxis rotation, then the tool frames),
+  // at random angles, at zero and at angles whose sines and cosines are exact (+-0, +-pi/2).
+  const RobotModel& model = armModel();
+  auto reference = [&](const Vector7d& q, KinematicsData& out) {
+    Isometry3d X_S0_parent = Isometry3d::Identity();
+    for (int i = 0; i < kNumJoints; ++i) {
+      const Isometry3d X_S0_joint = X_S0_parent * model.jointOrigins()[i];
+      const Vector3d& axis = model.jointAxes()[i];
+      out.axis_S0[i] = X_S0_joint.linear() * axis;
+      out.p_S0_J[i] = X_S0_joint.translation();
+      Isometry3d X_joint_L = Isometry3d::Identity();
+      X_joint_L.linear() = Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
+      out.X_S0_L[i] = X_S0_joint * X_joint_L;
+      X_S0_parent = out.X_S0_L[i];
+    }
+    out.X_S0_flange = X_S0_parent * model.X_L7_flange();
+    out.X_S0_ft = X_S0_parent * model.X_L7_ft();
+    out.X_S0_P = X_S0_parent * model.X_L7_tip();
+  };
+  auto same = [](const auto& a, const auto& b) {
+    return std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) ==
+           0;
+  };
+  test::RandomConfigurations random(model, 29);
+  std::vector<Vector7d> qs;
+  for (int k = 0; k < 2000; ++k) qs.push_back(k % 2 ? random.anyAngles() : random.withinLimits());
+  qs.push_back(Vector7d::Zero());
+  qs.push_back(-Vector7d::Zero());
+  Vector7d quarter;
+  quarter << 1.5707963267948966, -1.5707963267948966, 0.0, -0.0, 3.141592653589793, 0.0, -0.0;
+  qs.push_back(quarter);
+  int mismatches = 0;
+  for (const Vector7d& q : qs) {
+    KinematicsData fast, slow;
+    forwardKinematics(model, q, fast);
+    reference(q, slow);
+    bool ok = same(fast.X_S0_flange.matrix(), slow.X_S0_flange.matrix()) &&
+              same(fast.X_S0_ft.matrix(), slow.X_S0_ft.matrix()) &&
+              same(fast.X_S0_P.matrix(), slow.X_S0_P.matrix());
+    for (int i = 0; i < kNumJoints; ++i) {
+      ok = ok && same(fast.X_S0_L[i].matrix(), slow.X_S0_L[i].matrix()) &&
+           same(fast.axis_S0[i], slow.axis_S0[i]) && same(fast.p_S0_J[i], slow.p_S0_J[i]);
+    }
+    if (!ok) ++mismatches;
+  }
+  CHECK(mismatches == 0);
 }
