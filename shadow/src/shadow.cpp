@@ -71,6 +71,11 @@ Shadow::Shadow(const ShadowConfig& config) : config_(config) {
   }
   probe_body_ = plant_->id(mjOBJ_BODY, "probe");
   ft_site_ = plant_->id(mjOBJ_SITE, "ft");
+  probe_mass0_ = m->body_mass[probe_body_];
+  for (int i = 0; i < 3; ++i) {
+    probe_com0_[i] = m->body_ipos[3 * probe_body_ + i];
+    probe_inertia0_[i] = m->body_inertia[3 * probe_body_ + i];
+  }
   vec_nv_.assign(static_cast<std::size_t>(m->nv), 0.0);
   out_nv_.assign(static_cast<std::size_t>(m->nv), 0.0);
   gain_ = observerGains(config_.params.omega, plant_->timestep());
@@ -90,6 +95,13 @@ bool Shadow::handLead(double t) const {
     if (t >= from && t < to) return true;
   }
   return false;
+}
+
+void Shadow::setModelTool(double mass, const Vector3d& com_ft) {
+  // As the simulated plant mounts a tool (scenarios/src/runner_world.cpp): the probe body's
+  // frame is the F/T frame, the inertia keeps its shape, scaled by the mass. The scenario
+  // format bounds mass (0, 5] kg and com, so this does not throw.
+  plant_->setBodyInertia(probe_body_, mass, com_ft, probe_inertia0_ * (mass / probe_mass0_));
 }
 
 void Shadow::restartObservation() {
@@ -146,12 +158,19 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
     tare_sum_.setZero();
     latched_ = {};
     quiet_ = {};
+    if (next_tool_ > 0) setModelTool(probe_mass0_, probe_com0_);  // a new run: the MJCF's probe
+    next_tool_ = 0;
     resync(tick, other ? "new_run" : (tick.tick == 0 ? "start" : "late_start"), tick.tick);
   } else if (have_prev_ && tick.tick != prev_.tick + 1) {
     if (tick.tick <= prev_.tick) return false;  // a duplicate or a reordered datagram
     const std::uint64_t lost = tick.tick - prev_.tick - 1;
     lost_total_ += lost;
     resync(tick, "lost", lost);
+  }
+  // Declared tool changes up to this tick (all of them for a shadow that starts late).
+  while (next_tool_ < config_.tools.size() && tick.t >= config_.tools[next_tool_].t) {
+    setModelTool(config_.tools[next_tool_].mass, config_.tools[next_tool_].com_ft);
+    ++next_tool_;
   }
   out = Residuals{};
   out.tick = tick.tick;

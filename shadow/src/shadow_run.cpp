@@ -19,17 +19,30 @@ ShadowConfig configFromScenario(const scenarios::Scenario& sc) {
   c.scene_path = sc.scene_path;
   c.plant = sc.plant;
   // The central system's commands are known to the operators (and could reach a shadow
-  // beside a real arm from the RCCS): HAND_LEAD until the next command, plus 0.5 s for the
-  // hand to leave the probe.
+  // beside a real arm from the RCCS). The assistant's hands are on the arm from HAND_LEAD, or
+  // TOOL_CHANGE, until the next command, plus 0.5 s for the hand to leave the probe: the F/T
+  // then measures a hand. A declared tool (a `tool` event with declare: true) becomes the
+  // model's probe at the TOOL_CHANGE_DONE after it, as the controller applies it.
   double from = -1.0;
+  const scenarios::ToolEvent* declared = nullptr;
   for (const scenarios::TimedEvent& e : sc.timeline) {
+    if (const auto* tool = std::get_if<scenarios::ToolEvent>(&e.action)) {
+      if (tool->declare) declared = tool;
+      continue;
+    }
     const auto* rccs = std::get_if<scenarios::RccsEvent>(&e.action);
     if (!rccs) continue;
     if (from >= 0.0) {
       c.hand_lead.emplace_back(from, e.t + 0.5);
       from = -1.0;
     }
-    if (rccs->command == RccsCommand::kHandLead) from = e.t;
+    if (rccs->command == RccsCommand::kHandLead || rccs->command == RccsCommand::kToolChange) {
+      from = e.t;
+    }
+    if (rccs->command == RccsCommand::kToolChangeDone && declared != nullptr) {
+      c.tools.push_back(ShadowConfig::Tool{e.t, declared->mass, declared->com});
+      declared = nullptr;
+    }
   }
   if (from >= 0.0) c.hand_lead.emplace_back(from, 1e300);
   return c;

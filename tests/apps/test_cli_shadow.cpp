@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -24,6 +25,7 @@
 #include "remedi/hal/udp_socket.hpp"
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/scenarios/scenario_events.hpp"
+#include "remedi/sim/plant.hpp"
 #include "support/log_csv.hpp"
 #include "support/run_command.hpp"
 #include "support/scenario_cli.hpp"
@@ -435,5 +437,51 @@ TEST_CASE("shadow: behind --hal (remedi emulate), nominal raises nothing, a payl
     CHECK(alarms[0]["kind"] == "payload");
     CHECK(alarms[0]["t"].get<double>() - t_ev <= 0.5);
     CHECK(alarms[0]["mass_kg"].get<double>() == Approx(w.mass).epsilon(0.15));
+  }
+}
+
+TEST_CASE("shadow: a declared tool change is followed, an undeclared one is a payload") {
+  // scenarios/tool_change.yaml mounts a 0.65 kg probe (declared) in its TOOL_CHANGE window;
+  // the same file with `declare: false` mounts it without telling anyone. The oracle: the
+  // MJCF probe's mass (MuJoCo's model of the scene) and the tool event's mass.
+  scenarios::LoadOptions load;
+  load.root = REMEDI_TEST_ROOT;
+  const scenarios::Scenario sc = scenarios::loadScenario(shadowScenario("tool_change"), load);
+  double tool_mass = 0.0, done_t = -1.0;
+  for (const scenarios::TimedEvent& e : sc.timeline) {
+    if (const auto* tool = std::get_if<scenarios::ToolEvent>(&e.action)) tool_mass = tool->mass;
+    const auto* rccs = std::get_if<scenarios::RccsEvent>(&e.action);
+    if (rccs && rccs->command == RccsCommand::kToolChangeDone) done_t = e.t;
+  }
+  REQUIRE(tool_mass > 0.0);
+  REQUIRE(done_t > 0.0);
+  const sim::Plant plant(sc.scene_path);
+  const double probe_mass = plant.model()->body_mass[plant.id(mjOBJ_BODY, "probe")];
+
+  SECTION("declared: no alarm") {
+    const Pair p = runWithShadow("tool_declared", "tool_change");
+    CHECK(p.shadow["alarms"].empty());
+  }
+  SECTION("undeclared: a payload of the mass difference") {
+    const std::string text = slurp(shadowScenario("tool_change"));
+    const std::string from = "com_mm: [0, 0, 90]}";
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    const fs::path file = tmpDir() / "tool_undeclared.yaml";
+    std::string changed = text;
+    changed.replace(at, from.size(), "com_mm: [0, 0, 90], declare: false}");
+    std::ofstream(file) << changed;
+    ShadowProcess shadow("tool_undeclared", file.string(), "");
+    const CommandResult r =
+        runRemedi("run " + file.string() + " --out " + (tmpDir() / "tool_undeclared.run").string() +
+                  " --quiet --no-report --mirror " + shadow.mirror());
+    REQUIRE(r.status <= 1);
+    const nlohmann::json js = shadow.wait();
+    INFO(js.dump(2));
+    REQUIRE(js["alarms"].size() == 1);
+    const auto& a = js["alarms"][0];
+    CHECK(a["kind"] == "payload");
+    CHECK(a["t"].get<double>() > done_t);
+    CHECK(a["mass_kg"].get<double>() == Approx(tool_mass - probe_mass).margin(0.03));
   }
 }

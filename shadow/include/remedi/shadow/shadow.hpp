@@ -114,6 +114,15 @@ struct ShadowConfig {
   /// [from, to) run-time intervals [s] in which the assistant leads the arm by hand (the
   /// central system's HAND_LEAD command until its next one): the F/T then measures a hand.
   std::vector<std::pair<double, double>> hand_lead;
+  /// A declared tool change: from run time `t` on (the TOOL_CHANGE_DONE that applies it, as
+  /// the controller does) the model's probe has this mass [kg] and centre of mass (F/T
+  /// frame) [m]. Undeclared ones (`declare: false`) are not here: nobody was told.
+  struct Tool {
+    double t = 0.0;
+    double mass = 0.0;
+    Vector3d com_ft = Vector3d::Zero();
+  };
+  std::vector<Tool> tools;  ///< in time order
 };
 
 /// The observer's gains on (e, e / dt, M e / dt^2) for a triple pole at exp(-omega dt).
@@ -154,6 +163,7 @@ class Shadow {
   void restartObservation();
   void resync(const hal::mirror::TickInfo& tick, const char* reason, std::uint64_t lost);
   bool handLead(double t) const;
+  void setModelTool(double mass, const Vector3d& com_ft);  // the probe body's mass properties
   void raise(const hal::mirror::TickInfo& tick, const char* kind, int joint, int link,
              double residual, double threshold, const char* unit, double estimate);
   void rearm(int kind, int joint, bool below);
@@ -164,6 +174,9 @@ class Shadow {
   std::unique_ptr<sim::Plant> plant_;
   std::array<int, kNumJoints> qadr_{}, dadr_{};
   int probe_body_ = -1, ft_site_ = -1;
+  double probe_mass0_ = 0.0;  // the MJCF probe's mass [kg]
+  Vector3d probe_com0_ = Vector3d::Zero(), probe_inertia0_ = Vector3d::Zero();
+  std::size_t next_tool_ = 0;  // the first of config_.tools not applied yet
   hal::mirror::StartInfo start_;
   bool have_start_ = false;
   std::uint64_t alarm_count_ = 0, resync_count_ = 0;
