@@ -24,4 +24,6 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:dete
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd "$build"
+# The tests' scratch folder (tests/CMakeLists.txt: TMPDIR of every test): this run's only.
+rm -rf test-tmp && mkdir test-tmp
 ctest --output-on-failure -j"$(nproc)" "$@"

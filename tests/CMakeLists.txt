@@ -12,6 +12,14 @@ target_compile_definitions(remedi_test_support PUBLIC
   REMEDI_TEST_ROOT="${REMEDI_SOURCE_DIR}"
   REMEDI_BINARY="$<TARGET_FILE:remedi>")
 
+# Every test's scratch files (std::filesystem::temp_directory_path(): runs' outputs, logs,
+# videos; and what the processes they start write) go to the build folder's test-tmp/, not
+# to /tmp: a whole suite writes about 3 GB there, one folder per test process. The scripts
+# that run the suite (scripts/test.sh, scripts/sanitize.sh) empty it first, so the last
+# run's files stay for a look and runs do not pile up.
+set(REMEDI_TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
+file(MAKE_DIRECTORY ${REMEDI_TEST_TMP})
+
 function(remedi_test_folder folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT sources)
@@ -23,7 +31,8 @@ function(remedi_test_folder folder)
     urdfdom::urdfdom_model nlohmann_json::nlohmann_json remedi_warnings)
   add_dependencies(${target} remedi)
   # --warn NoTests: a registered name that matches no test case fails instead of passing.
-  catch_discover_tests(${target} TEST_PREFIX "${folder}: " EXTRA_ARGS --warn NoTests)
+  catch_discover_tests(${target} TEST_PREFIX "${folder}: " EXTRA_ARGS --warn NoTests
+    PROPERTIES ENVIRONMENT "TMPDIR=${REMEDI_TEST_TMP}")
   add_test(NAME "${folder}: every test case is registered"
     COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:${target}>
       -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/${folder}
