@@ -7,12 +7,18 @@ largest |residual| over the observed, settled rows (mode 2), the worst seed's, a
 threshold k x p99.9 (k = 5; a floor where the channel is pure quantisation). Also prints
 each seed's alarms: a nominal run must raise none.
 
+The firmware residual (tau_fw_res_j1..7: the measured demand minus the firmware twin's) is
+read over every row the twin compared (not nan, settling included: the drive test runs
+there too). Running the board's own code on the board's own inputs, it is double rounding
+(about 1e-14 N m); its threshold is the floor FW_FLOOR, not k x p99.9 (docs/shadow.md).
+
   scripts/shadow-calibrate.py [--remedi build/remedi] [--scenario scenarios/abdominal_exam.yaml]
                               [--seeds 10] [--out /tmp/shadow-calibration]
 """
 import argparse, csv, json, math, os, re, subprocess, sys, time
 
 K = 5.0
+FW_FLOOR = 1e-3  # [N m] the drive test's threshold (docs/shadow.md: why a floor)
 
 def pair(remedi, scenario, seed, out):
     os.makedirs(out, exist_ok=True)
@@ -41,6 +47,9 @@ def stats(path):
     chans = {}
     with open(path) as f:
         for row in csv.DictReader(f):
+            for k, v in row.items():
+                if k.startswith("tau_fw_res_j") and v not in ("nan", "-nan"):
+                    chans.setdefault(k, []).append(abs(float(v)))
             if row["mode"] != "2":
                 continue
             for k, v in row.items():
@@ -65,18 +74,21 @@ def main():
         j = pair(a.remedi, a.scenario, seed, os.path.join(a.out, "seed%d" % seed))
         s = stats(os.path.join(a.out, "seed%d" % seed, "shadow", "residuals.csv"))
         total_alarms += len(j["alarms"])
-        print("seed %d: %d alarm(s) %s, observed %d ticks" %
+        print("seed %d: %d alarm(s) %s, observed %d ticks, firmware compared %d (%d syncs)" %
               (seed, len(j["alarms"]), [(x["kind"], x["t"]) for x in j["alarms"]],
-               j["ticks_observed"]))
+               j["ticks_observed"], j["firmware_twin"]["compared_ticks"],
+               j["firmware_twin"]["syncs"]))
         for k, (p, m) in s.items():
             w = worst.setdefault(k, [0.0, 0.0, 0])
             if p > w[0]:
                 w[0], w[2] = p, seed
             w[1] = max(w[1], m)
-    print("\nchannel  p99.9(worst seed)  max  threshold=%g x p99.9" % K)
+    print("\nchannel  p99.9(worst seed)  max  threshold=%g x p99.9 (tau_fw: at least %g)" %
+          (K, FW_FLOOR))
     for k in sorted(worst, key=lambda x: (re.sub(r"\d", "", x), x)):
         p, m, seed = worst[k]
-        print("%-8s %.4g (seed %d)  %.4g  %.4g" % (k, p, seed, m, K * p))
+        thr = max(K * p, FW_FLOOR) if k.startswith("tau_fw") else K * p
+        print("%-8s %.4g (seed %d)  %.4g  %.4g" % (k, p, seed, m, thr))
     print("\nalarms over %d nominal seeds: %d" % (a.seeds, total_alarms))
     return 0 if total_alarms == 0 else 1
 

@@ -6,6 +6,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include "remedi/shadow/firmware_twin.hpp"
 #include "remedi/sim/plant.hpp"
 
 namespace remedi::shadow {
@@ -13,7 +14,7 @@ namespace remedi::shadow {
 namespace {
 
 constexpr double kGravity = 9.81;  // [m/s^2]
-constexpr int kCollision = 0, kPayload = 1, kFriction = 2, kEncoder = 3;
+constexpr int kCollision = 0, kPayload = 1, kFriction = 2, kEncoder = 3, kDrive = 4;
 
 bool allFinite(const Vector7d& v) {
   return v.allFinite();
@@ -74,11 +75,16 @@ Shadow::Shadow(const ShadowConfig& config) : config_(config) {
   vec_nv_.assign(static_cast<std::size_t>(m->nv), 0.0);
   out_nv_.assign(static_cast<std::size_t>(m->nv), 0.0);
   gain_ = observerGains(config_.params.omega, plant_->timestep());
+  if (config_.model) twin_ = std::make_unique<FirmwareTwin>(config_.model, config_.firmware);
   alarms_.reserve(64);
   resyncs_.reserve(64);
 }
 
 Shadow::~Shadow() = default;
+
+std::uint64_t Shadow::firmwareSyncs() const {
+  return twin_ ? twin_->syncCount() : 0;
+}
 
 void Shadow::onStart(const hal::mirror::StartInfo& start) {
   start_ = start;
@@ -116,6 +122,7 @@ void Shadow::resync(const hal::mirror::TickInfo& tick, const char* reason, std::
   resync_count_ += 1;
   have_prev_ = false;
   observing_ticks_ = -1;
+  if (twin_) twin_->desync();
 }
 
 void Shadow::raise(const hal::mirror::TickInfo& tick, const char* kind, int joint, int link,
@@ -156,6 +163,7 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
   out = Residuals{};
   out.tick = tick.tick;
   out.t = tick.t;
+  out.tau_fw.setConstant(std::numeric_limits<double>::quiet_NaN());
   const double dt = plant_->timestep();
   const hal::JointsState& s1 = tick.state;
   // The drives' current loop, as the board's (models/plant.yaml current_time_constant): the
@@ -181,9 +189,12 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
 
   if (!usable(prev_) || !usable(tick)) {
     observing_ticks_ = -1;  // homing, drives off, brakes on, a fault: nothing to compare
+    if (twin_) twin_->desync();
+    drive_count_.fill(0);
     prev_ = tick;
     return true;
   }
+  if (twin_) checkFirmware(tick, out);
   if (observing_ticks_ < 0) {
     restartObservation();
     q_hat_ = s0.q_s;  // the observer starts from the measurement
@@ -399,6 +410,32 @@ bool Shadow::onTick(const hal::mirror::TickInfo& tick, Residuals& out) {
   }
   prev_ = tick;
   return true;
+}
+
+void Shadow::checkFirmware(const hal::mirror::TickInfo& tick, Residuals& out) {
+  // The firmware twin on the board's period that ended with this state: tick k's state and
+  // command in, tick k+1's demand out (docs/shadow.md, "The firmware twin").
+  const ShadowParams& P = config_.params;
+  Vector7d predicted;
+  const TwinStatus st = twin_->step(prev_.state, prev_.command, tick.state, predicted);
+  if (st != TwinStatus::kCompared) {
+    drive_count_.fill(0);
+    return;
+  }
+  fw_compared_ += 1;
+  out.tau_fw = tick.state.tau_d - predicted;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const auto J = static_cast<std::size_t>(j);
+    const double res = out.tau_fw[j];
+    const double thr = P.drive_torque[J];
+    max_fw_[j] = std::max(max_fw_[j], std::abs(res));
+    drive_count_[J] = std::abs(res) > thr ? drive_count_[J] + 1 : 0;
+    rearm(kDrive, j + 1, std::abs(res) < 0.5 * thr);
+    if (drive_count_[J] >= P.drive_ticks && !latched_[kDrive][J + 1]) {
+      latched_[kDrive][J + 1] = true;
+      raise(tick, "drive", j + 1, 0, res, thr, "N m", predicted[j]);
+    }
+  }
 }
 
 int Shadow::attributeLink() const {

@@ -32,6 +32,10 @@ ShadowConfig configFromScenario(const scenarios::Scenario& sc) {
     if (rccs->command == RccsCommand::kHandLead) from = e.t;
   }
   if (from >= 0.0) c.hand_lead.emplace_back(from, 1e300);
+  // The board's firmware as the engineers configured it (models/firmware.yaml and the
+  // scenario's `firmware` section), on the robot model its gravity compensation uses.
+  c.model = sc.model;
+  c.firmware = sc.firmware;
   return c;
 }
 
@@ -44,7 +48,9 @@ std::string ResidualsCsv::header() {
   for (const char* name : {"eq", "edq", "etau", "fric"}) {
     for (int j = 1; j <= kNumJoints; ++j) h += "," + std::string(name) + std::to_string(j);
   }
-  h += ",eft_x,eft_y,eft_z\n";
+  h += ",eft_x,eft_y,eft_z";
+  for (int j = 1; j <= kNumJoints; ++j) h += ",tau_fw_res_j" + std::to_string(j);
+  h += "\n";
   return h;
 }
 
@@ -70,6 +76,7 @@ void ResidualsCsv::write(const Residuals& r) {
     for (int j = 0; j < kNumJoints; ++j) n = std::min(n, std::fprintf(f_, ",%.4g", (*v)[j]));
   }
   for (int k = 0; k < 3; ++k) n = std::min(n, std::fprintf(f_, ",%.4g", r.e_f_S0[k]));
+  for (int j = 0; j < kNumJoints; ++j) n = std::min(n, std::fprintf(f_, ",%.4g", r.tau_fw[j]));
   if (std::fputc('\n', f_) == EOF || n < 0) failed_ = true;
 }
 
@@ -141,6 +148,7 @@ std::string shadowJson(const Shadow& s, const ShadowRunResult& res, const Shadow
     if (a.kind == "payload") x["mass_kg"] = a.estimate;
     if (a.kind == "encoder") x["slip_counts"] = a.estimate;
     if (a.kind == "friction") x["extra_friction_Nm"] = a.estimate;
+    if (a.kind == "drive") x["predicted_Nm"] = a.estimate;
     alarms.push_back(x);
   }
   j["alarms"] = alarms;
@@ -158,11 +166,17 @@ std::string shadowJson(const Shadow& s, const ShadowRunResult& res, const Shadow
                      {"encoder_counts", P.encoder_counts},
                      {"friction_torque_Nm", arr(P.friction_torque)},
                      {"payload_force_N", P.payload_force},
+                     {"drive_torque_Nm", arr(P.drive_torque)},
+                     {"drive_ticks", P.drive_ticks},
                      {"settle_ticks", P.settle_ticks}};
   j["max_residuals"] = {{"etau_Nm", vec(s.maxAbsR())},
                         {"eq_counts", vec(s.maxAbsEqCounts())},
                         {"fric_Nm", vec(s.maxAbsFric())},
-                        {"payload_N", s.maxPayloadForce()}};
+                        {"payload_N", s.maxPayloadForce()},
+                        {"tau_fw_Nm", vec(s.maxAbsTauFw())}};
+  j["firmware_twin"] = {{"active", s.hasFirmwareTwin()},
+                        {"compared_ticks", s.firmwareCompared()},
+                        {"syncs", s.firmwareSyncs()}};
   if (!res.error.empty()) j["error"] = res.error;
   return j.dump(2) + "\n";
 }

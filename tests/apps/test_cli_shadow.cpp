@@ -437,3 +437,36 @@ TEST_CASE("shadow: behind --hal (remedi emulate), nominal raises nothing, a payl
     CHECK(alarms[0]["mass_kg"].get<double>() == Approx(w.mass).epsilon(0.15));
   }
 }
+
+TEST_CASE("shadow: a firmware gain the board has and the shadow does not raises drive") {
+  // The run's board gets joint 3's velocity-loop gain 10 % up (a `--set` given to the run
+  // only); the shadow reads its own copy of the scenario, with models/firmware.yaml's. Its
+  // firmware twin, fed the measured angles, predicts the demand of the firmware it believes:
+  // the measured demand differs by (55 - 50) x the velocity error on joint 3 and nowhere
+  // else (every joint's loop is its own). The observer's alarms, driven by the measured
+  // demand, see an arm that behaves like its model: nothing else is raised.
+  const Pair p = runWithShadow("drive_gain", "shadow_nominal", "--set firmware.kp_velocity.3=55");
+  const auto& alarms = p.shadow["alarms"];
+  INFO(kinds(alarms));
+  REQUIRE(alarms.size() == 1);
+  CHECK(alarms[0]["kind"] == "drive");
+  CHECK(alarms[0]["joint"] == 3);
+  // The gain acts from the first period: found within the first second.
+  CHECK(alarms[0]["t"].get<double>() < 1.0);
+  const auto& max_fw = p.shadow["max_residuals"]["tau_fw_Nm"];
+  CHECK(max_fw[2].get<double>() > 0.01);
+  for (int j : {0, 1, 3, 4, 5, 6}) CHECK(max_fw[j].get<double>() < 1e-9);
+  // The same run without the difference: the twin predicts every demand (double rounding),
+  // and the four hidden differences of "each hidden difference is detected" raise no drive.
+  const Pair nominal = runWithShadow("drive_nominal", "shadow_nominal");
+  CHECK(nominal.shadow["alarms"].empty());
+  CHECK(nominal.shadow["firmware_twin"]["compared_ticks"].get<int>() > 16900);
+  for (const auto& x : nominal.shadow["max_residuals"]["tau_fw_Nm"]) CHECK(x.get<double>() < 1e-9);
+  for (const char* s :
+       {"shadow_payload", "shadow_friction", "shadow_encoder_slip", "shadow_collision"}) {
+    const Pair d = runWithShadow(std::string("drive_") + s, s);
+    INFO(s << ": " << kinds(d.shadow["alarms"]));
+    for (const auto& x : d.shadow["alarms"]) CHECK(x["kind"] != "drive");
+    for (const auto& x : d.shadow["max_residuals"]["tau_fw_Nm"]) CHECK(x.get<double>() < 1e-9);
+  }
+}

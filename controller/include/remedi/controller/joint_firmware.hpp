@@ -141,6 +141,18 @@ class JointFirmware {
   /// gap ends the session) [periods].
   static constexpr std::uint32_t kMaxStepPeriods = 100;
 
+  /// For a twin that follows a board from its published states (the shadow's firmware twin,
+  /// docs/shadow.md); the board never calls it. Sets what one sample cannot give: the
+  /// velocity estimate's filter state `dq_s` [rad/s] (the board's published dq_s) and the
+  /// velocity loop's integral term [N m], as given (not clamped: a value beyond
+  /// integral_limit is the board's, to be shown). Allocation-free.
+  void syncLoopState(const Vector7d& dq_s, const Vector7d& integral) {
+    dq_s_ = dq_s;
+    integral_ = integral;
+  }
+  /// The velocity loop's integral term after the last control() [N m].
+  const Vector7d& velocityIntegral() const { return integral_; }
+
   const FirmwareParams& params() const { return params_; }
   bool homed(int joint) const { return homed_[joint]; }
   /// The mode the board is in: the command's, or drives off under the emergency interlock.

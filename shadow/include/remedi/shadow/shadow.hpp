@@ -16,7 +16,10 @@
 //    instead of the board's velocity estimate);
 //  - an encoder step shows as a jump of the innovation in one tick, which no torque makes;
 //  - the F/T residual (free space) is the measured wrench minus the shadow's own tare minus
-//    the model's reading.
+//    the model's reading;
+//  - the firmware twin (firmware_twin.hpp) runs the board's JointFirmware on the mirrored
+//    command and the measured angles: the measured demand tau_d minus its prediction is the
+//    firmware residual (a wrong gain, another firmware, an unexpected saturation).
 #pragma once
 
 #include <array>
@@ -25,6 +28,8 @@
 #include <string>
 #include <vector>
 
+#include "remedi/controller/joint_firmware.hpp"
+#include "remedi/controller/robot_model.hpp"
 #include "remedi/controller/types.hpp"
 #include "remedi/hal/mirror.hpp"
 #include "remedi/sim/plant_params.hpp"
@@ -34,6 +39,8 @@ class Plant;
 }
 
 namespace remedi::shadow {
+
+class FirmwareTwin;
 
 /// Gains and thresholds (docs/shadow.md says where each number comes from).
 struct ShadowParams {
@@ -68,6 +75,10 @@ struct ShadowParams {
   int payload_ticks = 150;        ///< held this long [ticks]
   /// contact: an F/T residual above this that is not a weight [N]
   double contact_force = 1.5;
+  /// drive: |measured tau_d - the firmware twin's prediction| above this on a joint, for
+  /// `drive_ticks` compared periods in a row [N m]
+  std::array<double, kNumJoints> drive_torque{1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3};
+  int drive_ticks = 3;
   /// An alarm of a kind and joint is raised again only after its residual stayed below
   /// half its threshold for this long [ticks].
   int rearm_ticks = 500;
@@ -76,7 +87,7 @@ struct ShadowParams {
 struct Alarm {
   double t = 0.0;  ///< run time [s]
   std::uint64_t tick = 0;
-  std::string kind;  ///< collision, payload, friction, encoder
+  std::string kind;  ///< collision, payload, friction, encoder, drive
   int joint = 0;     ///< 1-based, 0 = none
   int link = 0;      ///< 1-based, 0 = none
   double residual = 0.0;
@@ -104,6 +115,9 @@ struct Residuals {
   Vector7d r = Vector7d::Zero();       ///< external joint torque estimate [N m]
   Vector7d fric = Vector7d::Zero();    ///< mean r_j sign(dq_j) over motion [N m]
   Vector3d e_f_S0 = Vector3d::Zero();  ///< F/T force residual in S0 [N] (nan in contact)
+  /// Firmware residual: measured tau_d - the firmware twin's demand [N m] (nan when the twin
+  /// is not in sync: not observed, or the period it synchronised on)
+  Vector7d tau_fw = Vector7d::Zero();
 };
 
 /// The shadow's model: the scene, the hardware parameters, the RCCS hand-lead periods.
@@ -114,6 +128,10 @@ struct ShadowConfig {
   /// [from, to) run-time intervals [s] in which the assistant leads the arm by hand (the
   /// central system's HAND_LEAD command until its next one): the F/T then measures a hand.
   std::vector<std::pair<double, double>> hand_lead;
+  /// The board's robot model (its gravity compensation) and firmware parameters, for the
+  /// firmware twin; no twin without a model.
+  std::shared_ptr<const RobotModel> model;
+  FirmwareParams firmware;
 };
 
 /// The observer's gains on (e, e / dt, M e / dt^2) for a triple pole at exp(-omega dt).
@@ -148,6 +166,12 @@ class Shadow {
   const Vector7d& maxAbsEqCounts() const { return max_eq_counts_; }
   const Vector7d& maxAbsFric() const { return max_fric_; }
   double maxPayloadForce() const { return max_payload_f_; }
+  /// Largest |firmware residual| per joint over the compared periods [N m].
+  const Vector7d& maxAbsTauFw() const { return max_fw_; }
+  /// Periods whose demand the firmware twin predicted; times it synchronised.
+  std::uint64_t firmwareCompared() const { return fw_compared_; }
+  std::uint64_t firmwareSyncs() const;
+  bool hasFirmwareTwin() const { return twin_ != nullptr; }
   const ShadowConfig& config() const { return config_; }
 
  private:
@@ -158,10 +182,15 @@ class Shadow {
              double residual, double threshold, const char* unit, double estimate);
   void rearm(int kind, int joint, bool below);
   int attributeLink() const;
+  void checkFirmware(const hal::mirror::TickInfo& tick, Residuals& out);
   static constexpr std::size_t kMaxListed = 1000;  // alarms and resyncs kept in the lists
 
   ShadowConfig config_;
   std::unique_ptr<sim::Plant> plant_;
+  std::unique_ptr<FirmwareTwin> twin_;
+  std::uint64_t fw_compared_ = 0;
+  std::array<int, kNumJoints> drive_count_{};
+  Vector7d max_fw_ = Vector7d::Zero();
   std::array<int, kNumJoints> qadr_{}, dadr_{};
   int probe_body_ = -1, ft_site_ = -1;
   hal::mirror::StartInfo start_;
@@ -195,8 +224,8 @@ class Shadow {
   // alarms
   int collision_count_ = 0;
   std::int64_t encoder_quiet_until_ = 0;  // observing tick before which no collision alarm
-  std::array<std::array<int, kNumJoints + 1>, 4> quiet_{};  // per kind, joint: ticks below
-  std::array<std::array<bool, kNumJoints + 1>, 4> latched_{};
+  std::array<std::array<int, kNumJoints + 1>, 5> quiet_{};  // per kind, joint: ticks below
+  std::array<std::array<bool, kNumJoints + 1>, 5> latched_{};
   std::vector<Alarm> alarms_;
   std::vector<Resync> resyncs_;
   std::uint64_t run_id_ = 0;
