@@ -16,6 +16,7 @@
 #include <string>
 #include <thread>
 
+#include "support/background_remedi.hpp"
 #include "support/run_command.hpp"
 #include "support/scenario_cli.hpp"
 
@@ -27,68 +28,6 @@ namespace {
 fs::path tmpDir() {
   return tmpDirOf("remedi_cli_board_link");
 }
-
-// `remedi emulate ARGS --listen 127.0.0.1:0` in the background; the port from its stderr.
-class Emulator {
- public:
-  Emulator(const std::string& name, const std::string& args)
-      : out_(tmpDir() / (name + ".emulate.out")), err_(tmpDir() / (name + ".emulate.err")) {
-    const std::string cmd = "exec " + std::string(REMEDI_BINARY) +
-                            " emulate --listen 127.0.0.1:0 --duration 60 " + args + " >" +
-                            out_.string() + " 2>" + err_.string() + " </dev/null";
-    pid_ = ::fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    const std::string marker = "listening on port ";
-    for (int i = 0; i < 3000 && port_ == 0; ++i) {  // up to 30 s on a loaded machine
-      const std::string err = slurp(err_);
-      const auto at = err.find(marker);
-      if (at != std::string::npos && err.find('\n', at) != std::string::npos) {
-        port_ = std::atoi(err.c_str() + at + marker.size());
-      } else {
-        int status = 0;
-        if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-          pid_ = -1;
-          FAIL("remedi emulate ended before listening: " << err);
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-    }
-    REQUIRE(port_ > 0);
-  }
-  ~Emulator() { stop(); }
-  std::string hal() const { return "udp://127.0.0.1:" + std::to_string(port_); }
-  std::string err() const { return slurp(err_); }
-  /// Waits up to `seconds` for the emulator to end by itself; its exit status or -1.
-  int waitExit(double seconds) {
-    for (int i = 0; i < static_cast<int>(seconds * 100) && pid_ > 0; ++i) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
-  /// Ends the emulator (SIGTERM, its own process only).
-  void stop() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-      pid_ = -1;
-    }
-  }
-
- private:
-  fs::path out_, err_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-};
 
 nlohmann::json jsonFile(const fs::path& p) {
   const std::string text = slurp(p);
@@ -111,7 +50,8 @@ TEST_CASE("emulate --stats: a lockstep emulator serves two runs, one after the o
   const std::string file = scenarioPath("joint_hold.yaml");
   const fs::path stats = tmpDir() / "two_runs.stats.json";
   fs::remove(stats);
-  Emulator emulator("two_runs", "--lockstep --scenario " + file + " --stats " + stats.string());
+  Emulator emulator(tmpDir(), "two_runs",
+                    "--lockstep --scenario " + file + " --stats " + stats.string());
   for (int run = 0; run < 2; ++run) {
     const fs::path out = tmpDir() / ("two_runs_" + std::to_string(run));
     const CommandResult r = runRemedi("run " + file + " --hal " + emulator.hal() +
@@ -138,7 +78,7 @@ TEST_CASE("emulate --stats: a lockstep emulator serves two runs, one after the o
 
 TEST_CASE("emulate --once: the emulator ends after the PC disconnects") {
   const std::string file = scenarioPath("joint_hold.yaml");
-  Emulator emulator("once", "--lockstep --once --scenario " + file);
+  Emulator emulator(tmpDir(), "once", "--lockstep --once --scenario " + file);
   const fs::path out = tmpDir() / "once";
   const CommandResult r = runRemedi("run " + file + " --hal " + emulator.hal() +
                                     " --quiet --set duration=1.1 --out " + out.string());
@@ -154,8 +94,9 @@ TEST_CASE("emulate --key and run --hal-key: the same key links, another one does
   writeKey(other, 'b');
   const fs::path stats = tmpDir() / "key.stats.json";
   fs::remove(stats);
-  Emulator emulator("key", "--lockstep --scenario " + file + " --key " + key.string() +
-                               " --stats " + stats.string());
+  Emulator emulator(
+      tmpDir(), "key",
+      "--lockstep --scenario " + file + " --key " + key.string() + " --stats " + stats.string());
   CHECK(emulator.err().find("no key") == std::string::npos);
   {
     const fs::path out = tmpDir() / "key_ok";
@@ -223,7 +164,7 @@ TEST_CASE("run: the link's options need a link") {
 
 TEST_CASE("run --hal --realtime: the link supervision bound is the monitoring's too") {
   const std::string file = scenarioPath("joint_hold.yaml");
-  Emulator emulator("bound", "--realtime --rt-priority 0 --no-mlock --scenario " + file);
+  Emulator emulator(tmpDir(), "bound", "--realtime --rt-priority 0 --no-mlock --scenario " + file);
   const fs::path out = tmpDir() / "bound";
   const CommandResult r =
       runRemedi("run " + file + " --hal " + emulator.hal() +

@@ -20,6 +20,7 @@
 #include <string>
 #include <thread>
 
+#include "support/background_remedi.hpp"
 #include "support/log_csv.hpp"
 #include "support/run_command.hpp"
 #include "support/scenario_cli.hpp"
@@ -32,57 +33,6 @@ namespace {
 fs::path tmpDir() {
   return tmpDirOf("remedi_cli_hil");
 }
-
-// `remedi emulate ARGS --listen 127.0.0.1:0` in the background; the port from its stderr.
-class Emulator {
- public:
-  explicit Emulator(const std::string& name, const std::string& args)
-      : out_(tmpDir() / (name + ".emulate.out")), err_(tmpDir() / (name + ".emulate.err")) {
-    const std::string cmd = "exec " + std::string(REMEDI_BINARY) +
-                            " emulate --listen 127.0.0.1:0 --duration 60 " + args + " >" +
-                            out_.string() + " 2>" + err_.string() + " </dev/null";
-    pid_ = ::fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    const std::string marker = "listening on port ";
-    for (int i = 0; i < 3000 && port_ == 0; ++i) {  // up to 30 s on a loaded machine
-      const std::string err = slurp(err_);
-      const auto at = err.find(marker);
-      if (at != std::string::npos && err.find('\n', at) != std::string::npos) {
-        port_ = std::atoi(err.c_str() + at + marker.size());
-      } else {
-        int status = 0;
-        if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-          pid_ = -1;
-          FAIL("remedi emulate ended before listening: " << err);
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-    }
-    REQUIRE(port_ > 0);
-  }
-  ~Emulator() { stop(); }
-  std::string hal() const { return "udp://127.0.0.1:" + std::to_string(port_); }
-  /// Ends the emulator (SIGTERM, its own process only) and returns its JSON report.
-  nlohmann::json stop() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-      pid_ = -1;
-    }
-    const std::string out = slurp(out_);
-    return out.empty() ? nlohmann::json() : nlohmann::json::parse(out);
-  }
-
- private:
-  fs::path out_, err_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-};
 
 nlohmann::json summaryOf(const fs::path& dir) {
   return nlohmann::json::parse(slurp(dir / "summary.json"));
@@ -98,10 +48,11 @@ TEST_CASE("HIL in real time over a link that stalls: fast joints, no false encod
   // process not scheduled for several ms, up to 20 ms seen with ctest -j2 and a build) must
   // not end the run: the board's watchdog and the link's timeout (the monitoring's board
   // timeout) get room; they are not what this test is about.
-  Emulator emulator("stalls", "--realtime --scenario " + file +
-                                  " --hold-after-ms 200 --brake-after-ms 1000"
-                                  " --withhold-states 550:5 --withhold-states 700:5"
-                                  " --withhold-states 850:5");
+  Emulator emulator(tmpDir(), "stalls",
+                    "--realtime --scenario " + file +
+                        " --hold-after-ms 200 --brake-after-ms 1000"
+                        " --withhold-states 550:5 --withhold-states 700:5"
+                        " --withhold-states 850:5");
   const fs::path out = tmpDir() / "stalls";
   const CommandResult r = runRemedi("run " + file + " --hal " + emulator.hal() +
                                     " --realtime --quiet --set "
@@ -147,7 +98,7 @@ TEST_CASE("HIL in real time over a link that stalls: fast joints, no false encod
 TEST_CASE("HIL in lockstep: a state that never comes fails the run, it is not passed") {
   const std::string file = scenarioPath("joint_hold.yaml");
   SECTION("an intact lockstep passes") {
-    Emulator emulator("lockstep_ok", "--lockstep --scenario " + file);
+    Emulator emulator(tmpDir(), "lockstep_ok", "--lockstep --scenario " + file);
     const fs::path out = tmpDir() / "lockstep_ok";
     const CommandResult r = runRemedi("run " + file + " --hal " + emulator.hal() +
                                       " --quiet --set duration=1.5 --out " + out.string());
@@ -159,7 +110,8 @@ TEST_CASE("HIL in lockstep: a state that never comes fails the run, it is not pa
     CHECK(s["metrics"]["hal_errors"] == 0);
   }
   SECTION("the board withholds one state: lockstep broken, exit 1, the reason recorded") {
-    Emulator emulator("lockstep_broken", "--lockstep --withhold-states 200:1 --scenario " + file);
+    Emulator emulator(tmpDir(), "lockstep_broken",
+                      "--lockstep --withhold-states 200:1 --scenario " + file);
     const fs::path out = tmpDir() / "lockstep_broken";
     const CommandResult r = runRemedi("run " + file + " --hal " + emulator.hal() +
                                       " --quiet --set duration=1.5 --out " + out.string());

@@ -26,6 +26,7 @@
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/scenarios/scenario_events.hpp"
 #include "remedi/sim/plant.hpp"
+#include "support/background_remedi.hpp"
 #include "support/log_csv.hpp"
 #include "support/run_command.hpp"
 #include "support/scenario_cli.hpp"
@@ -44,78 +45,38 @@ std::string shadowScenario(const std::string& name) {
   return std::string(REMEDI_TEST_ROOT) + "/scenarios/" + name + ".yaml";
 }
 
-// `remedi shadow --listen udp://127.0.0.1:0 ...` in the background; the port from stderr.
+// `remedi shadow --listen udp://127.0.0.1:0 ...` in the background
+// (support/background_remedi.hpp), writing to a fresh DIR.
+fs::path freshDir(const fs::path& dir) {
+  fs::remove_all(dir);
+  return dir;
+}
+
 class ShadowProcess {
  public:
   ShadowProcess(const std::string& name, const std::string& scenario, const std::string& extra)
-      : dir_(tmpDir() / name), err_(tmpDir() / (name + ".shadow.err")) {
-    fs::remove_all(dir_);
-    const std::string cmd = "exec " + std::string(REMEDI_BINARY) +
-                            " shadow --listen udp://127.0.0.1:0 --duration 120 --out " +
-                            dir_.string() + " --scenario " + scenario + " " + extra + " 2>" +
-                            err_.string() + " </dev/null >/dev/null";
-    pid_ = ::fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    const std::string marker = "listening on port ";
-    for (int i = 0; i < 3000 && port_ == 0; ++i) {  // up to 30 s on a loaded machine
-      const std::string err = slurp(err_);
-      const auto at = err.find(marker);
-      if (at != std::string::npos && err.find('\n', at) != std::string::npos) {
-        port_ = std::atoi(err.c_str() + at + marker.size());
-      } else {
-        int status = 0;
-        if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-          pid_ = -1;
-          FAIL("remedi shadow ended before listening: " << err);
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-    }
-    REQUIRE(port_ > 0);
-  }
-  ~ShadowProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);  // its own process only
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-    }
-  }
-  std::string mirror() const { return "udp://127.0.0.1:" + std::to_string(port_); }
+      : dir_(freshDir(tmpDir() / name)),
+        process_("shadow --listen udp://127.0.0.1:0 --duration 120 --out " + dir_.string() +
+                     " --scenario " + scenario + " " + extra,
+                 "/dev/null", tmpDir() / (name + ".shadow.err")) {}
+  std::string mirror() const { return process_.url(); }
   /// Waits for the shadow to end by itself (the run's end marker) and returns shadow.json.
   nlohmann::json wait() {
-    int status = 0;
-    for (int i = 0; i < 6000 && pid_ > 0; ++i) {  // up to 60 s
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    INFO(slurp(err_));
-    REQUIRE(pid_ == -1);
-    REQUIRE(WIFEXITED(status));
-    CHECK(WEXITSTATUS(status) == 0);
+    const int status = process_.waitExit(60.0);
+    INFO(process_.err());
+    REQUIRE(status == 0);
     return nlohmann::json::parse(slurp(dir_ / "shadow.json"));
   }
   const fs::path& dir() const { return dir_; }
   /// SIGTERM (its own process only); returns its exit status.
   int terminate() {
-    REQUIRE(pid_ > 0);
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    REQUIRE(process_.running());
+    return process_.terminate();
   }
 
  private:
-  fs::path dir_, err_;
-  pid_t pid_ = -1;
-  int port_ = 0;
+  fs::path dir_;
+  BackgroundRemedi process_;
 };
 
 struct Pair {
@@ -371,55 +332,10 @@ TEST_CASE("shadow: SIGTERM mid-run writes what it has and exits 0") {
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 100 + 1);  // the header and 100 rows
 }
 
-namespace {
-
-// `remedi emulate --lockstep --scenario S --listen 127.0.0.1:0 --once` in the background.
-class EmulatorProcess {
- public:
-  EmulatorProcess(const std::string& name, const std::string& scenario)
-      : err_(tmpDir() / (name + ".emulate.err")) {
-    const std::string cmd = "exec " + std::string(REMEDI_BINARY) +
-                            " emulate --listen 127.0.0.1:0 --lockstep --once --duration 120 "
-                            "--scenario " +
-                            scenario + " >/dev/null 2>" + err_.string() + " </dev/null";
-    pid_ = ::fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    const std::string marker = "listening on port ";
-    for (int i = 0; i < 3000 && port_ == 0; ++i) {
-      const std::string err = slurp(err_);
-      const auto at = err.find(marker);
-      if (at != std::string::npos && err.find('\n', at) != std::string::npos) {
-        port_ = std::atoi(err.c_str() + at + marker.size());
-      } else {
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-    }
-    REQUIRE(port_ > 0);
-  }
-  ~EmulatorProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);  // its own process only
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-    }
-  }
-  std::string hal() const { return "udp://127.0.0.1:" + std::to_string(port_); }
-
- private:
-  fs::path err_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-};
-
-}  // namespace
-
 TEST_CASE("shadow: behind --hal (remedi emulate), nominal raises nothing, a payload is found") {
   SECTION("the abdominal examination, 61 s") {
-    EmulatorProcess board("hal_abdominal", shadowScenario("abdominal_exam"));
+    Emulator board(tmpDir(), "hal_abdominal",
+                   "--lockstep --once --scenario " + shadowScenario("abdominal_exam"));
     const Pair p = runWithShadow("hal_abdominal", "abdominal_exam",
                                  "--hal " + board.hal() + " --hal-plant-events board");
     CHECK(p.shadow["alarms"].empty());
@@ -429,7 +345,8 @@ TEST_CASE("shadow: behind --hal (remedi emulate), nominal raises nothing, a payl
   SECTION("shadow_payload: the board's world event, found as in process") {
     double t_ev = 0.0;
     const scenarios::WorldEvent w = worldEvent("shadow_payload", t_ev);
-    EmulatorProcess board("hal_payload", shadowScenario("shadow_payload"));
+    Emulator board(tmpDir(), "hal_payload",
+                   "--lockstep --once --scenario " + shadowScenario("shadow_payload"));
     const Pair p = runWithShadow("hal_payload", "shadow_payload",
                                  "--hal " + board.hal() + " --hal-plant-events board");
     const auto& alarms = p.shadow["alarms"];

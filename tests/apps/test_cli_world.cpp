@@ -27,6 +27,7 @@
 #include <thread>
 
 #include "remedi/scenarios/runner_world.hpp"
+#include "support/background_remedi.hpp"
 #include "support/log_csv.hpp"
 #include "support/run_command.hpp"
 #include "support/scenario_cli.hpp"
@@ -40,55 +41,6 @@ namespace {
 fs::path tmpDir() {
   return tmpDirOf("remedi_cli_world");
 }
-
-// `remedi emulate ARGS --listen 127.0.0.1:0` in the background; the port from its stderr
-// (as tests/apps/test_cli_hil.cpp runs it).
-class Emulator {
- public:
-  explicit Emulator(const std::string& name, const std::string& args)
-      : out_(tmpDir() / (name + ".emulate.out")), err_(tmpDir() / (name + ".emulate.err")) {
-    const std::string cmd = "exec " + std::string(REMEDI_BINARY) +
-                            " emulate --listen 127.0.0.1:0 --duration 60 " + args + " >" +
-                            out_.string() + " 2>" + err_.string() + " </dev/null";
-    pid_ = ::fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    const std::string marker = "listening on port ";
-    for (int i = 0; i < 3000 && port_ == 0; ++i) {  // up to 30 s on a loaded machine
-      const std::string err = slurp(err_);
-      const auto at = err.find(marker);
-      if (at != std::string::npos && err.find('\n', at) != std::string::npos) {
-        port_ = std::atoi(err.c_str() + at + marker.size());
-      } else {
-        int status = 0;
-        if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-          pid_ = -1;
-          FAIL("remedi emulate ended before listening: " << err);
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-    }
-    REQUIRE(port_ > 0);
-  }
-  ~Emulator() { stop(); }
-  std::string hal() const { return "udp://127.0.0.1:" + std::to_string(port_); }
-  void stop() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);  // its own process only
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-      pid_ = -1;
-    }
-  }
-
- private:
-  fs::path out_, err_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-};
 
 // The columns that are the plant's ground truth: nan behind --hal (docs/scenarios.md).
 bool groundTruthColumn(const std::string& name) {
@@ -241,7 +193,7 @@ TEST_CASE(
   const std::string file = scenarioPath("abdominal_exam.yaml");
   const fs::path in = tmpDir() / "exam_in", hil = tmpDir() / "exam_hil";
   REQUIRE(run(file, in).status == 0);
-  Emulator emulator("exam", "--lockstep --once --scenario " + file);
+  Emulator emulator(tmpDir(), "exam", "--lockstep --once --scenario " + file);
   const CommandResult r = run(file, hil, "--hal " + emulator.hal() + " --hal-plant-events board");
   INFO(r.err);
   // Exit 1: the expectations on the tissue's force and the ultrasound image read ground
@@ -266,7 +218,7 @@ TEST_CASE(
   INFO(differs);
   CHECK(differs.find("(t = 3.001), q5:") != std::string::npos);
   SECTION("the board runs the slip, the PC a nominal file: the in-process slip's log") {
-    Emulator emulator("slip_board", "--lockstep --once --scenario " + slip);
+    Emulator emulator(tmpDir(), "slip_board", "--lockstep --once --scenario " + slip);
     const fs::path out = tmpDir() / "slip_board";
     const CommandResult r = run(nominal, out, "--hal " + emulator.hal());
     INFO(r.err);
@@ -274,7 +226,7 @@ TEST_CASE(
     CHECK(firstDifference(slip_in / "log.csv", out / "log.csv") == "");
   }
   SECTION("the board runs the nominal file, the PC the slip's: the nominal log") {
-    Emulator emulator("slip_pc", "--lockstep --once --scenario " + nominal);
+    Emulator emulator(tmpDir(), "slip_pc", "--lockstep --once --scenario " + nominal);
     const fs::path out = tmpDir() / "slip_pc";
     const CommandResult r = run(slip, out, "--hal " + emulator.hal() + " --hal-plant-events board");
     INFO(r.err);
