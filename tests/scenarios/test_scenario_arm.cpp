@@ -99,6 +99,10 @@ struct CountedRun {
         side(board, tissue) {
     board.reset(sc.q0, true);
     options.out_dir = (tmpDir() / name).string();
+    // The rows formatted in the tick, so that every allocation of the process is the tick's:
+    // a writer thread would add the sanitizer runtime's own bookkeeping on that thread
+    // (tests/scenarios/test_log_writer_thread.cpp covers the threaded log).
+    options.log_thread = LogThread::kCaller;
     run = std::make_unique<ScenarioRun>(sc, board, &side, options);
     REQUIRE(board.configure() == hal::HalStatus::kOk);  // by hand: runLoop() is not ticking it
     REQUIRE(board.activate() == hal::HalStatus::kOk);

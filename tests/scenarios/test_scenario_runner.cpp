@@ -339,6 +339,9 @@ expect:
   } side(board);
   RunOptions opt;
   opt.out_dir = (tmpDir() / "tick").string();
+  // The rows formatted in the tick: every allocation of the process is then the tick's (a
+  // writer thread would add the sanitizer runtime's own on that thread).
+  opt.log_thread = LogThread::kCaller;
   ScenarioRun run(sc, board, &side, opt);
   REQUIRE(board.configure() == hal::HalStatus::kOk);  // by hand: runLoop() is not ticking it
   REQUIRE(board.activate() == hal::HalStatus::kOk);
