@@ -43,6 +43,17 @@ constexpr char kPairs[] =
     "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
     "8081828384858687888990919293949596979899";
 
+// The two characters of n < 100, as a little-endian word.
+inline std::uint64_t pairAt(std::uint32_t n) {
+  std::uint16_t two;
+  std::memcpy(&two, kPairs + 2 * n, sizeof two);
+  return two;
+}
+
+inline void storeWord(char* p, std::uint64_t w) {
+  std::memcpy(p, &w, sizeof w);
+}
+
 // The scaled value s = |v| 10^k (nine digits before the point) comes from at most two
 // correctly rounded operations on exact powers of ten: its relative error is below 2^-52,
 // i.e. below 2.3e-7 for s < 1e9. Where its fraction is nearer one half than this window, the
@@ -122,45 +133,42 @@ char* formatLogNumber(char* p, double v) {
     digits = 100000000u;
     ++e10;
   }
-  // The nine digits, two at a time.
-  char d[16];
-  const std::uint32_t hi = digits / 10000u, lo = digits % 10000u;  // 5 and 4 digits
-  d[0] = static_cast<char>('0' + hi / 10000u);
-  std::memcpy(d + 1, kPairs + 2 * ((hi % 10000u) / 100u), 2);
-  std::memcpy(d + 3, kPairs + 2 * (hi % 100u), 2);
-  std::memcpy(d + 5, kPairs + 2 * (lo / 100u), 2);
-  std::memcpy(d + 7, kPairs + 2 * (lo % 100u), 2);
-  std::memset(d + 9, '0', 7);
-  // The last significant digit (trailing zeros dropped): the highest of d[1..8] that is not
-  // '0', found at once from the eight characters read as one little-endian word.
-  std::uint64_t tail_digits;
-  std::memcpy(&tail_digits, d + 1, sizeof tail_digits);
-  tail_digits ^= 0x3030303030303030u;  // '0' -> 0
+  // The nine digits: the first as a character, the other eight as one little-endian word
+  // (byte i: digit i + 2) built in registers from the pairs table and stored whole. (Single
+  // characters stored and then read back as a word stall the load: no store forwarding.)
+  const std::uint32_t first = digits / 100000000u, rest = digits % 100000000u;
+  const std::uint32_t hi = rest / 10000u, lo = rest % 10000u;
+  const std::uint64_t word = pairAt(hi / 100u) | (pairAt(hi % 100u) << 16) |
+                             (pairAt(lo / 100u) << 32) | (pairAt(lo % 100u) << 48);
+  const char lead = static_cast<char>('0' + first);
+  // The last significant digit (trailing zeros dropped): the highest of the eight that is
+  // not '0', found at once from the word.
+  const std::uint64_t tail_digits = word ^ 0x3030303030303030u;  // '0' -> 0
   const int last = tail_digits == 0 ? 0 : 8 - std::countl_zero(tail_digits) / 8;
 
-  // Fixed-size copies (a few bytes past the returned end get written, see the header).
+  // Fixed-size stores (a few bytes past the returned end get written, see the header).
   if (bits >> 63) *p++ = '-';
   if (e10 >= -4 && e10 < 9) {  // fixed notation, like %f with 8 - e10 decimals
     if (e10 >= 0) {
-      std::memcpy(p, d, 9);
-      if (last > e10) {
-        char tail[8];
-        std::memcpy(tail, d + e10 + 1, 8);
+      p[0] = lead;
+      storeWord(p + 1, word);
+      if (last > e10) {  // then e10 <= 7
         p[e10 + 1] = '.';
-        std::memcpy(p + e10 + 2, tail, 8);
+        storeWord(p + e10 + 2, word >> (8 * e10));
         return p + last + 2;
       }
       return p + e10 + 1;
     }
-    std::memcpy(p, "0.0000", 6);  // "0." and -e10 - 1 zeros
+    storeWord(p, 0x3030303030302e30u);  // "0.000000": "0." and -e10 - 1 zeros
     p += 1 - e10;
-    std::memcpy(p, d, 9);
+    p[0] = lead;
+    storeWord(p + 1, word);
     return p + last + 1;
   }
   // d.ddddddddde+XX, at least two exponent digits
-  p[0] = d[0];
+  p[0] = lead;
   p[1] = '.';
-  std::memcpy(p + 2, d + 1, 8);
+  storeWord(p + 2, word);
   p += last > 0 ? last + 2 : 1;
   *p++ = 'e';
   *p++ = e10 < 0 ? '-' : '+';
