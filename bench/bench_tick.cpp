@@ -11,7 +11,9 @@
 //                   (CPU time is the process's: both threads count)
 //   BM_TickStages   the whole tick split by clock reads at the seam (counters: medians over
 //                   the ticks [us], wall time)
-//   BM_ControllerTick  ArmController::step alone on the states the window's PC side read
+//   BM_ControllerTick  ArmController::step alone on the states the window's PC side read and
+//                   the master messages it got (same_commands: 1 when it commanded what the
+//                   run commanded, every tick)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -186,17 +188,25 @@ BENCHMARK(BM_TickStages)->Iterations(kWindowTicks)->Unit(benchmark::kMicrosecond
 static void BM_ControllerTick(benchmark::State& state) {
   ExamWindow w(kWindowStart);
   ArmController controller = w.arm().controller();  // as it was at the window's start
+  const std::int64_t k0 = w.nextTick();
   w.record(true);
   for (int k = 0; k < kWindowTicks; ++k) w.tick();
-  const double t0 = kWindowStart;  // the teleoperation's reference stays as it was at t0
+  // The run's inputs of each tick: the state read and the master messages that arrived (the
+  // doctor's hand moves the reference; without them the controller holds still and does
+  // about half the work). Then the copy commands what the run commanded, bit for bit.
   ArmFeedback fb;
   std::size_t i = 0;
+  double exact = 1.0;
   for (auto _ : state) {
     hal::toArmFeedback(w.states()[i], w.statuses()[i], fb);
-    const ArmOutputs& out = controller.step(t0 + 0.001 * double(i), fb);
+    const double t =
+        static_cast<double>(k0 + static_cast<std::int64_t>(i)) * scenarios::kTickSeconds;
+    const ArmOutputs& out = controller.step(t, fb, w.masters()[i]);
     benchmark::DoNotOptimize(out.q_sd.data());
+    if (out.q_sd != w.commands()[i].q_sd) exact = 0.0;
     ++i;
   }
+  state.counters["same_commands"] = exact;
 }
 BENCHMARK(BM_ControllerTick)->Iterations(kWindowTicks)->Unit(benchmark::kMicrosecond);
 

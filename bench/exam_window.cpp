@@ -5,6 +5,7 @@
 #include <climits>
 #include <cstdlib>
 #include <filesystem>
+#include <span>
 #include <stdexcept>
 
 namespace remedi::bench {
@@ -76,6 +77,7 @@ class ExamWindow::Board : public hal::JointsController {
     }
     const hal::HalStatus status = w_.sim_board_.write(command);
     if (w_.recording_) {
+      w_.commands_.push_back(command);
       const mjModel* m = w_.plant_.model();
       const mjData* d = w_.plant_.data();
       StepInputs in;
@@ -147,12 +149,24 @@ ExamWindow::ExamWindow(double t0, int decimate, scenarios::LogThread log_thread)
   if (board_->configure() != hal::HalStatus::kOk || board_->activate() != hal::HalStatus::kOk)
     throw std::runtime_error("the simulated board could not be configured and activated");
   run_->start();
-  if (!run_->tick()) throw std::runtime_error("the examination did not start");
+  if (!tick()) throw std::runtime_error("the examination did not start");
   const auto ticks = static_cast<std::int64_t>(t0 / plant_.timestep() + 0.5);
-  for (std::int64_t k = 1; k < ticks; ++k) run_->tick();
+  for (std::int64_t k = 1; k < ticks; ++k) tick();
   // A window where the probe is not on the abdomen measures something else.
   if (plant_.data()->ncon == 0 && !tissue_.truth().in_contact)
     throw std::runtime_error("the examination window has the probe off the skin");
+}
+
+bool ExamWindow::tick() {
+  const bool more = run_->tick();
+  ++next_tick_;
+  if (recording_) {
+    const scenarios::TeleopDriver* teleop = run_->armDriver()->teleop();
+    const std::span<const MasterMessage> arrived =
+        teleop ? teleop->arrived() : std::span<const MasterMessage>{};
+    masters_.emplace_back(arrived.begin(), arrived.end());
+  }
+  return more;
 }
 
 ExamWindow::~ExamWindow() {

@@ -13,6 +13,7 @@
 
 #include "remedi/scenarios/runner.hpp"
 #include "remedi/scenarios/scenario.hpp"
+#include "remedi/scenarios/teleop.hpp"
 #include "remedi/sim/plant.hpp"
 #include "remedi/sim/sim_joints_controller.hpp"
 #include "remedi/sim/tissue.hpp"
@@ -54,17 +55,22 @@ class ExamWindow {
              scenarios::LogThread log_thread = scenarios::LogThread::kCaller);
   ~ExamWindow();
 
-  bool tick() { return run_->tick(); }
+  bool tick();
   const scenarios::LogRow& lastRow() const { return run_->lastRow(); }
   sim::Plant& plant() { return plant_; }
   const scenarios::Scenario& scenario() const { return sc_; }
   const scenarios::ArmDriver& arm() const { return *run_->armDriver(); }
 
-  /// Records, from now on, the state each read() returned (with its status) and the plant's
-  /// inputs of each step.
+  /// Records, from now on, the state each read() returned (with its status), the command
+  /// each write() sent, the master messages the PC got each tick and the plant's inputs of
+  /// each step.
   void record(bool on) { recording_ = on; }
   const std::vector<hal::JointsState>& states() const { return states_; }
   const std::vector<hal::HalStatus>& statuses() const { return statuses_; }
+  const std::vector<hal::JointsCommand>& commands() const { return commands_; }
+  const std::vector<std::vector<MasterMessage>>& masters() const { return masters_; }
+  /// The tick number of the next tick() (the run's k: t = k * kTickSeconds).
+  std::int64_t nextTick() const { return next_tick_; }
   const std::vector<StepInputs>& inputs() const { return inputs_; }
   /// Stage timing on or off (four clock reads per tick when on).
   void timeStages(bool on) { timing_ = on; }
@@ -84,6 +90,9 @@ class ExamWindow {
   bool recording_ = false, timing_ = false;
   std::vector<hal::JointsState> states_;
   std::vector<hal::HalStatus> statuses_;
+  std::vector<hal::JointsCommand> commands_;
+  std::vector<std::vector<MasterMessage>> masters_;
+  std::int64_t next_tick_ = 0;
   std::vector<StepInputs> inputs_;
   TickStages stages_;
   std::chrono::steady_clock::time_point mark_{};

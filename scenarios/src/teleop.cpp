@@ -96,8 +96,8 @@ const TeleopTick& TeleopDriver::fromArm(double t, const TeleopSlave& pc) {
 }
 
 const ArmOutputs& TeleopDriver::step(double t, const ArmFeedback& fb, ArmController& arm) {
-  const std::span<const MasterMessage> arrived = toArm(t);
-  const ArmOutputs& out = arm.step(t, fb, arrived);
+  arrived_ = toArm(t);
+  const ArmOutputs& out = arm.step(t, fb, arrived_);
   if (const TeleopSlave* pc = arm.teleop()) fromArm(t, *pc);
   const bool silent = out.fault.code == FaultCode::kMasterSilent;
   if (silent && !master_silent_) ++watchdog_trips_;

@@ -56,6 +56,8 @@ class TeleopDriver {
   const TeleopTick& fromArm(double t, const TeleopSlave& pc);
 
   const TeleopTick& tick() const { return tick_; }
+  /// The master messages the last step() gave the PC (toArm()'s, valid until the next step).
+  std::span<const MasterMessage> arrived() const { return arrived_; }
   /// The setpoint of the PC side this driver talks to (its last fromArm()).
   const Setpoint* setpoint() const { return pc_ ? &pc_->setpoint() : nullptr; }
   const sim::TeleopNetwork& network() const { return network_; }
@@ -82,6 +84,7 @@ class TeleopDriver {
   std::unique_ptr<sim::ForceRegulatingHand> regulated_;
   const TeleopSlave* pc_ = nullptr;
   TeleopTick tick_;
+  std::span<const MasterMessage> arrived_;
   double outage_until_ = -1.0;                 // [s]
   Vector3d haptic_offset_ = Vector3d::Zero();  // the device encoder's jump [m], M0
   bool haptic_jumped_ = false;
