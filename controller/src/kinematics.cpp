@@ -1,6 +1,7 @@
 #include "remedi/controller/kinematics.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -29,6 +30,27 @@ inline void store(const Pose& a, Isometry3d& X) {
   X.translation() = a.t;
 }
 
+bool isUnitZ(const Vector3d& axis) {  // bit for bit (0, 0, 1): a -0 would sign the zeros
+  const Vector3d z = Vector3d::UnitZ();
+  return std::memcmp(axis.data(), z.data(), sizeof(double) * 3) == 0;
+}
+
+// Eigen::AngleAxisd(q, axis).toRotationMatrix(), bit for bit. About z (every joint of the
+// arm) its expressions reduce to these with the same roundings: sin_axis = (s 0, s 0, s),
+// cos1_axis = ((1 - c) 0, (1 - c) 0, 1 - c) = (+0, +0, 1 - c) as 1 - c >= 0, so the
+// off-diagonal terms are +0 - s, +0 + s, and +0 +- (+-0) = +0 elsewhere; the diagonal is
+// +0 + c = c (a double's cosine is never 0) and (1 - c) + c. Not for a non-finite q, whose
+// NaNs Eigen's products spread to the zeros too.
+Eigen::Matrix3d jointRotation(double q, const Vector3d& axis, bool about_z) {
+  if (!about_z || !std::isfinite(q)) return Eigen::AngleAxisd(q, axis).toRotationMatrix();
+  const double s = std::sin(q), c = std::cos(q);
+  Eigen::Matrix3d R;
+  R << c, 0.0 - s, 0.0,  //
+      0.0 + s, c, 0.0,   //
+      0.0, 0.0, (1.0 - c) + c;
+  return R;
+}
+
 // The chain itself.
 void computeForwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
   const Vector3d zero(0.0, 0.0, 0.0);  // a joint's rotation has no translation
@@ -38,7 +60,7 @@ void computeForwardKinematics(const RobotModel& model, const Vector7d& q, Kinema
     const Vector3d& axis = model.jointAxes()[i];
     data.axis_S0[i] = X_S0_joint.R * axis;
     data.p_S0_J[i] = X_S0_joint.t;
-    const Eigen::Matrix3d R_joint_L = Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
+    const Eigen::Matrix3d R_joint_L = jointRotation(q[i], axis, isUnitZ(axis));
     X_S0_parent = Pose{X_S0_joint.R * R_joint_L, X_S0_joint.R * zero + X_S0_joint.t};
     store(X_S0_parent, data.X_S0_L[i]);
   }

@@ -204,6 +204,11 @@ TEST_CASE("FK is bit for bit the chain of Isometry3d products, signed zeros incl
   Vector7d quarter;
   quarter << 1.5707963267948966, -1.5707963267948966, 0.0, -0.0, 3.141592653589793, 0.0, -0.0;
   qs.push_back(quarter);
+  // Tiny angles (sines below the zeros' rounding) and huge ones.
+  Vector7d odd;
+  odd << 1e-300, -4.9e-324, 1e-17, -1e300, 2.5e15, 1e-310, 7.0;
+  qs.push_back(odd);
+  qs.push_back(-odd);
   int mismatches = 0;
   for (const Vector7d& q : qs) {
     KinematicsData fast, slow;
