@@ -93,19 +93,23 @@ void FtProcessor::updateMotion(const Isometry3d& X_S0_ft) {
   ring_p_[static_cast<std::size_t>(head_)] = X_S0_ft.translation();
   ring_R_[static_cast<std::size_t>(head_)] = X_S0_ft.linear();
   poses_ = std::min(poses_ + 1, span);
-  if (poses_ < span) {
-    motion_ = FtMotion{};
-    return;
-  }
   const auto k0 = static_cast<std::size_t>(head_);
   const auto k1 = static_cast<std::size_t>((head_ + span - n) % span);  // n ticks back
   const auto k2 = static_cast<std::size_t>((head_ + 1) % span);         // 2 n ticks back
   const double T = n * params_.dt;
-  // Angular velocities over the two halves, from the relative rotations (S0).
-  const Eigen::AngleAxisd turn1(ring_R_[k1].transpose() * ring_R_[k0]);
-  const Eigen::AngleAxisd turn2(ring_R_[k2].transpose() * ring_R_[k1]);
-  const Vector3d omega1 = ring_R_[k1] * (turn1.axis() * (turn1.angle() / T));
-  const Vector3d omega2 = ring_R_[k2] * (turn2.axis() * (turn2.angle() / T));
+  // The angular velocity over the last n ticks, from the relative rotation (S0).
+  if (poses_ > n) {
+    const Eigen::AngleAxisd turn(ring_R_[k1].transpose() * ring_R_[k0]);
+    ring_omega_[k0] = ring_R_[k1] * (turn.axis() * (turn.angle() / T));
+  }
+  if (poses_ < span) {
+    motion_ = FtMotion{};
+    return;
+  }
+  // The two halves' angular velocities: the earlier one is the one computed n ticks ago
+  // (then the later half: the same rotations, the same doubles), as poses_ was above n.
+  const Vector3d& omega1 = ring_omega_[k0];
+  const Vector3d& omega2 = ring_omega_[k1];
   // Centred on the middle pose, n ticks back; with n = 1 the acceleration of the step that
   // ended at this pose, which the F/T sample of this tick carries (docs/task-space.md).
   motion_.a_O = (ring_p_[k0] - 2.0 * ring_p_[k1] + ring_p_[k2]) / (T * T);

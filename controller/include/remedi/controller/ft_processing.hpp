@@ -152,6 +152,10 @@ class FtProcessor {
   int head_ = 0;   // ring index of the newest pose
   std::array<Vector3d, kRing> ring_p_{};
   std::array<Matrix3d, kRing> ring_R_{};
+  // ring_omega_[k]: the angular velocity over the accel_window ticks that ended at pose k
+  // (S0), once that many poses came before it: the later half of a window is the earlier
+  // half of the one accel_window ticks on, so each is computed once.
+  std::array<Vector3d, kRing> ring_omega_{};
   FtMotion motion_;
   // Tare window: sum and count of weight-compensated raw samples.
   Vector6d remainder_ = Vector6d::Zero();  // this tick's raw minus tool wrench, F/T frame
