@@ -1,5 +1,7 @@
 #include "remedi/sim/fxaa.hpp"
 
+#include "render_simd.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -15,6 +17,40 @@ constexpr float kSubpixel = 0.75f;
 // by, longer ones further out, as the preset's 1, 1.5, 2, 2, 2, 2, 4, 8.
 constexpr int kSearch[] = {1, 2, 3, 4, 6, 8, 10, 12, 16, 24};
 
+// Luma of n pixels, Rec. 601 weights in 8 bits: (77 R + 150 G + 29 B) >> 8.
+void lumaScalar(const unsigned char* in, std::uint8_t* luma, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char* p = in + 3 * i;
+    luma[i] = static_cast<std::uint8_t>((77u * p[0] + 150u * p[1] + 29u * p[2]) >> 8);
+  }
+}
+
+#ifdef REMEDI_RGB_SIMD
+// The same sums 16 pixels at a time (they stay below 2^16: 256 * 255), bit for bit.
+__attribute__((target("ssse3"))) void lumaSsse3(const unsigned char* in, std::uint8_t* luma,
+                                                std::size_t n) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i wr = _mm_set1_epi16(77), wg = _mm_set1_epi16(150), wb = _mm_set1_epi16(29);
+  std::size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    __m128i r, g, b;
+    simd::deinterleave16(in + 3 * i, r, g, b);
+    const auto half = [&](__m128i r16, __m128i g16, __m128i b16) {
+      const __m128i sum =
+          _mm_add_epi16(_mm_add_epi16(_mm_mullo_epi16(r16, wr), _mm_mullo_epi16(g16, wg)),
+                        _mm_mullo_epi16(b16, wb));
+      return _mm_srli_epi16(sum, 8);
+    };
+    const __m128i lo =
+        half(_mm_unpacklo_epi8(r, zero), _mm_unpacklo_epi8(g, zero), _mm_unpacklo_epi8(b, zero));
+    const __m128i hi =
+        half(_mm_unpackhi_epi8(r, zero), _mm_unpackhi_epi8(g, zero), _mm_unpackhi_epi8(b, zero));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(luma + i), _mm_packus_epi16(lo, hi));
+  }
+  lumaScalar(in + 3 * i, luma + i, n - i);
+}
+#endif
+
 }  // namespace
 
 void fxaaFlip(const unsigned char* in, unsigned char* out, int width, int height,
@@ -22,10 +58,15 @@ void fxaaFlip(const unsigned char* in, unsigned char* out, int width, int height
   const int W = width, H = height;
   const std::size_t row_bytes = static_cast<std::size_t>(W) * 3;
   luma.resize(static_cast<std::size_t>(W) * static_cast<std::size_t>(H));
-  for (std::size_t i = 0, n = luma.size(); i < n; ++i) {  // Rec. 601 weights, 8-bit
-    const unsigned char* p = in + 3 * i;
-    luma[i] = static_cast<std::uint8_t>((77u * p[0] + 150u * p[1] + 29u * p[2]) >> 8);
+#ifdef REMEDI_RGB_SIMD
+  if (simd::hasSsse3()) {
+    lumaSsse3(in, luma.data(), luma.size());
+  } else {
+    lumaScalar(in, luma.data(), luma.size());
   }
+#else
+  lumaScalar(in, luma.data(), luma.size());
+#endif
   auto L = [&](int x, int r) -> int {
     return luma[static_cast<std::size_t>(r) * static_cast<std::size_t>(W) +
                 static_cast<std::size_t>(x)];

@@ -1,5 +1,7 @@
 #include "remedi/sim/video_writer.hpp"
 
+#include "render_simd.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -8,6 +10,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -122,6 +125,135 @@ class SigpipeGuard {
 
 }  // namespace
 
+namespace {
+
+// BT.601 limited range in 15-bit fixed point: Y = 16 + (65.481 R + 128.553 G + 24.966 B) / 255,
+// Cb = 128 + (-37.797 R - 74.203 G + 112 B) / 255, Cr = 128 + (112 R - 93.786 G - 18.214 B) / 255
+// (ITU-R BT.601 with R, G, B in 0..255), each coefficient times 32768 / 255, rounded so that
+// the chroma rows sum to 0 (grey stays neutral). Chroma takes the sum of 2 x 2 pixels: 2 more
+// bits of shift. 15 bits keep every coefficient a signed 16-bit number (for pmaddwd).
+constexpr std::int32_t kYR = 8415, kYG = 16519, kYB = 3208;
+constexpr std::int32_t kUR = -4857, kUG = -9535, kUB = 14392;
+constexpr std::int32_t kVR = 14392, kVG = -12052, kVB = -2340;
+constexpr std::int32_t kYOffset = (16 << 15) + (1 << 14);   // + 0.5: rounds
+constexpr std::int32_t kCOffset = (128 << 17) + (1 << 16);  // + 0.5: rounds
+
+// Columns [begin, end) of two rows (a above b) into their Y rows and one U and V row.
+void yuvRowsScalar(const unsigned char* a, const unsigned char* b, std::size_t begin,
+                   std::size_t end, unsigned char* ya, unsigned char* yb, unsigned char* u,
+                   unsigned char* v) {
+  const auto luma = [](const unsigned char* p) {
+    return static_cast<unsigned char>((kYR * p[0] + kYG * p[1] + kYB * p[2] + kYOffset) >> 15);
+  };
+  for (std::size_t x = begin; x < end; x += 2) {
+    const unsigned char* p = a + 3 * x;
+    const unsigned char* q = b + 3 * x;
+    ya[x] = luma(p);
+    ya[x + 1] = luma(p + 3);
+    yb[x] = luma(q);
+    yb[x + 1] = luma(q + 3);
+    const std::int32_t sr = p[0] + p[3] + q[0] + q[3];
+    const std::int32_t sg = p[1] + p[4] + q[1] + q[4];
+    const std::int32_t sb = p[2] + p[5] + q[2] + q[5];
+    u[x / 2] = static_cast<unsigned char>((kUR * sr + kUG * sg + kUB * sb + kCOffset) >> 17);
+    v[x / 2] = static_cast<unsigned char>((kVR * sr + kVG * sg + kVB * sb + kCOffset) >> 17);
+  }
+}
+
+#ifdef REMEDI_RGB_SIMD
+// The same integer sums 16 columns at a time, bit for bit; returns the first column left.
+__attribute__((target("ssse3"))) std::size_t yuvRowsSsse3(const unsigned char* a,
+                                                          const unsigned char* b, std::size_t w,
+                                                          unsigned char* ya, unsigned char* yb,
+                                                          unsigned char* u, unsigned char* v) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i y_rg = _mm_set1_epi32((kYG << 16) | kYR);  // word pairs (R, G)
+  const __m128i y_b = _mm_set1_epi32(kYB);                 // word pairs (B, 0)
+  const __m128i y_off = _mm_set1_epi32(kYOffset);
+  const __m128i u_rg = _mm_set1_epi32(static_cast<std::int32_t>(
+      (static_cast<std::uint32_t>(kUG) << 16) | (static_cast<std::uint32_t>(kUR) & 0xffffu)));
+  const __m128i u_b = _mm_set1_epi32(kUB);
+  const __m128i v_rg = _mm_set1_epi32(static_cast<std::int32_t>(
+      (static_cast<std::uint32_t>(kVG) << 16) | (static_cast<std::uint32_t>(kVR) & 0xffffu)));
+  const __m128i v_b =
+      _mm_set1_epi32(static_cast<std::int32_t>(static_cast<std::uint32_t>(kVB) & 0xffffu));
+  const __m128i c_off = _mm_set1_epi32(kCOffset);
+  const __m128i ones = _mm_set1_epi16(1);
+  // 4 pixels (words r, g, b, 4 each in the low half) -> 4 luma values as int32.
+  const auto luma4 = [&](__m128i r16, __m128i g16, __m128i b16, bool high) {
+    const __m128i rg = high ? _mm_unpackhi_epi16(r16, g16) : _mm_unpacklo_epi16(r16, g16);
+    const __m128i b0 = high ? _mm_unpackhi_epi16(b16, zero) : _mm_unpacklo_epi16(b16, zero);
+    return _mm_srai_epi32(
+        _mm_add_epi32(_mm_add_epi32(_mm_madd_epi16(rg, y_rg), _mm_madd_epi16(b0, y_b)), y_off), 15);
+  };
+  // 16 pixels of one row -> 16 luma bytes.
+  const auto luma16 = [&](__m128i r, __m128i g, __m128i b8) {
+    const __m128i rl = _mm_unpacklo_epi8(r, zero), gl = _mm_unpacklo_epi8(g, zero),
+                  bl = _mm_unpacklo_epi8(b8, zero);
+    const __m128i rh = _mm_unpackhi_epi8(r, zero), gh = _mm_unpackhi_epi8(g, zero),
+                  bh = _mm_unpackhi_epi8(b8, zero);
+    const __m128i lo = _mm_packs_epi32(luma4(rl, gl, bl, false), luma4(rl, gl, bl, true));
+    const __m128i hi = _mm_packs_epi32(luma4(rh, gh, bh, false), luma4(rh, gh, bh, true));
+    return _mm_packus_epi16(lo, hi);
+  };
+  // 2 x 2 sums of one channel over 16 columns of both rows -> 8 words.
+  const auto sums = [&](__m128i top, __m128i bottom) {
+    const __m128i lo = _mm_add_epi16(_mm_unpacklo_epi8(top, zero), _mm_unpacklo_epi8(bottom, zero));
+    const __m128i hi = _mm_add_epi16(_mm_unpackhi_epi8(top, zero), _mm_unpackhi_epi8(bottom, zero));
+    return _mm_packs_epi32(_mm_madd_epi16(lo, ones), _mm_madd_epi16(hi, ones));
+  };
+  // 8 chroma samples from their sums (words) -> 8 bytes in the low half.
+  const auto chroma8 = [&](__m128i sr, __m128i sg, __m128i sb, __m128i c_rg, __m128i c_b) {
+    const auto four = [&](bool high) {
+      const __m128i rg = high ? _mm_unpackhi_epi16(sr, sg) : _mm_unpacklo_epi16(sr, sg);
+      const __m128i b0 = high ? _mm_unpackhi_epi16(sb, zero) : _mm_unpacklo_epi16(sb, zero);
+      return _mm_srai_epi32(
+          _mm_add_epi32(_mm_add_epi32(_mm_madd_epi16(rg, c_rg), _mm_madd_epi16(b0, c_b)), c_off),
+          17);
+    };
+    const __m128i words = _mm_packs_epi32(four(false), four(true));
+    return _mm_packus_epi16(words, words);
+  };
+  std::size_t x = 0;
+  for (; x + 16 <= w; x += 16) {
+    __m128i ra, ga, ba, rb, gb, bb;
+    simd::deinterleave16(a + 3 * x, ra, ga, ba);
+    simd::deinterleave16(b + 3 * x, rb, gb, bb);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(ya + x), luma16(ra, ga, ba));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(yb + x), luma16(rb, gb, bb));
+    const __m128i sr = sums(ra, rb), sg = sums(ga, gb), sb = sums(ba, bb);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(u + x / 2), chroma8(sr, sg, sb, u_rg, u_b));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(v + x / 2), chroma8(sr, sg, sb, v_rg, v_b));
+  }
+  return x;
+}
+#endif
+
+}  // namespace
+
+void rgbToYuv420p(const unsigned char* rgb, int width, int height, unsigned char* yuv) {
+  const std::size_t W = static_cast<std::size_t>(width), H = static_cast<std::size_t>(height);
+  unsigned char* y_plane = yuv;
+  unsigned char* u_plane = yuv + W * H;
+  unsigned char* v_plane = u_plane + (W / 2) * (H / 2);
+#ifdef REMEDI_RGB_SIMD
+  const bool ssse3 = simd::hasSsse3();
+#endif
+  for (std::size_t r = 0; r + 1 < H; r += 2) {
+    const unsigned char* a = rgb + r * W * 3;  // rows r and r + 1
+    const unsigned char* b = a + W * 3;
+    unsigned char* ya = y_plane + r * W;
+    unsigned char* yb = ya + W;
+    unsigned char* u = u_plane + (r / 2) * (W / 2);
+    unsigned char* v = v_plane + (r / 2) * (W / 2);
+    std::size_t done = 0;
+#ifdef REMEDI_RGB_SIMD
+    if (ssse3) done = yuvRowsSsse3(a, b, W, ya, yb, u, v);
+#endif
+    yuvRowsScalar(a, b, done, W, ya, yb, u, v);
+  }
+}
+
 std::string findOnPath(const std::string& program) {
   if (program.empty()) return {};
   if (program.find('/') != std::string::npos) return isExecutableFile(program) ? program : "";
@@ -157,8 +289,9 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
     argv_.insert(argv_.end(), args);
   };
   append({exe, "-hide_banner", "-nostats", "-loglevel", "error", "-y"});
-  // Input: raw RGB frames on stdin, at the nominal rate.
-  append({"-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", std::to_string(options_.fps)});
+  // Input: raw frames on stdin (RGB, or the planes write() converted), at the nominal rate.
+  append({"-f", "rawvideo", "-pix_fmt", options_.convert_here ? "yuv420p" : "rgb24", "-s", size,
+          "-r", std::to_string(options_.fps)});
   append({"-i", "pipe:0"});
   // Output: H.264 in 4:2:0, which every player decodes.
   append({"-an", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-preset", options_.preset});
@@ -225,6 +358,10 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
     throw VideoError("video: expected to start " + exe + ", found " + errnoText(err));
   }
   pipe_fd_ = fds[1];
+  if (options_.convert_here) {
+    yuv_.resize(static_cast<std::size_t>(options_.width) *
+                static_cast<std::size_t>(options_.height) * 3 / 2);
+  }
 }
 
 VideoWriter::~VideoWriter() {
@@ -246,6 +383,11 @@ void VideoWriter::write(const unsigned char* rgb, std::size_t size) {
     throw VideoError("video " + path_ + ": expected frames of " + std::to_string(expected) +
                      " bytes (" + std::to_string(options_.width) + "x" +
                      std::to_string(options_.height) + " RGB), got " + std::to_string(size));
+  }
+  if (options_.convert_here) {
+    rgbToYuv420p(rgb, options_.width, options_.height, yuv_.data());
+    rgb = yuv_.data();
+    size = yuv_.size();
   }
   int write_errno = 0;
   {

@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -242,5 +245,167 @@ TEST_CASE("VideoWriter reports ffmpeg's failures with its own words") {
         }(),
         Contains("found the pipe closed by ffmpeg") && Contains("exit status 1") &&
             Contains("no message"));
+  }
+}
+
+namespace {
+
+// A test card of 8 x 8 tiles in colours that tell the channels apart (primaries, secondaries,
+// greys, skin and gown tones), RGB, top row first.
+std::vector<unsigned char> tileCard(int w, int h) {
+  static const unsigned char kColours[][3] = {
+      {255, 0, 0},     {0, 255, 0},     {0, 0, 255},   {255, 255, 0},   {0, 255, 255},
+      {255, 0, 255},   {255, 255, 255}, {0, 0, 0},     {128, 128, 128}, {222, 179, 148},
+      {140, 184, 199}, {64, 115, 128},  {30, 200, 90}, {200, 30, 120},  {16, 16, 16},
+      {240, 240, 235}, {90, 60, 200},   {180, 150, 20}};
+  constexpr int kColourCount = sizeof kColours / sizeof kColours[0];
+  std::vector<unsigned char> rgb(static_cast<size_t>(w) * h * 3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int tile = (y / 8) * (w / 8) + x / 8;
+      const unsigned char* c = kColours[(tile * 7) % kColourCount];
+      for (int k = 0; k < 3; ++k) rgb[(static_cast<size_t>(y) * w + x) * 3 + k] = c[k];
+    }
+  }
+  return rgb;
+}
+
+// Inside a tile: at least `margin` pixels from its border (where 4:2:0 chroma mixes tiles).
+bool insideTile(int x, int y, int margin) {
+  return x % 8 >= margin && x % 8 < 8 - margin && y % 8 >= margin && y % 8 < 8 - margin;
+}
+
+void writeBytes(const fs::path& p, const std::vector<unsigned char>& bytes) {
+  std::ofstream out(p, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+}  // namespace
+
+TEST_CASE("rgbToYuv420p converts as ffmpeg's swscale converts rgb24 to yuv420p") {
+  // The oracle: ffmpeg's swscale converting the same RGB (what the video was before the
+  // conversion moved into the writer), with its box filter for the chroma ("area": the mean
+  // of 2 x 2 pixels; its default bicubic rings by up to 3 levels next to a colour edge).
+  // 64 columns are 16-pixel blocks only; 70 leave 6 for the one-pixel loop.
+  const int w = GENERATE(64, 70), h = 46;
+  INFO(w << "x" << h);
+  TempDir dir("remedi_yuv_swscale");
+  const auto rgb = tileCard(w, h);
+  writeBytes(dir.path / "card.rgb", rgb);
+  capture("ffmpeg -v error -y -f rawvideo -pix_fmt rgb24 -s " + std::to_string(w) + "x" +
+          std::to_string(h) + " -i '" + (dir.path / "card.rgb").string() +
+          "' -sws_flags area -pix_fmt yuv420p -f rawvideo '" + (dir.path / "card.yuv").string() +
+          "'");
+  const auto theirs = readBytes(dir.path / "card.yuv");
+  std::vector<unsigned char> ours(w * h * 3 / 2);
+  REQUIRE(theirs.size() == ours.size());
+  sim::rgbToYuv420p(rgb.data(), w, h, ours.data());
+  int worst_y = 0, worst_c = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      worst_y = std::max(worst_y, std::abs(int(ours[y * w + x]) - int(theirs[y * w + x])));
+    }
+  }
+  for (int plane = 0; plane < 2; ++plane) {
+    const size_t base = size_t(w) * h + size_t(plane) * (w / 2) * (h / 2);
+    for (int y = 0; y < h / 2; ++y) {
+      for (int x = 0; x < w / 2; ++x) {
+        if (!insideTile(2 * x, 2 * y, 2)) continue;  // a chroma sample of one tile only
+        const size_t i = base + size_t(y) * (w / 2) + size_t(x);
+        worst_c = std::max(worst_c, std::abs(int(ours[i]) - int(theirs[i])));
+      }
+    }
+  }
+  CHECK(worst_y <= 1);
+  CHECK(worst_c <= 1);
+}
+
+TEST_CASE("rgbToYuv420p is BT.601 in limited range, pixel by pixel") {
+  // The oracle: the standard's formulas in double precision on pseudo-random pixels (every
+  // value, no smooth areas), each chroma sample from the mean of its 2 x 2 pixels.
+  const int w = GENERATE(64, 70), h = 46;
+  INFO(w << "x" << h);
+  std::vector<unsigned char> rgb(size_t(w) * h * 3);
+  std::uint32_t state = 12345;
+  for (auto& c : rgb) {
+    state = state * 1664525u + 1013904223u;
+    c = static_cast<unsigned char>(state >> 24);
+  }
+  std::vector<unsigned char> yuv(size_t(w) * h * 3 / 2);
+  sim::rgbToYuv420p(rgb.data(), w, h, yuv.data());
+  const auto px = [&](int x, int y, int k) { return double(rgb[(size_t(y) * w + x) * 3 + k]); };
+  double worst_y = 0.0, worst_u = 0.0, worst_v = 0.0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const double expected =
+          16.0 + (65.481 * px(x, y, 0) + 128.553 * px(x, y, 1) + 24.966 * px(x, y, 2)) / 255.0;
+      worst_y = std::max(worst_y, std::abs(yuv[size_t(y) * w + x] - expected));
+    }
+  }
+  const size_t u0 = size_t(w) * h, v0 = u0 + size_t(w / 2) * (h / 2);
+  for (int y = 0; y < h / 2; ++y) {
+    for (int x = 0; x < w / 2; ++x) {
+      double m[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k) {
+        m[k] = 0.25 * (px(2 * x, 2 * y, k) + px(2 * x + 1, 2 * y, k) + px(2 * x, 2 * y + 1, k) +
+                       px(2 * x + 1, 2 * y + 1, k));
+      }
+      const double cb = 128.0 + (-37.797 * m[0] - 74.203 * m[1] + 112.0 * m[2]) / 255.0;
+      const double cr = 128.0 + (112.0 * m[0] - 93.786 * m[1] - 18.214 * m[2]) / 255.0;
+      const size_t i = size_t(y) * (w / 2) + size_t(x);
+      worst_u = std::max(worst_u, std::abs(yuv[u0 + i] - cb));
+      worst_v = std::max(worst_v, std::abs(yuv[v0 + i] - cr));
+    }
+  }
+  // Rounded to the nearest level: 0.5 and the fixed point's own few thousandths.
+  CHECK(worst_y < 0.51);
+  CHECK(worst_u < 0.51);
+  CHECK(worst_v < 0.51);
+  // Limited range: black and white are 16 and 235 in Y, grey has neutral chroma.
+  std::vector<unsigned char> flat(2 * 2 * 3, 0), out(6);
+  sim::rgbToYuv420p(flat.data(), 2, 2, out.data());
+  CHECK(int(out[0]) == 16);
+  CHECK(int(out[4]) == 128);
+  CHECK(int(out[5]) == 128);
+  std::fill(flat.begin(), flat.end(), 255);
+  sim::rgbToYuv420p(flat.data(), 2, 2, out.data());
+  CHECK(int(out[0]) == 235);
+  CHECK(int(out[4]) == 128);
+  CHECK(int(out[5]) == 128);
+}
+
+TEST_CASE("Frames converted by the writer come back from the MP4 in their own colours") {
+  // ffmpeg decodes the (lossless, crf 0) video back to RGB: every tile's inside must be its
+  // RGB colour up to 8-bit limited-range rounding, whichever side converted.
+  TempDir dir("remedi_yuv_roundtrip");
+  constexpr int w = 64, h = 48;
+  const auto rgb = tileCard(w, h);
+  for (const bool here : {true, false}) {
+    const fs::path video = dir.path / (here ? "here.mp4" : "ffmpeg.mp4");
+    {
+      sim::VideoWriter writer(video.string(),
+                              {.width = w, .height = h, .crf = 0, .convert_here = here});
+      CHECK_THAT(writer.commandLine(),
+                 Contains(here ? "-pix_fmt yuv420p -s 64x48" : "-pix_fmt rgb24 -s 64x48"));
+      for (int i = 0; i < 3; ++i) writer.write(rgb);
+      writer.close();
+    }
+    const fs::path raw = dir.path / "decoded.rgb";
+    capture("ffmpeg -v error -y -i '" + video.string() +
+            "' -frames:v 1 -f rawvideo -pix_fmt rgb24 '" + raw.string() + "'");
+    const auto decoded = readBytes(raw);
+    REQUIRE(decoded.size() == rgb.size());
+    int worst = 0;
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        if (!insideTile(x, y, 2)) continue;
+        for (int k = 0; k < 3; ++k) {
+          const size_t i = (size_t(y) * w + x) * 3 + k;
+          worst = std::max(worst, std::abs(int(decoded[i]) - int(rgb[i])));
+        }
+      }
+    }
+    INFO((here ? "converted by the writer" : "converted by ffmpeg"));
+    CHECK(worst <= 4);
   }
 }

@@ -28,7 +28,12 @@ struct VideoOptions {
   int crf = 23;                     ///< x264 constant rate factor [-], 0 (lossless) .. 51
   std::string preset = "veryfast";  ///< x264 speed/size trade-off
   int threads = 0;                  ///< x264 threads [-]; 0 lets ffmpeg choose
-  std::string program = "ffmpeg";   ///< looked up on PATH unless it contains a '/'
+  /// Where RGB becomes yuv420p: true converts in write() (rgbToYuv420p) and pipes the planes,
+  /// half the bytes of RGB, and ffmpeg runs no swscale (about 2 ms of its CPU a 720p frame);
+  /// false pipes rgb24 and lets ffmpeg convert. The same colours either way (BT.601, limited
+  /// range, as swscale converts RGB to yuv420p).
+  bool convert_here = true;
+  std::string program = "ffmpeg";  ///< looked up on PATH unless it contains a '/'
 };
 
 class VideoWriter {
@@ -69,7 +74,15 @@ class VideoWriter {
   int pipe_fd_ = -1;    // our end of ffmpeg's stdin
   int stderr_fd_ = -1;  // ffmpeg's stderr, an unlinked temporary file
   int frames_ = 0;
+  std::vector<unsigned char> yuv_;  // the converted frame (convert_here)
 };
+
+/// RGB (width * height * 3 bytes, top row first; width and height even) to planar YUV 4:2:0
+/// in `yuv` (width * height * 3 / 2 bytes: the Y plane, then U (Cb), then V (Cr), each top row
+/// first): BT.601 in limited range (Y 16..235, chroma 16..240), what ffmpeg's swscale makes of
+/// rgb24 for yuv420p and what H.264 players assume for an untagged stream; each chroma sample
+/// the mean of its 2 x 2 pixels.
+void rgbToYuv420p(const unsigned char* rgb, int width, int height, unsigned char* yuv);
 
 /// The path of `program` as execvp would find it on PATH (or `program` itself when it
 /// contains a '/' and is executable); empty when there is none.
