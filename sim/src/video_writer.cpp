@@ -296,6 +296,7 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   // Output: H.264 in 4:2:0, which every player decodes.
   append({"-an", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-preset", options_.preset});
   append({"-crf", std::to_string(options_.crf)});
+  if (!options_.x264_params.empty()) append({"-x264-params", options_.x264_params});
   if (options_.threads > 0) append({"-threads", std::to_string(options_.threads)});
   // "file:" keeps ffmpeg from reading a path with ':' as a protocol or one starting with '-'
   // as an option; -f mp4 keeps the container independent of the extension.

@@ -237,7 +237,8 @@ TEST_CASE("VideoWriter reports ffmpeg's failures with its own words") {
   }
   SECTION("a program that exits at once without a word") {
     sim::VideoWriter writer(path, {.width = 64, .height = 48, .program = "false"});
-    CHECK_THAT(writer.commandLine(), Contains("-c:v libx264 -pix_fmt yuv420p -preset veryfast"));
+    CHECK_THAT(writer.commandLine(), Contains("-c:v libx264 -pix_fmt yuv420p -preset veryfast") &&
+                                         Contains("-crf 22 -x264-params subme=1"));
     CHECK_THROWS_WITH(
         [&] {
           for (int i = 0; i < 2000; ++i) writer.write(frame);

@@ -25,9 +25,14 @@ struct VideoOptions {
   int width = 1280;                 ///< [px], even (yuv420p halves the chroma planes)
   int height = 720;                 ///< [px], even
   int fps = 30;                     ///< frame rate [1/s]
-  int crf = 23;                     ///< x264 constant rate factor [-], 0 (lossless) .. 51
+  int crf = 22;                     ///< x264 constant rate factor [-], 0 (lossless) .. 51
   std::string preset = "veryfast";  ///< x264 speed/size trade-off
-  int threads = 0;                  ///< x264 threads [-]; 0 lets ffmpeg choose
+  /// More x264 settings (key=value:...; empty: the preset's). Sub-pixel motion refinement 1
+  /// instead of veryfast's 2 costs x264 about a quarter of its CPU less (5.6 -> 4.3 ms a 720p
+  /// frame on one core), and crf 22 instead of 23 buys back the quality (SSIM 0.9952 against
+  /// 0.9951, PSNR 47.2 against 46.5 dB to the frames) for 11 % more bytes.
+  std::string x264_params = "subme=1";
+  int threads = 0;  ///< x264 threads [-]; 0 lets ffmpeg choose
   /// Where RGB becomes yuv420p: true converts in write() (rgbToYuv420p) and pipes the planes,
   /// half the bytes of RGB, and ffmpeg runs no swscale (about 2 ms of its CPU a 720p frame);
   /// false pipes rgb24 and lets ffmpeg convert. The same colours either way (BT.601, limited
