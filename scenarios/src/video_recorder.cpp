@@ -39,7 +39,8 @@ VideoRecorder::VideoRecorder(sim::Plant& plant, const VideoRecordOptions& option
   writer_ = std::make_unique<sim::VideoWriter>(options.path, video);
   overlay_.orientation_method = orientation_method;
   for (auto& raw : raw_) raw.resize(renderer_->rawFrameBytes());
-  rgb_.resize(renderer_->rawFrameBytes());
+  rgb_.resize(static_cast<std::size_t>(options.width) * static_cast<std::size_t>(options.height) *
+              3);
   encoder_ = std::thread([this] { encodeLoop(); });
 }
 

@@ -17,11 +17,27 @@ constexpr float kSubpixel = 0.75f;
 // by, longer ones further out, as the preset's 1, 1.5, 2, 2, 2, 2, 4, 8.
 constexpr int kSearch[] = {1, 2, 3, 4, 6, 8, 10, 12, 16, 24};
 
-// Luma of n pixels, Rec. 601 weights in 8 bits: (77 R + 150 G + 29 B) >> 8.
-void lumaScalar(const unsigned char* in, std::uint8_t* luma, std::size_t n) {
+// Luma of n pixels of `channels` bytes (RGB or RGBA), Rec. 601 weights in 8 bits:
+// (77 R + 150 G + 29 B) >> 8.
+void lumaScalar(const unsigned char* in, std::uint8_t* luma, std::size_t n, int channels) {
+  const std::size_t c = static_cast<std::size_t>(channels);
   for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char* p = in + 3 * i;
+    const unsigned char* p = in + c * i;
     luma[i] = static_cast<std::uint8_t>((77u * p[0] + 150u * p[1] + 29u * p[2]) >> 8);
+  }
+}
+
+// One row of `w` pixels into RGB: a copy, or RGBA with the alpha bytes dropped.
+void rgbRowScalar(const unsigned char* in, unsigned char* out, std::size_t begin, std::size_t w,
+                  int channels) {
+  if (channels == 3) {
+    std::memcpy(out + 3 * begin, in + 3 * begin, 3 * (w - begin));
+    return;
+  }
+  for (std::size_t x = begin; x < w; ++x) {
+    out[3 * x] = in[4 * x];
+    out[3 * x + 1] = in[4 * x + 1];
+    out[3 * x + 2] = in[4 * x + 2];
   }
 }
 
@@ -47,35 +63,95 @@ __attribute__((target("ssse3"))) void lumaSsse3(const unsigned char* in, std::ui
         half(_mm_unpackhi_epi8(r, zero), _mm_unpackhi_epi8(g, zero), _mm_unpackhi_epi8(b, zero));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(luma + i), _mm_packus_epi16(lo, hi));
   }
-  lumaScalar(in + 3 * i, luma + i, n - i);
+  lumaScalar(in + 3 * i, luma + i, n - i, 3);
+}
+
+// RGBA: the same sums in 32-bit lanes, 4 pixels a load, 16 a store, bit for bit.
+__attribute__((target("ssse3"))) void lumaRgbaSsse3(const unsigned char* in, std::uint8_t* luma,
+                                                    std::size_t n) {
+  const __m128i byte = _mm_set1_epi32(0xff);
+  const __m128i wr = _mm_set1_epi32(77), wg = _mm_set1_epi32(150), wb = _mm_set1_epi32(29);
+  const auto four = [&](const unsigned char* p) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    const __m128i r = _mm_and_si128(v, byte);
+    const __m128i g = _mm_and_si128(_mm_srli_epi32(v, 8), byte);
+    const __m128i b = _mm_and_si128(_mm_srli_epi32(v, 16), byte);
+    // The lanes' upper halves are 0, so 16-bit products are the 32-bit ones.
+    const __m128i sum = _mm_add_epi32(_mm_add_epi32(_mm_mullo_epi16(r, wr), _mm_mullo_epi16(g, wg)),
+                                      _mm_mullo_epi16(b, wb));
+    return _mm_srli_epi32(sum, 8);
+  };
+  std::size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const unsigned char* p = in + 4 * i;
+    const __m128i lo = _mm_packs_epi32(four(p), four(p + 16));
+    const __m128i hi = _mm_packs_epi32(four(p + 32), four(p + 48));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(luma + i), _mm_packus_epi16(lo, hi));
+  }
+  lumaScalar(in + 4 * i, luma + i, n - i, 4);
+}
+
+// RGBA to RGB, 4 pixels a shuffle; each 16-byte store's last 4 bytes are overwritten by the
+// next, so the loop stops where they would pass the row's end.
+__attribute__((target("ssse3"))) void rgbRowFromRgbaSsse3(const unsigned char* in,
+                                                          unsigned char* out, std::size_t w) {
+  const __m128i drop_alpha = _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  std::size_t x = 0;
+  for (; x + 6 <= w; x += 4) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + 4 * x));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 3 * x), _mm_shuffle_epi8(v, drop_alpha));
+  }
+  rgbRowScalar(in, out, x, w, 4);
 }
 #endif
+
+void computeLuma(const unsigned char* in, std::uint8_t* out, std::size_t n, int channels) {
+#ifdef REMEDI_RGB_SIMD
+  if (simd::hasSsse3()) {
+    if (channels == 3) {
+      lumaSsse3(in, out, n);
+    } else {
+      lumaRgbaSsse3(in, out, n);
+    }
+    return;
+  }
+#endif
+  lumaScalar(in, out, n, channels);
+}
+
+void rgbRow(const unsigned char* in, unsigned char* out, std::size_t w, int channels) {
+#ifdef REMEDI_RGB_SIMD
+  if (channels == 4 && simd::hasSsse3()) {
+    rgbRowFromRgbaSsse3(in, out, w);
+    return;
+  }
+#endif
+  rgbRowScalar(in, out, 0, w, channels);
+}
 
 }  // namespace
 
 void fxaaFlip(const unsigned char* in, unsigned char* out, int width, int height,
-              std::vector<std::uint8_t>& luma) {
-  const int W = width, H = height;
+              std::vector<std::uint8_t>& luma, int channels) {
+  const int W = width, H = height, C = channels == 4 ? 4 : 3;
   const std::size_t row_bytes = static_cast<std::size_t>(W) * 3;
+  const std::size_t in_row_bytes = static_cast<std::size_t>(W) * static_cast<std::size_t>(C);
   luma.resize(static_cast<std::size_t>(W) * static_cast<std::size_t>(H));
-#ifdef REMEDI_RGB_SIMD
-  if (simd::hasSsse3()) {
-    lumaSsse3(in, luma.data(), luma.size());
-  } else {
-    lumaScalar(in, luma.data(), luma.size());
-  }
-#else
-  lumaScalar(in, luma.data(), luma.size());
-#endif
+  computeLuma(in, luma.data(), luma.size(), C);
   auto L = [&](int x, int r) -> int {
     return luma[static_cast<std::size_t>(r) * static_cast<std::size_t>(W) +
                 static_cast<std::size_t>(x)];
   };
-  auto src = [&](int x, int r) { return in + (static_cast<std::size_t>(r) * W + x) * 3; };
+  auto src = [&](int x, int r) {
+    return in + (static_cast<std::size_t>(r) * static_cast<std::size_t>(W) +
+                 static_cast<std::size_t>(x)) *
+                    static_cast<std::size_t>(C);
+  };
   std::vector<std::uint8_t> edge(static_cast<std::size_t>(W), 0);
   for (int r = 0; r < H; ++r) {
     unsigned char* dst_row = out + static_cast<std::size_t>(H - 1 - r) * row_bytes;
-    std::memcpy(dst_row, in + static_cast<std::size_t>(r) * row_bytes, row_bytes);
+    rgbRow(in + static_cast<std::size_t>(r) * in_row_bytes, dst_row, static_cast<std::size_t>(W),
+           C);
     if (r == 0 || r == H - 1) continue;
     // Which pixels of the row lie on an edge: a branch-free pass the compiler vectorises.
     const std::uint8_t* lr = luma.data() + static_cast<std::size_t>(r) * W;

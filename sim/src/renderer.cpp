@@ -38,6 +38,7 @@ struct OsMesa {
   decltype(&glBindTexture) bindTexture = nullptr;
   decltype(&glTexParameteri) texParameteri = nullptr;
   decltype(&glTexParameterf) texParameterf = nullptr;
+  decltype(&glReadPixels) readPixels = nullptr;
   std::string error;  // why it could not be loaded; empty when loaded
 };
 
@@ -81,6 +82,7 @@ const OsMesa& osmesa() {
     get(a.bindTexture, "glBindTexture");
     get(a.texParameteri, "glTexParameteri");
     get(a.texParameterf, "glTexParameterf");
+    get(a.readPixels, "glReadPixels");
     return a;
   }();
   if (!api.error.empty()) throw RenderError("OSMesa: " + api.error);
@@ -160,7 +162,8 @@ Renderer::Renderer(const mjModel* model, int width, int height, const RenderOpti
   camera_.type = mjCAMERA_FREE;
   tip_site_ = mj_name2id(model, mjOBJ_SITE, "tip");
   rgb_.resize(static_cast<size_t>(width) * height * 3);
-  flipped_.resize(rgb_.size());
+  flipped_.resize(rawFrameBytes());
+  if (context_.offSamples > 0) msaa_rgb_.resize(rgb_.size());
 }
 
 Renderer::~Renderer() {
@@ -274,18 +277,33 @@ void Renderer::drawFrame(const mjModel* model, mjData* data, const OverlayInfo* 
     osmesa().finish();
     clock.mark(&RenderTimings::raster);
   }
-  mjr_readPixels(gl_rows, nullptr, rect, &context_);
+  if (context_.offSamples == 0) {
+    // RGBA as the framebuffer holds it: llvmpipe copies rows where mjr_readPixels' RGB has it
+    // convert every pixel (BM_VideoFrame readback 1.4 -> 0.7 ms at 720p). The offscreen
+    // framebuffer is the one bound for reading (mjr_setBuffer).
+    osmesa().readPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, gl_rows);
+  } else {
+    // Multisampled: mjr_readPixels resolves the samples first; its RGB is spread to RGBA.
+    mjr_readPixels(msaa_rgb_.data(), nullptr, rect, &context_);
+    const std::size_t n = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::memcpy(gl_rows + 4 * i, msaa_rgb_.data() + 3 * i, 3);
+      gl_rows[4 * i + 3] = 255;
+    }
+  }
   clock.mark(&RenderTimings::readback);
 }
 
 void Renderer::finishFrame(const unsigned char* gl_rows, unsigned char* rgb,
                            std::vector<std::uint8_t>& luma) const {
   if (fxaa_) {
-    fxaaFlip(gl_rows, rgb, width_, height_, luma);
+    fxaaFlip(gl_rows, rgb, width_, height_, luma, 4);
   } else {
-    const size_t row = static_cast<size_t>(width_) * 3;
+    const size_t w = static_cast<size_t>(width_);
     for (int y = 0; y < height_; ++y) {  // OpenGL rows are bottom-up
-      std::memcpy(rgb + y * row, gl_rows + (height_ - 1 - y) * row, row);
+      const unsigned char* in = gl_rows + static_cast<size_t>(height_ - 1 - y) * w * 4;
+      unsigned char* out = rgb + static_cast<size_t>(y) * w * 3;
+      for (size_t x = 0; x < w; ++x) std::memcpy(out + 3 * x, in + 4 * x, 3);
     }
   }
 }

@@ -89,3 +89,33 @@ TEST_CASE("FXAA brings an aliased edge closer to its exact coverage, and only th
   CHECK(softened > crossed / 3);
   CHECK(error_after < 0.6 * error_before);
 }
+
+TEST_CASE("FXAA on RGBA rows gives the pixels it gives for the same RGB rows") {
+  // The renderer reads RGBA (what the framebuffer holds); the RGB path above is the oracle.
+  // 90 columns: not a multiple of the 16- and 4-pixel blocks, so the one-pixel loops run too.
+  constexpr int w = 90, h = 40;
+  std::vector<unsigned char> rgb(w * h * 3), rgba(w * h * 4);
+  for (int r = 0; r < h; ++r) {
+    for (int x = 0; x < w; ++x) {
+      const int i = r * w + x;
+      const unsigned char c[3] = {static_cast<unsigned char>(r > 0.37 * x + 5.0 ? 230 : 20),
+                                  static_cast<unsigned char>(r > 0.8 * x - 10.0 ? 200 : 60),
+                                  static_cast<unsigned char>(40 + (x * 7 + r * 3) % 50)};
+      for (int k = 0; k < 3; ++k) rgb[3 * i + k] = rgba[4 * i + k] = c[k];
+      rgba[4 * i + 3] = static_cast<unsigned char>(i * 37);  // alpha: ignored
+    }
+  }
+  std::vector<unsigned char> from_rgb(rgb.size()), from_rgba(rgb.size(), 1);
+  std::vector<std::uint8_t> luma;
+  fxaaFlip(rgb.data(), from_rgb.data(), w, h, luma);
+  fxaaFlip(rgba.data(), from_rgba.data(), w, h, luma, 4);
+  int changed = 0;
+  for (int r = 0; r < h; ++r) {
+    for (int x = 0; x < w; ++x) {
+      const int i = ((h - 1 - r) * w + x) * 3, j = (r * w + x) * 3;
+      changed += from_rgb[i] != rgb[j] ? 1 : 0;
+    }
+  }
+  CHECK(changed > 20);  // FXAA did work on the edges
+  CHECK(from_rgba == from_rgb);
+}

@@ -14,8 +14,9 @@ namespace remedi::sim {
 
 /// Anti-aliases the RGB image `in` (width * height * 3 bytes, rows bottom-up as OpenGL reads
 /// them) into `out` (same size, rows top-down: flipped). Border pixels are copied. `luma` is
-/// scratch (resized to width * height).
+/// scratch (resized to width * height). With `channels` 4, `in` is RGBA (width * height * 4
+/// bytes, the alpha ignored) and `out` still RGB: the same pixels as from the RGB image.
 void fxaaFlip(const unsigned char* in, unsigned char* out, int width, int height,
-              std::vector<std::uint8_t>& luma);
+              std::vector<std::uint8_t>& luma, int channels = 3);
 
 }  // namespace remedi::sim

@@ -89,7 +89,7 @@ class Renderer {
   const std::vector<unsigned char>& rgb() const { return rgb_; }
   /// render() in two halves, so that a recorder can finish one frame on another thread
   /// while the next is drawn: drawFrame() does everything that needs the GL context and
-  /// `data` (scene, draw calls, overlay, the readback into `gl_rows`: rawFrameBytes(), RGB,
+  /// `data` (scene, draw calls, overlay, the readback into `gl_rows`: rawFrameBytes(), RGBA,
   /// bottom row first, as OpenGL has it); finishFrame() only reads `gl_rows` and writes
   /// `rgb` (top row first; FXAA when enabled; `luma` its scratch), so it may run on any
   /// thread, one call at a time per `luma`. render() is the two in turn.
@@ -97,7 +97,9 @@ class Renderer {
                  unsigned char* gl_rows);
   void finishFrame(const unsigned char* gl_rows, unsigned char* rgb,
                    std::vector<std::uint8_t>& luma) const;
-  std::size_t rawFrameBytes() const { return rgb_.size(); }
+  std::size_t rawFrameBytes() const {
+    return static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) * 4;
+  }
   /// Accumulates the stages of every following render() into `timings` (null: stop).
   void setTimings(RenderTimings* timings) { timings_ = timings; }
   int width() const { return width_; }
@@ -120,10 +122,11 @@ class Renderer {
   mjvOption option_;
   mjrContext context_;
   std::string camera_name_;
-  int tip_site_ = -1;      // the probe tip, -1 when the model has none
-  bool tracking_ = false;  // probe_track selected: lookat follows the tip
-  std::vector<unsigned char> rgb_, flipped_;
-  std::vector<std::uint8_t> luma_;  // FXAA's scratch
+  int tip_site_ = -1;                         // the probe tip, -1 when the model has none
+  bool tracking_ = false;                     // probe_track selected: lookat follows the tip
+  std::vector<unsigned char> rgb_, flipped_;  // flipped_: the readback, RGBA bottom-up
+  std::vector<unsigned char> msaa_rgb_;       // mjr_readPixels' RGB when multisampled
+  std::vector<std::uint8_t> luma_;            // FXAA's scratch
   bool fxaa_ = false;
   double plane_grid_ = 0.0;
   RenderTimings* timings_ = nullptr;
