@@ -7,7 +7,8 @@
 // the overlay and the readback (sim::Renderer::drawFrame, the GL context and mjData are
 // there). On the recorder's encoder thread: FXAA and the flip (Renderer::finishFrame), the
 // compositor (setCompositor: an extra image drawn into the finished frame), and the write
-// to ffmpeg, which blocks while ffmpeg encodes. Two readback buffers: frame n is finished
+// to ffmpeg (sim::VideoWriter converts the frame to yuv420p first), which blocks while
+// ffmpeg encodes. Two readback buffers: frame n is finished
 // and written while the run ticks on and draws frame n + 1; onTick waits only when frame
 // n - 1 is still being written when frame n + 1 is due.
 #pragma once
