@@ -25,10 +25,20 @@ struct VideoOptions {
   int width = 1280;                 ///< [px], even (yuv420p halves the chroma planes)
   int height = 720;                 ///< [px], even
   int fps = 30;                     ///< frame rate [1/s]
-  int crf = 23;                     ///< x264 constant rate factor [-], 0 (lossless) .. 51
+  int crf = 22;                     ///< x264 constant rate factor [-], 0 (lossless) .. 51
   std::string preset = "veryfast";  ///< x264 speed/size trade-off
-  int threads = 0;                  ///< x264 threads [-]; 0 lets ffmpeg choose
-  std::string program = "ffmpeg";   ///< looked up on PATH unless it contains a '/'
+  /// More x264 settings (key=value:...; empty: the preset's). Sub-pixel motion refinement 1
+  /// instead of veryfast's 2 costs x264 about a quarter of its CPU less (5.6 -> 4.3 ms a 720p
+  /// frame on one core), and crf 22 instead of 23 buys back the quality (SSIM 0.9952 against
+  /// 0.9951, PSNR 47.2 against 46.5 dB to the frames) for 11 % more bytes.
+  std::string x264_params = "subme=1";
+  int threads = 0;  ///< x264 threads [-]; 0 lets ffmpeg choose
+  /// Where RGB becomes yuv420p: true converts in write() (rgbToYuv420p) and pipes the planes,
+  /// half the bytes of RGB, and ffmpeg runs no swscale (about 2 ms of its CPU a 720p frame);
+  /// false pipes rgb24 and lets ffmpeg convert. The same colours either way (BT.601, limited
+  /// range, as swscale converts RGB to yuv420p).
+  bool convert_here = true;
+  std::string program = "ffmpeg";  ///< looked up on PATH unless it contains a '/'
 };
 
 class VideoWriter {
@@ -69,7 +79,15 @@ class VideoWriter {
   int pipe_fd_ = -1;    // our end of ffmpeg's stdin
   int stderr_fd_ = -1;  // ffmpeg's stderr, an unlinked temporary file
   int frames_ = 0;
+  std::vector<unsigned char> yuv_;  // the converted frame (convert_here)
 };
+
+/// RGB (width * height * 3 bytes, top row first; width and height even) to planar YUV 4:2:0
+/// in `yuv` (width * height * 3 / 2 bytes: the Y plane, then U (Cb), then V (Cr), each top row
+/// first): BT.601 in limited range (Y 16..235, chroma 16..240), what ffmpeg's swscale makes of
+/// rgb24 for yuv420p and what H.264 players assume for an untagged stream; each chroma sample
+/// the mean of its 2 x 2 pixels.
+void rgbToYuv420p(const unsigned char* rgb, int width, int height, unsigned char* yuv);
 
 /// The path of `program` as execvp would find it on PATH (or `program` itself when it
 /// contains a '/' and is executable); empty when there is none.
