@@ -1,5 +1,7 @@
 #include "remedi/sim/plant.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -53,11 +55,81 @@ const char* kWarningNames[mjNWARNING] = {"inertia",    "contact-full", "constrai
                                          "vgeom-full", "bad-qpos",     "bad-qvel",
                                          "bad-qacc",   "bad-ctrl"};
 
+// MuJoCo's memory, as its own allocator gives it (64-byte aligned, padded to 64 bytes), with
+// the large blocks (mjData's buffer and stack, mjModel's buffer) kept for reuse when freed.
+// mj_loadXML's compiler makes and frees an mjData of its own: the Plant's mjData then gets
+// the same blocks, whose pages are already mapped, instead of faulting in 4.6 MB of buffer
+// again (mj_makeData clears it all) and the pages of the stack that the compile touched.
+// Pointers this allocator did not give (MuJoCo's default one, before the hooks were set)
+// are freed by free(), as MuJoCo's default would.
+constexpr std::size_t kBigBlockBytes = std::size_t{1} << 20;
+constexpr int kMaxBigBlocks = 64;    // tracked while in use; more are not cached
+constexpr int kMaxCachedBlocks = 4;  // kept when freed
+struct BigBlock {
+  void* p = nullptr;
+  std::size_t size = 0;
+};
+std::mutex g_blocks_mutex;
+BigBlock g_live[kMaxBigBlocks];
+BigBlock g_cached[kMaxCachedBlocks];
+
+void* mujocoMalloc(std::size_t size) {
+  if (size % 64) size += 64 - size % 64;
+  if (size == 0) size = 64;
+  if (size < kBigBlockBytes) return std::aligned_alloc(64, size);
+  std::lock_guard<std::mutex> lock(g_blocks_mutex);
+  BigBlock* slot = nullptr;
+  for (BigBlock& b : g_live) {
+    if (!b.p) {
+      slot = &b;
+      break;
+    }
+  }
+  if (!slot) return std::aligned_alloc(64, size);  // untracked: freed by free()
+  // The smallest cached block that holds it, if it is no more than twice the size.
+  BigBlock* best = nullptr;
+  for (BigBlock& c : g_cached) {
+    if (c.p && c.size >= size && c.size / 2 <= size && (!best || c.size < best->size)) best = &c;
+  }
+  if (best) {
+    *slot = *best;
+    *best = BigBlock{};
+    return slot->p;
+  }
+  void* p = std::aligned_alloc(64, size);
+  if (p) *slot = BigBlock{p, size};
+  return p;
+}
+
+void mujocoFree(void* p) {
+  if (!p) return;
+  if (malloc_usable_size(p) >= kBigBlockBytes) {
+    std::lock_guard<std::mutex> lock(g_blocks_mutex);
+    for (BigBlock& b : g_live) {
+      if (b.p != p) continue;
+      for (BigBlock& c : g_cached) {
+        if (!c.p) {
+          c = b;
+          b = BigBlock{};
+          return;
+        }
+      }
+      b = BigBlock{};
+      break;
+    }
+  }
+  std::free(p);
+}
+
 }  // namespace
 
 void installMujocoWarningHandler() {
   static std::once_flag once;
-  std::call_once(once, [] { mju_user_warning = warningHandler; });
+  std::call_once(once, [] {
+    mju_user_warning = warningHandler;
+    mju_user_malloc = mujocoMalloc;
+    mju_user_free = mujocoFree;
+  });
 }
 
 int mujocoWarningsSeen() {
@@ -116,8 +188,9 @@ Plant Plant::fromXmlString(const std::string& mjcf, const std::string& source) {
 
 Plant::Plant(mjModel* model, const std::string& source)
     : model_(model), gate_(std::make_unique<ContactGate>(model)), source_(source) {
+  // One mjData: gravityTorque()'s scratch is made by its first call (a run never calls it;
+  // each mjData is 4.6 MB that mj_makeData clears, a page fault per 4 kB).
   data_ = mj_makeData(model_);
-  scratch_ = mj_makeData(model_);
   try {
     for (int i = 0; i < kNumJoints; ++i) {
       const std::string n = std::to_string(i + 1);
@@ -151,7 +224,6 @@ Plant::Plant(mjModel* model, const std::string& source)
                        expected + " s (one MuJoCo step per 1 kHz tick), got " + got);
     }
   } catch (...) {
-    mj_deleteData(scratch_);
     mj_deleteData(data_);
     mj_deleteModel(model_);
     throw;
@@ -375,6 +447,7 @@ Matrix67d Plant::tipJacobian() const {
 }
 
 Vector7d Plant::gravityTorque(const Vector7d& q) const {
+  if (!scratch_) scratch_ = mj_makeData(model_);
   mj_resetData(model_, scratch_);
   for (int i = 0; i < kNumJoints; ++i) scratch_->qpos[qpos_adr_[i]] = q[i];
   mj_forward(model_, scratch_);

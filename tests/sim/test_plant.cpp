@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <urdf_parser/urdf_parser.h>
 
 #include "remedi/controller/kinematics.hpp"
@@ -271,4 +274,29 @@ TEST_CASE_METHOD(MujocoTest,
     CHECK_THROWS_WITH(sim::Plant::fromXmlString(mjcf, "geared.xml"),
                       Contains("geared.xml") && Contains("'motor3'") && Contains("gear 1"));
   }
+}
+
+// Start-up (issue 16): mj_makeData clears its whole buffer (4.6 MB for the scene), so each
+// mjData whose memory is new costs a page fault per page. A plant makes one mjData (the
+// scratch of gravityTorque() waits for its first call), on the blocks that the XML compile's
+// own mjData has just freed: building a plant maps fewer new pages than one mjData buffer.
+// The kernel's fault counter is the witness (before: the compile's, the plant's and the
+// scratch's buffers, three times that).
+TEST_CASE_METHOD(MujocoTest, "Building a plant faults in fewer new pages than one mjData buffer") {
+  const std::string scene = test::projectPath("models/remedi_scene.xml");
+  { const sim::Plant warm(scene); }  // the process's first plant: code pages, heap arenas
+  rusage before{}, after{};
+  ::getrusage(RUSAGE_THREAD, &before);
+  const sim::Plant plant(scene);
+  ::getrusage(RUSAGE_THREAD, &after);
+  const long faults = after.ru_minflt - before.ru_minflt;
+  const long buffer_pages = static_cast<long>(plant.data()->nbuffer) / ::sysconf(_SC_PAGESIZE);
+  INFO("minor faults " << faults << ", pages of one mjData buffer " << buffer_pages);
+  CHECK(buffer_pages > 500);  // the scene's njmax makes the buffer large: the test means it
+  CHECK(faults < buffer_pages);
+  // The scratch of gravityTorque() is made on demand, beside the plant's own state.
+  const Vector7d q0 = plant.q();
+  const Vector7d q = (Vector7d() << 0.1, -0.4, 0.3, -1.2, 0.2, 0.5, -0.3).finished();
+  CHECK(plant.gravityTorque(q).allFinite());
+  CHECK(plant.q() == q0);
 }

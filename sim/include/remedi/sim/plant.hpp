@@ -149,7 +149,7 @@ class Plant {
 
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
-  mjData* scratch_ = nullptr;  // for gravityTorque()
+  mutable mjData* scratch_ = nullptr;  // for gravityTorque(), made by its first call
   StepHook* hook_ = nullptr;
   std::unique_ptr<ContactGate> gate_;  // skips the collision stage where nothing can touch
   std::string source_;
@@ -167,6 +167,8 @@ class Plant {
 
 /// Installs (once per process) a MuJoCo warning handler that counts warnings and prints
 /// them to stderr instead of appending to MUJOCO_LOG.TXT in the working directory.
+/// It also gives MuJoCo an allocator that keeps its large freed blocks (an mjData's buffer
+/// and stack) for the next mjData, whose pages are then already mapped.
 void installMujocoWarningHandler();
 /// Warnings that went through that handler since the process started.
 int mujocoWarningsSeen();
