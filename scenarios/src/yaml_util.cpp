@@ -132,9 +132,34 @@ struct DocumentCounter : YAML::EventHandler {
 // indented than the document's first key, say) and then report an empty document at the
 // same place for ever, which LoadAll collects until memory runs out. Counting stops at the
 // second document, so such text is rejected as a second document where the reading stopped.
+//
+// The counting is a second parse of the whole text, as long as the first: it is skipped when
+// no second document can follow. yaml-cpp ends a document at the end of the text, at a line
+// that starts with "---" or "..." or a directive ("%"), or, for a block mapping whose first key
+// is indented, at a line indented less than that key (the stop above). A block mapping whose
+// first key is in column 0, in a text with none of those lines, ends at the end of the text:
+// whatever else could end it is a syntax error, which YAML::Load has already thrown.
+bool secondDocumentPossible(const std::string& text, const YAML::Node& first) {
+  if (!first.IsMap() || first.Style() != YAML::EmitterStyle::Block || first.Mark().column != 0) {
+    return true;
+  }
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) return true;  // a byte order mark before the first line
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (i > 0 && text[i - 1] != '\n' && text[i - 1] != '\r') continue;  // a line's first character
+    const char c = text[i];
+    if (c == '%') return true;
+    if ((c == '-' || c == '.') && text.compare(i, 3, std::string(3, c)) == 0) return true;
+  }
+  return false;
+}
+
 std::vector<YAML::Node> firstDocuments(const std::string& text, YAML::Mark& second) {
   std::vector<YAML::Node> docs;
   const YAML::Node first = YAML::Load(text);
+  if (!secondDocumentPossible(text, first)) {
+    docs.push_back(first);
+    return docs;
+  }
   std::istringstream in(text);
   YAML::Parser parser(in);
   DocumentCounter counter;
