@@ -1,9 +1,12 @@
 // resolvedScenarioYaml(): the scenario as it ran, in the same format it was read in, with
 // every default written out and SI units, so that `remedi run DIR/scenario.yaml` replays it.
 // Numbers are written in their shortest form that reads back to the same double.
+#include <algorithm>
 #include <cmath>
 #include <span>
+#include <tuple>
 #include <type_traits>
+#include <vector>
 
 #include "remedi/scenarios/scenario.hpp"
 #include "remedi/scenarios/scenario_reader.hpp"
@@ -246,7 +249,167 @@ void emitExpectation(YAML::Emitter& out, const ExpectationSpec& e) {
   out << YAML::EndMap;
 }
 
+// The direct writer of parameterSectionYaml(): false (and `out` unusable) for a tree it does
+// not write as yaml-cpp's emitter would.
+class TreeWriter {
+ public:
+  explicit TreeWriter(std::string& out) : out_(out) {}
+
+  // A scalar that yaml-cpp writes plain anywhere: letters, digits and "_.+-", not a null
+  // word, not "-" alone (an indicator), not starting like a document marker, not long.
+  static bool plainScalar(const YAML::Node& n) {
+    if (!n.IsScalar() || !untagged(n)) return false;
+    const std::string& s = n.Scalar();
+    if (s.empty() || s.size() > 200 || s == "-" || s == "null" || s == "Null" || s == "NULL") {
+      return false;
+    }
+    if (s.rfind("--", 0) == 0 || s.rfind("..", 0) == 0) return false;
+    for (const char c : s) {
+      const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '_' || c == '.' || c == '+' || c == '-';
+      if (!ok) return false;
+    }
+    return true;
+  }
+
+  // The entries of a block map, each on its own line at `indent`; the first one's
+  // indentation is already written when `first_inline` (after "- ").
+  bool blockMap(const YAML::Node& n, int indent, bool first_inline) {
+    if (!isBlock(n, YAML::NodeType::Map)) return false;
+    bool first = true;
+    for (const auto& kv : n) {
+      if (!plainScalar(kv.first)) return false;
+      if (!(first && first_inline)) {
+        out_ += '\n';
+        out_.append(static_cast<std::size_t>(indent), ' ');
+      }
+      first = false;
+      out_ += kv.first.Scalar();
+      out_ += ':';
+      if (!blockValue(kv.second, indent)) return false;
+    }
+    return true;
+  }
+
+  // The value of a block map's key at `indent`: on the same line, or its entries or items
+  // indented by two on the lines below.
+  bool blockValue(const YAML::Node& v, int indent) {
+    if (v.IsMap() && v.Style() == YAML::EmitterStyle::Block) return blockMap(v, indent + 2, false);
+    if (v.IsSequence() && v.Style() == YAML::EmitterStyle::Block) return blockSeq(v, indent + 2);
+    out_ += ' ';
+    return flowValue(v);
+  }
+
+  bool blockSeq(const YAML::Node& n, int indent) {
+    if (!isBlock(n, YAML::NodeType::Sequence)) return false;
+    for (const auto& item : n) {
+      out_ += '\n';
+      out_.append(static_cast<std::size_t>(indent), ' ');
+      out_ += '-';
+      if (item.IsMap() && item.Style() == YAML::EmitterStyle::Block) {
+        out_ += ' ';
+        if (!blockMap(item, indent + 2, true)) return false;
+      } else if (item.IsSequence() && item.Style() == YAML::EmitterStyle::Block) {
+        return false;  // "- - x": left to the emitter
+      } else {
+        out_ += ' ';
+        if (!flowValue(item)) return false;
+      }
+    }
+    return true;
+  }
+
+  // A plain scalar or a non-empty flow collection of them (nested flow collections too).
+  bool flowValue(const YAML::Node& v) {
+    if (v.IsScalar()) {
+      if (!plainScalar(v)) return false;
+      out_ += v.Scalar();
+      return true;
+    }
+    if (!(v.IsMap() || v.IsSequence()) || v.Style() != YAML::EmitterStyle::Flow || v.size() == 0 ||
+        !untagged(v)) {
+      return false;
+    }
+    const bool map = v.IsMap();
+    out_ += map ? '{' : '[';
+    bool first = true;
+    for (const auto& e : v) {
+      if (!first) out_ += ", ";
+      first = false;
+      if (map) {
+        if (!plainScalar(e.first)) return false;
+        out_ += e.first.Scalar();
+        out_ += ": ";
+        if (!flowValue(e.second)) return false;
+      } else if (!flowValue(e)) {
+        return false;
+      }
+    }
+    out_ += map ? '}' : ']';
+    return true;
+  }
+
+ private:
+  static bool untagged(const YAML::Node& n) {
+    const std::string& tag = n.Tag();
+    return tag.empty() || tag == "?" || tag == "!";
+  }
+  static bool isBlock(const YAML::Node& n, YAML::NodeType::value type) {
+    return n.Type() == type && n.Style() == YAML::EmitterStyle::Block && n.size() > 0 &&
+           untagged(n);
+  }
+  std::string& out_;
+};
+
+// yaml-cpp's emitter gives a node that the tree holds twice (an alias) an anchor: a tree
+// with two scalars, or two collections, at the same place in their text (or two without a
+// place) is left to it. (A block mapping starts where its first key does.)
+bool sharesNodes(const YAML::Node& root) {
+  std::vector<std::tuple<bool, int, int, int>> marks;
+  std::vector<YAML::Node> todo{root};
+  while (!todo.empty()) {
+    const YAML::Node n = todo.back();
+    todo.pop_back();
+    const YAML::Mark m = n.Mark();
+    marks.emplace_back(n.IsScalar(), m.pos, m.line, m.column);
+    if (n.IsMap()) {
+      for (const auto& kv : n) {
+        todo.push_back(kv.first);
+        todo.push_back(kv.second);
+      }
+    } else if (n.IsSequence()) {
+      for (const auto& e : n) todo.push_back(e);
+    }
+  }
+  std::sort(marks.begin(), marks.end());
+  return std::adjacent_find(marks.begin(), marks.end()) != marks.end();
+}
+
+std::string emitterSection(const ParameterSection& s) {
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << s.name << YAML::Value;
+  if (s.tree.size() == 0) {
+    out << YAML::Flow << YAML::BeginMap << YAML::EndMap;
+  } else {
+    out << s.tree;
+  }
+  out << YAML::EndMap;
+  return out.c_str();
+}
+
 }  // namespace
+
+std::string parameterSectionYaml(const ParameterSection& s) {
+  std::string text;
+  TreeWriter w(text);
+  const YAML::Node fake_key(s.name);
+  if (TreeWriter::plainScalar(fake_key) && s.tree.IsMap() &&
+      s.tree.Style() == YAML::EmitterStyle::Block && !sharesNodes(s.tree)) {
+    text = s.name + ":";
+    if (w.blockMap(s.tree, 2, false)) return text;
+  }
+  return emitterSection(s);
+}
 
 std::string resolvedScenarioYaml(const Scenario& sc) {
   YAML::Emitter out;
@@ -271,30 +434,29 @@ std::string resolvedScenarioYaml(const Scenario& sc) {
     out << YAML::Key << "initial_state" << YAML::Value << stateName(sc.initial_state);
   }
 
-  for (const ParameterSection& s : sc.parameters) {
-    out << YAML::Key << s.name << YAML::Value;
-    if (s.tree.size() == 0) {
-      out << YAML::Flow << YAML::BeginMap << YAML::EndMap;
-    } else {
-      out << s.tree;
-    }
-  }
-
-  emitMaster(out, sc.master);
-
-  out << YAML::Key << "timeline" << YAML::Value << YAML::BeginSeq;
-  for (const TimedEvent& te : sc.timeline) {
-    out << YAML::BeginMap << YAML::Key << "t" << YAML::Value << num(te.t);
-    emitAction(out, te.action);
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-
-  out << YAML::Key << "expect" << YAML::Value << YAML::BeginSeq;
-  for (const ExpectationSpec& e : sc.expectations) emitExpectation(out, e);
-  out << YAML::EndSeq;
   out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
+  // The parameter sections, then the rest in a second top-level map: the same lines as one
+  // map would have.
+  std::string text = std::string(out.c_str());
+  for (const ParameterSection& s : sc.parameters) text += "\n" + parameterSectionYaml(s);
+
+  YAML::Emitter tail;
+  tail << YAML::BeginMap;
+  emitMaster(tail, sc.master);
+
+  tail << YAML::Key << "timeline" << YAML::Value << YAML::BeginSeq;
+  for (const TimedEvent& te : sc.timeline) {
+    tail << YAML::BeginMap << YAML::Key << "t" << YAML::Value << num(te.t);
+    emitAction(tail, te.action);
+    tail << YAML::EndMap;
+  }
+  tail << YAML::EndSeq;
+
+  tail << YAML::Key << "expect" << YAML::Value << YAML::BeginSeq;
+  for (const ExpectationSpec& e : sc.expectations) emitExpectation(tail, e);
+  tail << YAML::EndSeq;
+  tail << YAML::EndMap;
+  return text + "\n" + tail.c_str() + "\n";
 }
 
 }  // namespace remedi::scenarios

@@ -108,5 +108,11 @@ Scenario loadScenario(const std::string& path, const LoadOptions& options);
 /// The resolved scenario as YAML: every default filled in, SI units, the merged parameter
 /// trees and the seed. Loading it again gives the same run.
 std::string resolvedScenarioYaml(const Scenario& scenario);
+/// One parameter section of it, "NAME:" and its merged tree, the same bytes as yaml-cpp's
+/// emitter writes for it at the top level (without a trailing newline). Trees of plain block
+/// maps, block sequences, flow collections and plain scalars are written directly (yaml-cpp's
+/// emitter checks each scalar's characters against its regular expressions: most of a short
+/// run's time in writing scenario.yaml); anything else goes through the emitter.
+std::string parameterSectionYaml(const ParameterSection& section);
 
 }  // namespace remedi::scenarios
