@@ -11,3 +11,7 @@ target_sources(remedi_bench PRIVATE bench_master_link.cpp)  # issue 17: the mast
 # Issue 18: the shadow twin's tick.
 target_sources(remedi_bench PRIVATE bench_shadow.cpp)
 target_link_libraries(remedi_bench PRIVATE remedi::shadow)
+# Issue 16: a whole `remedi run` of a 1 s scenario, less its ticks (start-up and shut-down).
+target_sources(remedi_bench PRIVATE bench_startup.cpp)
+target_compile_definitions(remedi_bench PRIVATE REMEDI_BENCH_REMEDI="$<TARGET_FILE:remedi>")
+add_dependencies(remedi_bench remedi)

@@ -52,6 +52,7 @@ for i in "${!bins[@]}"; do
     /^BM_/ {
       name = $1; sub(/\/iterations:[0-9]+/, "", name); sub(/\/real_time/, "", name)
       n[name]++; t[name, n[name]] = us($4, $5); wt[name, n[name]] = us($2, $3)
+      if (name ~ /\/manual_time$/) t[name, n[name]] = wt[name, n[name]]  # BM_Startup: the CPU of a child process
       extra = ""; for (f = 7; f <= NF; ++f) extra = extra " " $f
       x[name, n[name]] = extra
       if (!(name in order)) { order[name] = ++count; names[count] = name }
