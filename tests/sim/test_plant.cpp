@@ -293,7 +293,11 @@ TEST_CASE_METHOD(MujocoTest, "Building a plant faults in fewer new pages than on
   const long buffer_pages = static_cast<long>(plant.data()->nbuffer) / ::sysconf(_SC_PAGESIZE);
   INFO("minor faults " << faults << ", pages of one mjData buffer " << buffer_pages);
   CHECK(buffer_pages > 500);  // the scene's njmax makes the buffer large: the test means it
+#if !defined(__SANITIZE_ADDRESS__)
+  // (Under AddressSanitizer its allocator, quarantine and shadow memory fault pages of their
+  // own: the count says nothing there.)
   CHECK(faults < buffer_pages);
+#endif
   // The scratch of gravityTorque() is made on demand, beside the plant's own state.
   const Vector7d q0 = plant.q();
   const Vector7d q = (Vector7d() << 0.1, -0.4, 0.3, -1.2, 0.2, 0.5, -0.3).finished();
