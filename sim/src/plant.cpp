@@ -1,6 +1,7 @@
 #include "remedi/sim/plant.hpp"
 
 #include <malloc.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <atomic>
@@ -63,6 +64,7 @@ const char* kWarningNames[mjNWARNING] = {"inertia",    "contact-full", "constrai
 // Pointers this allocator did not give (MuJoCo's default one, before the hooks were set)
 // are freed by free(), as MuJoCo's default would.
 constexpr std::size_t kBigBlockBytes = std::size_t{1} << 20;
+constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
 constexpr int kMaxBigBlocks = 64;    // tracked while in use; more are not cached
 constexpr int kMaxCachedBlocks = 4;  // kept when freed
 struct BigBlock {
@@ -96,7 +98,16 @@ void* mujocoMalloc(std::size_t size) {
     *best = BigBlock{};
     return slot->p;
   }
-  void* p = std::aligned_alloc(64, size);
+  // Blocks of 2 MB or more on 2 MB boundaries, asked for as transparent huge pages: the
+  // buffer that mj_makeData clears then costs a fault per 2 MB instead of one per 4 kB
+  // (1130 faults for the scene's 4.6 MB). Where the kernel gives none, the advice is moot.
+  void* p = nullptr;
+  if (size >= kHugePageBytes) {
+    if (::posix_memalign(&p, kHugePageBytes, size) != 0) p = nullptr;
+    if (p) (void)::madvise(p, size / kHugePageBytes * kHugePageBytes, MADV_HUGEPAGE);
+  } else {
+    p = std::aligned_alloc(64, size);
+  }
   if (p) *slot = BigBlock{p, size};
   return p;
 }
