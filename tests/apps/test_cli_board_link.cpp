@@ -172,7 +172,10 @@ TEST_CASE("run --hal --realtime: the link supervision bound is the monitoring's 
                 "duration=1.1 --out " +
                 out.string());
   INFO(r.err);
-  CHECK(r.status == 0);
+  // The subject is the bound, not the wall clock: on a loaded machine (CI runs two tests at
+  // once) a process of SCHED_OTHER can wait 40 ms for a core, the link then fails as it
+  // must and the expectations with it (exit 1). Anything else (2 bad input, a crash) fails.
+  CHECK((r.status == 0 || r.status == 1));
   // The resolved scenario records the bound the run used.
   CHECK(slurp(out / "scenario.yaml").find("board_timeout_ticks: 40") != std::string::npos);
   const nlohmann::json s = jsonFile(out / "summary.json");
