@@ -31,7 +31,8 @@ double childCpuSeconds() {
 // One video frame as the runner makes it: render with overlay from the overview camera (the
 // main job's), read the pixels, pipe them to ffmpeg (H.264, veryfast). Args: width, height,
 // multisamples (-1: the model's), shadows (0/1), FXAA (0/1), slices (0: the model's), the
-// floor's grid [cm] (0: the model's), linear texture filtering (0/1). Between frames (not
+// floor's grid [cm] (0: the model's), linear texture filtering (0/1), the overlay's text
+// from the glyph atlas (1) or drawn by MuJoCo through GL (0). Between frames (not
 // timed) the arm swings so
 // that the encoder sees motion. ffmpeg's CPU time per frame is reported separately because it
 // runs in parallel in its own process; `taskset -c 0` puts both on one core. The counters
@@ -48,7 +49,8 @@ static void BM_VideoFrame(benchmark::State& state) {
                           .fxaa = state.range(4) != 0,
                           .slices = int(state.range(5)),
                           .plane_grid = 0.01 * double(state.range(6)),
-                          .linear_textures = state.range(7) != 0});
+                          .linear_textures = state.range(7) != 0,
+                          .glyph_atlas = state.range(8) != 0});
   renderer.setCamera("overview");
   sim::OverlayInfo info;
   info.state = "RemoteExamination";
@@ -119,17 +121,18 @@ static void BM_VideoFrame(benchmark::State& state) {
   std::filesystem::remove(path);
 }
 BENCHMARK(BM_VideoFrame)
-    ->ArgNames({"w", "h", "samples", "shadows", "fxaa", "slices", "grid_cm", "lin"})
-    ->Args({1280, 720, -1, 1, 0, 0, 0, 0})    // the model's look: 4x MSAA, shadows
-    ->Args({1280, 720, -1, 0, 0, 0, 0, 0})    // 4x MSAA
-    ->Args({1280, 720, 0, 0, 0, 0, 0, 0})     // no anti-aliasing (the video before issue 16)
-    ->Args({1280, 720, 0, 0, 1, 0, 0, 0})     // FXAA
-    ->Args({1280, 720, 0, 0, 1, 16, 50, 0})   // FXAA, 16 slices, 50 cm floor grid: the video's
-    ->Args({1280, 720, -1, 0, 0, 16, 50, 0})  // 4x MSAA, 16 slices, 50 cm floor grid
-    ->Args({640, 480, 0, 0, 1, 16, 50, 0})
-    ->Args({1280, 720, 0, 0, 1, 16, 50, 1})  // and linear floor texture filtering
-    ->Args({1280, 720, 0, 0, 1, 12, 50, 1})  // and 12 slices
-    ->Args({1280, 720, 0, 0, 1, 16, 100, 1})
+    ->ArgNames({"w", "h", "samples", "shadows", "fxaa", "slices", "grid_cm", "lin", "atlas"})
+    ->Args({1280, 720, -1, 1, 0, 0, 0, 0, 1})    // the model's look: 4x MSAA, shadows
+    ->Args({1280, 720, -1, 0, 0, 0, 0, 0, 1})    // 4x MSAA
+    ->Args({1280, 720, 0, 0, 0, 0, 0, 0, 1})     // no anti-aliasing (the video before issue 16)
+    ->Args({1280, 720, 0, 0, 1, 0, 0, 0, 1})     // FXAA
+    ->Args({1280, 720, 0, 0, 1, 16, 50, 0, 1})   // FXAA, 16 slices, 50 cm floor grid: the video's
+    ->Args({1280, 720, -1, 0, 0, 16, 50, 0, 1})  // 4x MSAA, 16 slices, 50 cm floor grid
+    ->Args({640, 480, 0, 0, 1, 16, 50, 0, 1})
+    ->Args({1280, 720, 0, 0, 1, 16, 50, 1, 1})  // and linear floor texture filtering
+    ->Args({1280, 720, 0, 0, 1, 16, 50, 1, 0})  // the same, MuJoCo drawing the text
+    ->Args({1280, 720, 0, 0, 1, 12, 50, 1, 1})  // and 12 slices
+    ->Args({1280, 720, 0, 0, 1, 16, 100, 1, 1})
     ->Iterations(30)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace remedi::sim {
 namespace {
@@ -50,12 +51,75 @@ int bigTextWidth(const mjrContext& con, const char* text) {
   return w;
 }
 
+void listText(OverlayTextList* list, const char* text, int font, int x, int y,
+              const std::array<float, 3>& rgb) {
+  if (list->count >= OverlayTextList::kMaxRuns) return;
+  OverlayText& run = list->runs[list->count++];
+  std::snprintf(run.text, sizeof run.text, "%s", text);
+  run.font = font;
+  run.x = x;
+  run.y = y;
+  run.rgb = rgb;
+}
+
 // Left-aligned text at (left, bottom) [px]: mjr_label centres its text in the rectangle, so
 // a transparent rectangle exactly as wide as the text puts it where we want it.
 void textAt(const mjrContext& con, const char* text, int left, int bottom,
-            const std::array<float, 3>& rgb) {
+            const std::array<float, 3>& rgb, OverlayTextList* list) {
+  if (list) {
+    listText(list, text, mjFONT_NORMAL, left, bottom, rgb);  // mjr_label's pen: (0, 0)
+    return;
+  }
   const mjrRect rect{left, bottom, std::max(1, textWidth(con, text)), con.charHeight};
   mjr_label(rect, mjFONT_NORMAL, text, 0, 0, 0, 0, rgb[0], rgb[1], rgb[2], &con);
+}
+
+// mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, ...) with two columns, its text listed instead
+// of drawn. MuJoCo 2.2.2 lays out each column in a viewport of its own: 5 px pads, W = 5 +
+// the widest line + 8 and H = 5 + the rows (5 px apart) wide and high, the first at 5 px
+// from the top left, the second 2 px before the first one's right edge; a background of
+// black at half opacity over the whole viewport; each line's pen at (3, H - bottom of the
+// line) in a projection of (W - 1) x (H - 1) units over W x H pixels, which the bitmap
+// rounds down to whole pixels (3 and H - n exactly).
+void overlayTopLeft(const char* left_column, const char* right_column, const mjrRect& viewport,
+                    const mjrContext& con, OverlayTextList* list) {
+  constexpr int kPad = 5;
+  int skip = 0;
+  const char* columns[2] = {left_column, right_column};
+  const std::array<float, 3> colours[2] = {{0.7f, 0.7f, 0.7f}, {1.0f, 1.0f, 1.0f}};
+  for (int c = 0; c < 2; ++c) {
+    const char* text = columns[c];
+    int rows = con.charHeight, width = 0, line = 0;
+    for (const char* p = text; *p; ++p) {
+      if (*p == '\n') {
+        rows += kPad + con.charHeight;
+        line = 0;
+      } else {
+        line += con.charWidth[static_cast<unsigned char>(*p)];
+        width = std::max(width, line);
+      }
+    }
+    const int w = kPad + width + 8, h = kPad + rows;
+    const int left = viewport.left + skip + kPad;
+    const int bottom = viewport.bottom + viewport.height - 1 - kPad - h;
+    mjr_rectangle({left, bottom, w, h}, 0, 0, 0, 0.5f);
+    int n = con.charHeight;
+    const char* start = text;
+    for (const char* p = text;; ++p) {
+      if (*p == '\n' || *p == '\0') {
+        char buffer[OverlayText::kMaxChars];
+        const auto len =
+            std::min<std::size_t>(static_cast<std::size_t>(p - start), sizeof buffer - 1);
+        std::memcpy(buffer, start, len);
+        buffer[len] = '\0';
+        listText(list, buffer, mjFONT_NORMAL, left + 3, bottom + h - n, colours[c]);
+        if (*p == '\0') break;
+        n += kPad + con.charHeight;
+        start = p + 1;
+      }
+    }
+    skip = w - 2;
+  }
 }
 
 // Keeps text inside a fixed buffer: snprintf truncates, never allocates.
@@ -112,7 +176,9 @@ bool addForceArrow(mjvScene& scene, const Vector3d& p_S0, const Vector3d& f_S0, 
   return true;
 }
 
-void drawOverlay(const OverlayInfo& info, const mjrRect& viewport, const mjrContext& con) {
+void drawOverlay(const OverlayInfo& info, const mjrRect& viewport, const mjrContext& con,
+                 OverlayTextList* list) {
+  if (list) list->count = 0;
   const int ch = con.charHeight;
   const int pad = std::max(4, ch / 3);
 
@@ -122,7 +188,11 @@ void drawOverlay(const OverlayInfo& info, const mjrRect& viewport, const mjrCont
          info.pedal ? "pressed" : "released", info.coupled ? "coupled" : "decoupled",
          info.orientation_method.empty() ? "-" : info.orientation_method.c_str());
   const char* labels = "Time\nState\nPedal\nCoupling\nOrientation";
-  mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, labels, values, &con);
+  if (list) {
+    overlayTopLeft(labels, values, viewport, con, list);
+  } else {
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, labels, values, &con);
+  }
 
   // Contact force, bottom left: caption and number above a bar whose full scale is 1.25
   // times the limit, so the limit mark sits inside it.
@@ -153,10 +223,10 @@ void drawOverlay(const OverlayInfo& info, const mjrRect& viewport, const mjrCont
   // The limit's value under its mark; the scale's zero is the bar's left end.
   const int limit_w = textWidth(con, limit_text);
   textAt(con, limit_text, std::min(mark_x - limit_w / 2, bar_left + bar_w - limit_w), bottom + pad,
-         {0.85f, 0.85f, 0.85f});
+         {0.85f, 0.85f, 0.85f}, list);
   const int caption_bottom = bar_bottom + bar_h + pad;
-  textAt(con, caption, bar_left, caption_bottom, {0.75f, 0.75f, 0.75f});
-  textAt(con, number, bar_left + textWidth(con, caption), caption_bottom, colour);
+  textAt(con, caption, bar_left, caption_bottom, {0.75f, 0.75f, 0.75f}, list);
+  textAt(con, number, bar_left + textWidth(con, caption), caption_bottom, colour, list);
 
   // Fault: a red banner at the top right in the big font; in the normal font, or below the
   // status block, when it would cover that block.
@@ -176,8 +246,17 @@ void drawOverlay(const OverlayInfo& info, const mjrRect& viewport, const mjrCont
     const int h = (font == mjFONT_BIG ? con.charHeightBig : ch) + 2 * pad;
     const bool beside = w + 2 * pad <= viewport.width - status_w;
     const int top = viewport.bottom + viewport.height - pad - (beside ? 0 : status_h + pad);
-    mjr_label({viewport.left + viewport.width - w - pad, top - h, w, h}, font, banner, 0.8f, 0.05f,
-              0.05f, 0.85f, 1, 1, 1, &con);
+    const mjrRect rect{viewport.left + viewport.width - w - pad, top - h, w, h};
+    if (list) {
+      // mjr_label's pen: the text centred, never left of the rectangle.
+      const int text_w = font == mjFONT_BIG ? bigTextWidth(con, banner) : textWidth(con, banner);
+      const int text_h = font == mjFONT_BIG ? con.charHeightBig : ch;
+      mjr_label(rect, font, nullptr, 0.8f, 0.05f, 0.05f, 0.85f, 1, 1, 1, &con);
+      listText(list, banner, font, rect.left + std::max(0, (w - text_w) / 2),
+               rect.bottom + (h - text_h) / 2, {1.0f, 1.0f, 1.0f});
+    } else {
+      mjr_label(rect, font, banner, 0.8f, 0.05f, 0.05f, 0.85f, 1, 1, 1, &con);
+    }
   }
 }
 

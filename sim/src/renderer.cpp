@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -159,11 +160,108 @@ Renderer::Renderer(const mjModel* model, int width, int height, const RenderOpti
   if (context_.currentBuffer != mjFB_OFFSCREEN) {
     throw RenderError("MuJoCo: the offscreen framebuffer is not supported by this GL context");
   }
+  // Multisampled frames keep MuJoCo's text (the atlas is read from a single-sample buffer).
+  if (options.glyph_atlas && context_.rangeFont > 0 && context_.offSamples == 0) {
+    buildGlyphAtlas();
+  }
   camera_.type = mjCAMERA_FREE;
   tip_site_ = mj_name2id(model, mjOBJ_SITE, "tip");
   rgb_.resize(static_cast<size_t>(width) * height * 3);
   flipped_.resize(rawFrameBytes());
   if (context_.offSamples > 0) msaa_rgb_.resize(rgb_.size());
+}
+
+void Renderer::buildGlyphAtlas() {
+  // Each glyph drawn white by mjr_label (MuJoCo's font display lists) on black, its pen on a
+  // whole pixel (mjr_label's projection is in pixels), as many as fit in the frame at a time;
+  // the pixels it set read back as offsets from the pen. A margin of a character height
+  // around each keeps a glyph's overhang inside its cell.
+  std::vector<unsigned char> pixels(rawFrameBytes());
+  struct Cell {
+    int font, code, left, bottom;  // the pen
+  };
+  std::vector<Cell> cells;
+  auto flush = [&] {
+    if (cells.empty()) return;
+    osmesa().readPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+    for (const Cell& c : cells) {
+      const int m = c.font == 1 ? context_.charHeightBig : context_.charHeight;
+      const int cw = c.font == 1 ? context_.charWidthBig[c.code] : context_.charWidth[c.code];
+      for (int y = std::max(0, c.bottom - m); y < std::min(height_, c.bottom + 2 * m); ++y) {
+        for (int x = std::max(0, c.left - m); x < std::min(width_, c.left + cw + m); ++x) {
+          const unsigned char* p = pixels.data() + (static_cast<std::size_t>(y) * width_ + x) * 4;
+          if (p[0] > 127) {
+            glyphs_[c.font][c.code].push_back(
+                {static_cast<std::int16_t>(x - c.left), static_cast<std::int16_t>(y - c.bottom)});
+          }
+        }
+      }
+    }
+    cells.clear();
+  };
+  const mjrRect all = viewport();
+  for (int font = 0; font < 2; ++font) {
+    const int m = font == 1 ? context_.charHeightBig : context_.charHeight;
+    int widest = 0;
+    for (int code = 33; code < 127; ++code) {
+      widest = std::max(widest, font == 1 ? context_.charWidthBig[code] : context_.charWidth[code]);
+    }
+    const int pitch_x = widest + 2 * m, pitch_y = 3 * m;
+    int x = 0, y = 0;
+    bool cleared = false;
+    for (int code = 33; code < 127; ++code) {
+      if (x + pitch_x > width_) {
+        x = 0;
+        y += pitch_y;
+      }
+      if (y + pitch_y > height_) {
+        flush();
+        x = y = 0;
+        cleared = false;
+      }
+      if (x + pitch_x > width_ || y + pitch_y > height_) break;  // a frame too small
+      if (!cleared) {
+        mjr_rectangle(all, 0, 0, 0, 1);
+        cleared = true;
+      }
+      const char text[2] = {static_cast<char>(code), '\0'};
+      const int cw = font == 1 ? context_.charWidthBig[code] : context_.charWidth[code];
+      const int ch = font == 1 ? context_.charHeightBig : context_.charHeight;
+      mjr_label({x + m, y + m, std::max(1, cw), ch}, font == 1 ? mjFONT_BIG : mjFONT_NORMAL, text,
+                0, 0, 0, 0, 1, 1, 1, &context_);
+      cells.push_back({font, code, x + m, y + m});
+      x += pitch_x;
+    }
+    flush();
+  }
+  glyph_atlas_ = true;
+}
+
+void Renderer::drawText(unsigned char* gl_rows) const {
+  // A colour's 8-bit level as llvmpipe stores it: c * 255 in single precision, rounded to
+  // the nearest, halves to even (0.7 -> 178).
+  auto level = [](float c) {
+    return static_cast<unsigned char>(std::nearbyint(std::clamp(c, 0.0f, 1.0f) * 255.0f));
+  };
+  for (int r = 0; r < text_.count; ++r) {
+    const OverlayText& run = text_.runs[r];
+    const int font = run.font == mjFONT_BIG ? 1 : 0;
+    const unsigned char rgba[4] = {level(run.rgb[0]), level(run.rgb[1]), level(run.rgb[2]), 255};
+    int pen = run.x;
+    for (const char* c = run.text; *c; ++c) {
+      const auto code = static_cast<unsigned char>(*c);
+      if (code >= 127) continue;
+      for (const GlyphPixel& g : glyphs_[font][code]) {
+        const int x = pen + g.dx, y = run.y + g.dy;
+        if (x < 0 || y < 0 || x >= width_ || y >= height_) continue;
+        std::memcpy(gl_rows + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
+                               static_cast<std::size_t>(x)) *
+                                  4,
+                    rgba, 4);
+      }
+      pen += font == 1 ? context_.charWidthBig[code] : context_.charWidth[code];
+    }
+  }
 }
 
 Renderer::~Renderer() {
@@ -271,7 +369,8 @@ void Renderer::drawFrame(const mjModel* model, mjData* data, const OverlayInfo* 
   const mjrRect rect = viewport();
   mjr_render(rect, &scene_, &context_);
   clock.mark(&RenderTimings::draw);
-  if (overlay) drawOverlay(*overlay, rect, context_);
+  text_.count = 0;
+  if (overlay) drawOverlay(*overlay, rect, context_, glyph_atlas_ ? &text_ : nullptr);
   clock.mark(&RenderTimings::overlay);
   if (timings_) {
     osmesa().finish();
@@ -292,6 +391,10 @@ void Renderer::drawFrame(const mjModel* model, mjData* data, const OverlayInfo* 
     }
   }
   clock.mark(&RenderTimings::readback);
+  if (text_.count > 0) {
+    drawText(gl_rows);
+    clock.mark(&RenderTimings::overlay);
+  }
 }
 
 void Renderer::finishFrame(const unsigned char* gl_rows, unsigned char* rgb,

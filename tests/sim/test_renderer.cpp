@@ -211,3 +211,40 @@ TEST_CASE_METHOD(test::MujocoTest, "The probe_track camera keeps the probe tip i
     CHECK(nearest < 0.03 * w);
   }
 }
+
+TEST_CASE_METHOD(test::MujocoTest,
+                 "The overlay's text from the glyph atlas has MuJoCo's own pixels") {
+  // The oracle: the same frames with MuJoCo drawing the text (mjr_overlay, mjr_label through
+  // GL). Sizes with both font scales (150 % from 600 px up), a fault banner in the big font
+  // (1280 wide) and in the normal one (640: it would cover the status block), forces whose
+  // colours are blends, and the video's options (FXAA after the text).
+  struct Case {
+    int w, h;
+    double force;
+    const char* fault;
+  };
+  for (const Case& c :
+       {Case{1280, 720, 12.0, nullptr}, Case{1280, 720, 33.3, "E-stop pressed"},
+        Case{640, 480, 27.1, "contact force above the limit"}, Case{320, 240, 45.0, nullptr}}) {
+    CAPTURE(c.w, c.h, c.force);
+    sim::Plant plant(test::projectPath("models/remedi_scene.xml"));
+    plant.reset(kContactPose);
+    sim::RenderOptions options{.multisamples = 0, .shadows = false, .fxaa = true, .slices = 16};
+    options.glyph_atlas = false;
+    sim::Renderer mujoco(plant.model(), c.w, c.h, options);
+    options.glyph_atlas = true;
+    sim::Renderer atlas(plant.model(), c.w, c.h, options);
+    sim::OverlayInfo info = sampleOverlay();
+    info.contact_force = c.force;
+    if (c.fault) info.fault = c.fault;
+    for (sim::Renderer* r : {&mujoco, &atlas}) {
+      r->setCamera("overview");
+      r->render(plant.model(), plant.data(), &info);
+    }
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < mujoco.rgb().size(); ++i) {
+      if (mujoco.rgb()[i] != atlas.rgb()[i]) ++differing;
+    }
+    CHECK(differing == 0);
+  }
+}

@@ -39,9 +39,30 @@ std::array<float, 3> forceColour(double force, double limit);
 /// scene is full. Returns whether an arrow was added.
 bool addForceArrow(mjvScene& scene, const Vector3d& p_S0, const Vector3d& f_S0, double limit);
 
+/// One run of text of the overlay: drawn with its first glyph's pen at (x, y) [px, from the
+/// framebuffer's bottom left, as glRasterPos puts it], in the font (mjtFont: normal or big)
+/// and colour (RGB in [0, 1]) MuJoCo would draw it with.
+struct OverlayText {
+  static constexpr int kMaxChars = 256;
+  char text[kMaxChars] = {};
+  int font = 0;
+  int x = 0, y = 0;
+  std::array<float, 3> rgb{};
+};
+/// The overlay's text of one frame, in drawing order (fixed size: no allocation per frame).
+struct OverlayTextList {
+  static constexpr int kMaxRuns = 16;
+  OverlayText runs[kMaxRuns];
+  int count = 0;
+};
+
 /// Draws the 2D overlay into the current framebuffer over `viewport` (after mjr_render).
 /// Sizes follow the context's font, so the layout suits any frame size the font suits.
-void drawOverlay(const OverlayInfo& info, const mjrRect& viewport, const mjrContext& context);
+/// With `text` (not null) the rectangles are drawn and the text only listed there, where
+/// MuJoCo's mjr_overlay and mjr_label would put it, for GlyphAtlas::draw to put into the
+/// read-back frame (llvmpipe draws MuJoCo's bitmap fonts slowly).
+void drawOverlay(const OverlayInfo& info, const mjrRect& viewport, const mjrContext& context,
+                 OverlayTextList* text = nullptr);
 
 /// The font scale (mjtFontScale) that keeps overlay text legible at a frame height [px]
 /// without covering the scene.

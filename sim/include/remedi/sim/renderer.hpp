@@ -40,6 +40,11 @@ struct RenderOptions {
   /// instead of MuJoCo's trilinear mipmapping with anisotropic filtering, which is what
   /// llvmpipe spends most on for the floor seen at a grazing angle; false keeps MuJoCo's.
   bool linear_textures = false;
+  /// The overlay's text put into the read-back frame from an atlas of MuJoCo's own glyphs
+  /// (drawn once by its font at start-up) instead of drawn by MuJoCo through GL, whose
+  /// bitmap fonts llvmpipe draws slowly; the same pixels (tests/sim/test_renderer.cpp).
+  /// Without multisampling only (with it MuJoCo draws the text).
+  bool glyph_atlas = true;
 };
 
 /// Where a frame's time goes, accumulated over frames while enabled (Renderer::setTimings):
@@ -130,6 +135,16 @@ class Renderer {
   bool fxaa_ = false;
   double plane_grid_ = 0.0;
   RenderTimings* timings_ = nullptr;
+  // The glyph atlas: for each font (normal, big) and ASCII code, the pixels its bitmap sets,
+  // as offsets from the pen [px, y up]; empty when the atlas is off.
+  void buildGlyphAtlas();
+  void drawText(unsigned char* gl_rows) const;
+  struct GlyphPixel {
+    std::int16_t dx, dy;
+  };
+  std::vector<GlyphPixel> glyphs_[2][128];
+  bool glyph_atlas_ = false;
+  OverlayTextList text_;  // the overlay's text of the frame being drawn
 };
 
 /// Writes an RGB image (top row first) as a PNG file (libpng). Throws RenderError when the
