@@ -3,6 +3,8 @@
 #include <cmath>
 #include <utility>
 
+#include "remedi/hal/firmware_command.hpp"
+
 namespace remedi::shadow {
 
 FirmwareTwin::FirmwareTwin(std::shared_ptr<const RobotModel> model, const FirmwareParams& params)
@@ -38,12 +40,7 @@ TwinStatus FirmwareTwin::step(const hal::JointsState& s0, const hal::JointsComma
     synced_ = false;
     return TwinStatus::kNotSynced;
   }
-  FirmwareCommand c;
-  c.c_js = command.c_js;
-  c.q_sd = command.q_sd;
-  c.dq_ff = command.dq_ff;
-  c.features = command.features;
-  c.sequence = command.sequence;
+  const FirmwareCommand c = hal::firmwareCommand(command);
   sampleOf(s0);
   if (!synced_) {
     // Hold keeps the angles of the moment the board entered it, which only a twin that saw

@@ -4,6 +4,8 @@
 #include <limits>
 #include <numbers>
 
+#include "remedi/hal/firmware_command.hpp"
+
 namespace remedi::sim {
 
 namespace {
@@ -258,13 +260,8 @@ hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
     return hal::HalStatus::kOk;
   }
   // 1. The firmware: torque demands from the latest sample and this command.
-  FirmwareCommand fw;
-  fw.c_js = command.c_js;
-  fw.q_sd = command.q_sd;
-  fw.dq_ff = command.dq_ff;
-  fw.features = command.features;
-  fw.sequence = command.sequence;  // the firmware's limits: a new command or the same again
-  firmware_.control(fw, out_);
+  // (The sequence tells the firmware's limits a new command from the same one again.)
+  firmware_.control(hal::firmwareCommand(command), out_);
 
   // 2. Drives: current loop (first-order lag), saturation at what the plant's motors can
   // apply (the MJCF's ranges, not the controller's URDF effort limits: they are the arm's

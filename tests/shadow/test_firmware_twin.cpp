@@ -12,6 +12,7 @@
 
 #include "remedi/controller/joint_firmware.hpp"
 #include "remedi/controller/robot_model.hpp"
+#include "remedi/hal/firmware_command.hpp"
 #include "remedi/hal/joints_controller.hpp"
 #include "remedi/shadow/firmware_twin.hpp"
 
@@ -103,13 +104,7 @@ BoardRun runBoard(const RobotModel& model, const FirmwareParams& params, int per
       c.dq_ff[j] = 0.3 * 1.1 * std::cos(1.1 * 0.001 * (k + 20) + 0.4 * j);
     }
     run.commands.push_back(c);
-    FirmwareCommand fc;
-    fc.c_js = c.c_js;
-    fc.q_sd = c.q_sd;
-    fc.dq_ff = c.dq_ff;
-    fc.features = c.features;
-    fc.sequence = c.sequence;
-    board.control(fc, out);
+    board.control(hal::firmwareCommand(c), out);
     REQUIRE_FALSE(board.commandFaulted());
     run.integrals.push_back(board.velocityIntegral());
     sampleAt(k + 1);
@@ -158,14 +153,8 @@ TEST_CASE("firmware twin: started mid-run, it predicts the board's demand after 
   }
   late.setHomed(sample, run.states[from].q_s);
   late.syncLoopState(run.states[from].dq_s, Vector7d::Zero());
-  FirmwareCommand fc;
-  fc.c_js = run.commands[from].c_js;
-  fc.q_sd = run.commands[from].q_sd;
-  fc.dq_ff = run.commands[from].dq_ff;
-  fc.features = run.commands[from].features;
-  fc.sequence = run.commands[from].sequence;
   FirmwareOutput unsynced;
-  late.control(fc, unsynced);
+  late.control(hal::firmwareCommand(run.commands[from]), unsynced);
   CHECK((unsynced.tau_d - run.states[from + 1].tau_d).cwiseAbs().maxCoeff() > 0.1);
   CHECK(worst_tau < 1e-9);
   CHECK(worst_integral < 1e-9);
