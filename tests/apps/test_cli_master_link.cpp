@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "remedi/hal/udp_socket.hpp"
+#include "support/background_remedi.hpp"
 #include "support/raw_udp.hpp"
 #include "support/run_command.hpp"
 #include "support/scenario_cli.hpp"
@@ -69,69 +70,11 @@ TEST_CASE("keygen: a fresh 32-byte key, mode 600, never overwritten without --fo
 
 namespace {
 
-// `remedi ARGS` in the background, its output in files; the port it prints on stderr.
-class Proc {
+// `remedi ARGS` in the background, its output in tmpDir()/NAME.out and .err.
+class Proc : public BackgroundRemedi {
  public:
   Proc(const std::string& name, const std::string& args)
-      : out_(tmpDir() / (name + ".out")), err_(tmpDir() / (name + ".err")) {
-    const std::string cmd = "exec " + std::string(REMEDI_BINARY) + " " + args + " >" +
-                            out_.string() + " 2>" + err_.string() + " </dev/null";
-    pid_ = ::fork();
-    REQUIRE(pid_ >= 0);
-    if (pid_ == 0) {
-      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-  }
-  ~Proc() { kill(); }
-  Proc(const Proc&) = delete;
-  Proc& operator=(const Proc&) = delete;
-  /// The number after `marker` on stderr (waits up to 30 s).
-  int waitFor(const std::string& marker) {
-    for (int i = 0; i < 3000; ++i) {
-      const std::string err = slurp(err_);
-      const auto at = err.find(marker);
-      if (at != std::string::npos && err.find('\n', at) != std::string::npos) {
-        return std::atoi(err.c_str() + at + marker.size());
-      }
-      if (exited()) FAIL("the process ended before '" << marker << "': " << err);
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    FAIL("no '" << marker << "' within 30 s: " << slurp(err_));
-    return 0;
-  }
-  /// Its exit status (waits up to `seconds`), -1 when still running.
-  int wait(double seconds) {
-    for (int i = 0; i < static_cast<int>(seconds * 100) && !exited(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return exited() ? status_ : -1;
-  }
-  void kill(int sig = SIGTERM) {  // to this process only (SIGKILL: no bye, no summary)
-    if (pid_ > 0) {
-      ::kill(pid_, sig);
-      int st = 0;
-      ::waitpid(pid_, &st, 0);
-      pid_ = -1;
-    }
-  }
-  std::string err() const { return slurp(err_); }
-  std::string out() const { return slurp(out_); }
-
- private:
-  bool exited() {
-    if (pid_ <= 0) return true;
-    int st = 0;
-    if (::waitpid(pid_, &st, WNOHANG) == pid_) {
-      pid_ = -1;
-      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
-      return true;
-    }
-    return false;
-  }
-  fs::path out_, err_;
-  pid_t pid_ = -1;
-  int status_ = -1;
+      : BackgroundRemedi(args, tmpDir() / (name + ".out"), tmpDir() / (name + ".err"), NoPort{}) {}
 };
 
 nlohmann::json jsonFile(const fs::path& p) {
@@ -195,8 +138,8 @@ NetRun runNetworked(const std::string& name, const std::string& file, const std:
   Proc station(name + ".station",
                "master " + file + " --connect udp://127.0.0.1:" + std::to_string(port) + " --key " +
                    key.string() + " --out " + r.station_dir.string() + " " + arm_extra);
-  r.station_status = station.wait(120);
-  r.arm_status = arm->wait(120);
+  r.station_status = station.waitExit(120);
+  r.arm_status = arm->waitExit(120);
   INFO("arm: " << arm->err() << "\nstation: " << station.err());
   REQUIRE(r.arm_status >= 0);
   REQUIRE(r.station_status >= 0);
@@ -225,12 +168,25 @@ TEST_CASE(
     const double b0 = forceP2p(remote, 5, 8.5), b1 = forceP2p(remote, 8.5, 12);
     INFO("force p2p in-process " << a0 << ", " << a1 << " N; over the relay " << b0 << ", " << b1
                                  << " N");
-    CHECK(std::abs(b0 - a0) <= 0.2 * a0);  // measured: within 2 %
+    // The contact transient (5-8.5 s) depends on when each sample arrives: it matches only when
+    // the arm kept its 1 kHz pace. A period stretched by a loaded machine (a page fault, a
+    // build beside the tests) lags the arm's clock behind the station's, and the transient
+    // differs by up to half of itself (seen: 30 ms, 1.64 against 1.11 N), while the settled
+    // contact after it still matches. Then only the regime of the transient is checked (below).
+    const double longest_period_s = net.arm["realtime"]["longest_period_s"].get<double>();
+    INFO("the arm's longest period " << longest_period_s * 1e3 << " ms");
+    if (longest_period_s <= 0.005) {
+      CHECK(std::abs(b0 - a0) <= 0.2 * a0);  // measured: within 2 %
+    } else {
+      WARN("the arm's pace slipped (longest period " << longest_period_s * 1e3
+                                                     << " ms): transient not compared");
+    }
     CHECK(std::abs(b1 - a1) <= 0.2 * a1);
     if (name == "teleop_delay_direct") {
       CHECK(b0 > 8.0);  // a limit cycle, not a settled contact (wave: about 1 N)
       CHECK(b1 > 8.0);
     } else {
+      CHECK(b0 < 3.0);  // settling, not a limit cycle, from the first contact on
       CHECK(b1 < 3.0);
     }
     const auto& ml = net.arm["master_link"];
@@ -268,7 +224,7 @@ TEST_CASE(
                 (tmpDir() / "wrong_key.station").string());
   CHECK(st.status == 1);
   CHECK(st.err.find("authentication failed") != std::string::npos);
-  REQUIRE(arm->wait(60) >= 0);
+  REQUIRE(arm->waitExit(60) >= 0);
   const nlohmann::json s = jsonFile(tmpDir() / "wrong_key.arm" / "summary.json");
   const auto& ml = s["master_link"];
   INFO(ml.dump());
@@ -409,8 +365,8 @@ TEST_CASE(
   Proc station("attack.station", "master " + file +
                                      " --connect udp://127.0.0.1:" + std::to_string(port) +
                                      " --key " + key.string() + " --out " + station_dir.string());
-  const int station_status = station.wait(120);
-  const int arm_status = arm->wait(120);
+  const int station_status = station.waitExit(120);
+  const int arm_status = arm->waitExit(120);
   int st = 0;
   ::waitpid(attack, &st, 0);
   INFO("arm: " << arm->err() << "\nstation: " << station.err());
@@ -496,7 +452,7 @@ TEST_CASE(
   std::this_thread::sleep_for(std::chrono::milliseconds(1700));  // coupled by now
   const std::string err = station->err();
   station.reset();  // SIGTERM: its bye ends the session; from then on nothing arrives
-  REQUIRE(arm->wait(60) >= 0);
+  REQUIRE(arm->waitExit(60) >= 0);
   INFO("station: " << err << "\narm: " << arm->err());
   const Log a = readLog(tmpDir() / "silent.arm" / "log.csv");
   // The station's last sample: the last row it logged (its clock is the arm's).
@@ -551,8 +507,8 @@ TEST_CASE(
   const fs::path second_dir = tmpDir() / "restart.station2";
   Proc second("restart.station2", "master " + file + connect + second_dir.string());
   second.waitFor("session up at t = ");
-  REQUIRE(arm->wait(30) >= 0);
-  REQUIRE(second.wait(30) >= 0);
+  REQUIRE(arm->waitExit(30) >= 0);
+  REQUIRE(second.waitExit(30) >= 0);
   INFO("station 1: " << first_err << "\nstation 2: " << second.err() << "\narm: " << arm->err());
   const Log a = readLog(tmpDir() / "restart.arm" / "log.csv");
   const std::size_t press = a.first(0, [&](std::size_t r) { return a(r, "coupled") > 0.5; });
