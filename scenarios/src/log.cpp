@@ -155,19 +155,14 @@ char* CsvLogWriter::appendColumn(char* p, int column, double v) {
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
   CachedNumber& c = cached_[static_cast<std::size_t>(column)];
-  if (c.length != 0 && c.bits == bits) {  // the same double: the same text
-    std::memcpy(p, c.text, sizeof c.text);
+  if (c.bits == bits) {                     // the same double: the same text
+    std::memcpy(p, c.text, sizeof c.text);  // a fixed size: two moves, not a call
     return p + c.length;
   }
-  char* const end = formatLogNumber(p, v);
-  const auto length = static_cast<std::size_t>(end - p);
-  if (length <= sizeof c.text) {
-    std::memcpy(c.text, p, sizeof c.text);  // a fixed size: a few moves, not a call
-    c.length = static_cast<std::uint32_t>(length);
-    c.bits = bits;
-  } else {
-    c.length = 0;
-  }
+  char* const end = formatLogNumber(p, v);  // at most 16 characters: all of it fits
+  std::memcpy(c.text, p, sizeof c.text);
+  c.length = static_cast<std::uint32_t>(end - p);
+  c.bits = bits;
   return end;
 }
 

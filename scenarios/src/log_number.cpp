@@ -20,8 +20,6 @@ constexpr std::array<double, kExactPowers + 1> makePowers() {
 }
 constexpr std::array<double, kExactPowers + 1> kPowers = makePowers();
 
-static_assert(std::endian::native == std::endian::little, "the digit word is read little-endian");
-
 // 10^n for n in [kMinTen, kMaxTen], near enough to choose the decimal exponent of |v| before
 // scaling (the scaled value's range check still decides): most numbers scale once.
 constexpr int kMinTen = -2 * kExactPowers, kMaxTen = 2 * kExactPowers;
@@ -37,22 +35,6 @@ constexpr std::array<double, kMaxTen - kMinTen + 1> makeTens() {
   return t;
 }
 constexpr std::array<double, kMaxTen - kMinTen + 1> kTens = makeTens();
-
-constexpr char kPairs[] =
-    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
-    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
-    "8081828384858687888990919293949596979899";
-
-// The two characters of n < 100, as a little-endian word.
-inline std::uint64_t pairAt(std::uint32_t n) {
-  std::uint16_t two;
-  std::memcpy(&two, kPairs + 2 * n, sizeof two);
-  return two;
-}
-
-inline void storeWord(char* p, std::uint64_t w) {
-  std::memcpy(p, &w, sizeof w);
-}
 
 // The scaled value s = |v| 10^k (nine digits before the point) comes from at most two
 // correctly rounded operations on exact powers of ten: its relative error is below 2^-52,
@@ -88,7 +70,10 @@ bool scaled(double a, int k, double& s) {
 
 }  // namespace
 
-char* formatLogNumber(char* p, double v) {
+namespace detail {
+
+// Every double; formatLogNumber() (log_number.hpp) sends here those outside its inline range.
+char* formatLogNumberRest(char* p, double v) {
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
   const int biased = static_cast<int>((bits >> 52) & 0x7ffu);
@@ -133,49 +118,9 @@ char* formatLogNumber(char* p, double v) {
     digits = 100000000u;
     ++e10;
   }
-  // The nine digits: the first as a character, the other eight as one little-endian word
-  // (byte i: digit i + 2) built in registers from the pairs table and stored whole. (Single
-  // characters stored and then read back as a word stall the load: no store forwarding.)
-  const std::uint32_t first = digits / 100000000u, rest = digits % 100000000u;
-  const std::uint32_t hi = rest / 10000u, lo = rest % 10000u;
-  const std::uint64_t word = pairAt(hi / 100u) | (pairAt(hi % 100u) << 16) |
-                             (pairAt(lo / 100u) << 32) | (pairAt(lo % 100u) << 48);
-  const char lead = static_cast<char>('0' + first);
-  // The last significant digit (trailing zeros dropped): the highest of the eight that is
-  // not '0', found at once from the word.
-  const std::uint64_t tail_digits = word ^ 0x3030303030303030u;  // '0' -> 0
-  const int last = tail_digits == 0 ? 0 : 8 - std::countl_zero(tail_digits) / 8;
-
-  // Fixed-size stores (a few bytes past the returned end get written, see the header).
-  if (bits >> 63) *p++ = '-';
-  if (e10 >= -4 && e10 < 9) {  // fixed notation, like %f with 8 - e10 decimals
-    if (e10 >= 0) {
-      p[0] = lead;
-      storeWord(p + 1, word);
-      if (last > e10) {  // then e10 <= 7
-        p[e10 + 1] = '.';
-        storeWord(p + e10 + 2, word >> (8 * e10));
-        return p + last + 2;
-      }
-      return p + e10 + 1;
-    }
-    storeWord(p, 0x3030303030302e30u);  // "0.000000": "0." and -e10 - 1 zeros
-    p += 1 - e10;
-    p[0] = lead;
-    storeWord(p + 1, word);
-    return p + last + 1;
-  }
-  // d.ddddddddde+XX, at least two exponent digits
-  p[0] = lead;
-  p[1] = '.';
-  storeWord(p + 2, word);
-  p += last > 0 ? last + 2 : 1;
-  *p++ = 'e';
-  *p++ = e10 < 0 ? '-' : '+';
-  const int x = std::abs(e10);
-  if (x >= 100) *p++ = static_cast<char>('0' + x / 100);
-  std::memcpy(p, kPairs + 2 * (x % 100), 2);
-  return p + 2;
+  return putDigits(p, (bits >> 63) != 0, digits, e10);
 }
+
+}  // namespace detail
 
 }  // namespace remedi::scenarios

@@ -111,11 +111,12 @@ class CsvLogWriter {
   bool header_buffered_ = true;
   bool imaging_ = false;
   // Per numeric column, the last value's bits and text: many columns hold their value for
-  // many rows (flags, held imaging columns, NaN blocks), and a repeat is a copy.
+  // many rows (flags, held imaging columns, NaN blocks), and a repeat is a copy. Every entry
+  // starts as 0.0's text, so that a hit needs no check beside the bits.
   struct CachedNumber {
+    char text[16] = {'0'};  // formatLogNumber() writes at most 16 characters
     std::uint64_t bits = 0;
-    std::uint32_t length = 0;  // 0: nothing cached yet
-    char text[20] = {};
+    std::uint32_t length = 1;
   };
   std::array<CachedNumber, col::kCount + kNumUsColumns> cached_{};
   char* appendColumn(char* p, int column, double v);
