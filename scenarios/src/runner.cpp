@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <thread>
 
@@ -497,12 +498,17 @@ void ScenarioRun::fillRow() {
     v[col::kFm + i] = teleop ? teleop->tick().f_feedback_M0[i] : kNaN;
   }
   if (teleop) {  // R_M0_m = R_z R_y R_x of eq (11), as a quaternion w first, w >= 0
-    Eigen::Quaterniond q(rotationFromEuler(teleop->tick().phi_m));
-    if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-    v[col::kXmQ + 0] = q.w();
-    v[col::kXmQ + 1] = q.x();
-    v[col::kXmQ + 2] = q.y();
-    v[col::kXmQ + 3] = q.z();
+    // Recomputed only when the angles' bits change (three sincos and a matrix to quaternion
+    // otherwise, for the value of the row before).
+    const Vector3d& phi = teleop->tick().phi_m;
+    if (!xm_q_known_ || std::memcmp(phi.data(), xm_phi_.data(), sizeof xm_phi_) != 0) {
+      Eigen::Quaterniond q(rotationFromEuler(phi));
+      if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+      xm_q_ = {q.w(), q.x(), q.y(), q.z()};
+      std::memcpy(xm_phi_.data(), phi.data(), sizeof xm_phi_);
+      xm_q_known_ = true;
+    }
+    for (int i = 0; i < 4; ++i) v[col::kXmQ + i] = xm_q_[static_cast<std::size_t>(i)];
   } else {
     for (int i = 0; i < 4; ++i) v[col::kXmQ + i] = kNaN;
   }

@@ -16,6 +16,7 @@
 // RunResult::output_errors instead of thrown.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -203,6 +204,11 @@ class ScenarioRun {
   KinematicsData kin_;
   GroundTruth truth_;
   LogRow row_;
+  // The xm_q* columns of the last teleoperated row and the dummy's angles they came from:
+  // the angles hold for most ticks, and the same angles give the same quaternion.
+  std::array<double, 3> xm_phi_{};
+  std::array<double, 4> xm_q_{};
+  bool xm_q_known_ = false;
   std::int64_t k_ = 0;
   std::size_t next_event_ = 0;
   std::int64_t push_end_ = -1;  // tick at which the assistant lets go, -1 none
