@@ -17,6 +17,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <ctime>
 
@@ -223,9 +224,26 @@ static void BM_LogRow(benchmark::State& state) {
   }
   scenarios::CsvLogWriter csv("/dev/null");
   std::size_t i = 0;
+  // median_us: the median over batches of 100 rows of a batch's time per row (wall time, two
+  // clock reads per batch), steadier than the mean on a machine that others share.
+  constexpr std::size_t kBatch = 100;
+  std::vector<std::int64_t> batches;
+  batches.reserve(rows.size() / kBatch + 1);
+  auto batch_start = std::chrono::steady_clock::now();
   for (auto _ : state) {
     csv.write(rows[i]);
-    if (++i == rows.size()) i = 0;
+    if (++i % kBatch == 0) {
+      const auto now = std::chrono::steady_clock::now();
+      batches.push_back(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(now - batch_start).count());
+      batch_start = now;
+    }
+    if (i == rows.size()) i = 0;
+  }
+  if (!batches.empty()) {
+    std::nth_element(batches.begin(), batches.begin() + std::ptrdiff_t(batches.size() / 2),
+                     batches.end());
+    state.counters["median_us"] = 1e-3 * double(batches[batches.size() / 2]) / double(kBatch);
   }
 }
 BENCHMARK(BM_LogRow)->Iterations(kWindowTicks)->Unit(benchmark::kMicrosecond);

@@ -15,7 +15,7 @@
 namespace remedi::scenarios {
 namespace {
 
-constexpr std::size_t kMaxRowBytes = 4096;  // 79 numbers of <= 16 chars, two short names
+constexpr std::size_t kMaxRowBytes = 4096;  // 101 numbers of <= 16 chars, two short names
 // The writer thread's ring: 4096 rows (about 2.7 MB, 4 s of a run at 1 kHz), and the caller
 // wakes a sleeping writer once 256 rows wait (every ~0.25 s of simulated time: one futex
 // call, not one per row). flush() and the destructor wake it whatever is waiting.
@@ -166,25 +166,35 @@ char* CsvLogWriter::appendColumn(char* p, int column, double v) {
   return end;
 }
 
+char* CsvLogWriter::appendColumns(char* p, const double* v, int first, int end) {
+  for (int i = first; i < end; ++i) {
+    *p++ = ',';
+    p = appendColumn(p, i, v[i - first]);
+  }
+  return p;
+}
+
 void CsvLogWriter::format(const LogRow& row) {
   if (!file_.ok()) return;  // lost: rows() - rowsWritten() says how many
   if (buffer_.size() - used_ < kMaxRowBytes) flushBuffer();
   char* p = buffer_.data() + used_;
   p = formatLogNumber(p, row.v[col::kT]);  // t changes every row
   *p++ = ',';
-  p = appendText(p, row.state);
-  for (int i = 1; i < col::kCount; ++i) {
-    *p++ = ',';
-    p = appendColumn(p, i, row.v[i]);
+  if (row.state != state_) {  // a string literal (LogRow): the same pointer, the same text
+    state_ = row.state;
+    state_length_ = std::strlen(row.state);
+    std::memcpy(state_text_.data(), row.state, std::min(state_length_, state_text_.size()));
   }
+  if (state_length_ <= state_text_.size()) {
+    std::memcpy(p, state_text_.data(), state_text_.size());  // a fixed size: no call
+  } else {
+    std::memcpy(p, row.state, state_length_);
+  }
+  p += state_length_;
+  p = appendColumns(p, row.v.data() + 1, 1, col::kCount);
   *p++ = ',';
-  p = appendText(p, row.fault.data());
-  if (imaging_) {
-    for (int i = 0; i < kNumUsColumns; ++i) {
-      *p++ = ',';
-      p = appendColumn(p, col::kUs + i, row.v[col::kUs + i]);
-    }
-  }
+  if (row.fault[0] != '\0') p = appendText(p, row.fault.data());
+  if (imaging_) p = appendColumns(p, row.v.data() + col::kUs, col::kUs, col::kUs + kNumUsColumns);
   *p++ = '\n';
   used_ = static_cast<std::size_t>(p - buffer_.data());
   ++buffered_rows_;

@@ -4,8 +4,8 @@
 // standard library (std::to_chars general 9, i.e. %.9g; "nan" for every NaN), on rows where
 // the values repeat, change, flip between 0.0 and -0.0 (and 1.5 and -1.5: only the sign bit
 // differs), become NaN (two payloads, both signs) or infinite, and come back to an earlier
-// value after others. Through the tick's thread and through the writer thread, with and
-// without the imaging columns.
+// value after others; and on rows held for stretches, one column changing and coming back.
+// Through the tick's thread and through the writer thread, with and without imaging.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -158,6 +158,29 @@ std::vector<LogRow> driftingRows(std::size_t n) {
   return rows;
 }
 
+// Rows like a run's flags, drives and brakes and imaging columns: held for stretches, then
+// one column flipping (1 <-> 0, 0 <-> -0, to NaN, to a count of two digits) and, some rows
+// later, flipping back, so that a run of columns comes back to a text it had before.
+std::vector<LogRow> heldRows(std::size_t n) {
+  std::mt19937_64 rng(1616);
+  std::uniform_int_distribution<int> pick(0, 19), column(0, col::kCount + kNumUsColumns - 1),
+      value(0, 4);
+  const double choices[] = {0.0, 1.0, -0.0, std::numeric_limits<double>::quiet_NaN(), 12.0};
+  std::vector<LogRow> rows(n);
+  std::vector<double> now(rows[0].v.size(), 1.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    LogRow& r = rows[k];
+    if (pick(rng) == 0) {  // one column changes, and may come back later
+      now[static_cast<std::size_t>(column(rng))] = choices[value(rng)];
+    }
+    for (std::size_t c = 0; c < now.size(); ++c) r.v[c] = now[c];
+    r.v[col::kT] = static_cast<double>(k) * 0.001;
+    r.setState(k < n / 2 ? ArmState::kRemoteExamination : ArmState::kHoldPose);
+    r.setFault(k % 50 == 0 ? "drive_fault:j7" : "", k % 50 == 0 ? 5 : kNoFaultCode);
+  }
+  return rows;
+}
+
 std::string written(const std::vector<LogRow>& rows, LogThread thread, bool imaging,
                     const std::string& name) {
   const fs::path p = tmpDir() / name;
@@ -185,6 +208,12 @@ TEST_CASE("log.csv's cached columns give the bytes of a plain writer") {
       const std::string got_drifting = written(drifting, thread, imaging, "drifting.csv");
       CHECK(got_drifting.size() == expected_drifting.size());
       CHECK(got_drifting == expected_drifting);
+
+      const std::vector<LogRow> held = heldRows(5000);
+      const std::string expected_held = plainFile(held, imaging);
+      const std::string got_held = written(held, thread, imaging, "held.csv");
+      CHECK(got_held.size() == expected_held.size());
+      CHECK(got_held == expected_held);
     }
   }
 }

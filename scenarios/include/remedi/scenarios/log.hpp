@@ -21,10 +21,11 @@ namespace remedi::scenarios {
 
 inline constexpr std::size_t kFaultTextSize = 32;  ///< "following_error:j7" and the like
 
-/// One tick's values. The state points at a string literal (the decision maker's names); the
-/// fault is copied into a fixed buffer (it is formatted by the PC side), so a row stays
-/// valid when copied. Beside their text, the state and the fault carry their codes
-/// (stateCode(), faultCode()), which the expectations compare: no string comparison per tick.
+/// One tick's values. The state points at a string literal (the decision maker's names; the
+/// writer takes the same pointer for the same text); the fault is copied into a fixed buffer
+/// (it is formatted by the PC side), so a row stays valid when copied. Beside their text, the
+/// state and the fault carry their codes (stateCode(), faultCode()), which the expectations
+/// compare: no string comparison per tick.
 struct LogRow {
   /// col:: values; then the imaging columns (col::kUs, written only with imaging on)
   std::array<double, col::kCount + kNumUsColumns> v{};
@@ -119,7 +120,12 @@ class CsvLogWriter {
     std::uint32_t length = 1;
   };
   std::array<CachedNumber, col::kCount + kNumUsColumns> cached_{};
+  const char* state_ = nullptr;  // the last row's state, its length and text
+  std::size_t state_length_ = 0;
+  std::array<char, 48> state_text_{};
   char* appendColumn(char* p, int column, double v);
+  // Columns [first, end), each with its comma; v points at column `first`.
+  char* appendColumns(char* p, const double* v, int first, int end);
 };
 
 }  // namespace remedi::scenarios
