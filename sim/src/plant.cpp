@@ -378,15 +378,81 @@ void Plant::setJointTorque(const Vector7d& tau) {
   for (int i = 0; i < kNumJoints; ++i) data_->ctrl[actuator_[i]] = tau[i];
 }
 
+namespace {
+
+// MuJoCo 2.2.2's mj_step1 and mj_step2, stage by stage: the public stage functions they call,
+// in their order (read from libmujoco.so.2.2.2's code: mj_step1 = checkPos, checkVel,
+// fwdPosition, sensorPos, energyPos, fwdVelocity, sensorVel, energyVel, mjcb_control;
+// mj_step2 = fwdActuation, fwdAcceleration, fwdConstraint, sensorAcc, checkAcc, compareFwdInv
+// when enabled, mj_Euler), each timer counted as they count it. Left out: mj_camlight (in
+// mj_fwdPosition), the cameras' and lights' poses, which nothing in the step reads (no sensor, no
+// constraint): whoever draws a frame calls it first (Renderer::drawFrame), from the same
+// kinematics. Only for the Euler integrator (the scene's; mj_implicit is not in 2.2.2's API) and
+// without a timer callback (mjcb_time: its durations are not reproduced); otherwise Plant::step
+// calls mj_step1/2 (or mj_step).
+void countTimer(mjData* d, mjtTimer timer) {
+  ++d->timer[timer].number;  // its duration adds 0 without mjcb_time
+}
+
+void fwdPositionWithoutCameras(const mjModel* m, mjData* d) {
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_tendon(m, d);
+  countTimer(d, mjTIMER_POS_KINEMATICS);
+  mj_crb(m, d);
+  mj_factorM(m, d);
+  countTimer(d, mjTIMER_POS_INERTIA);
+  mj_collision(m, d);
+  countTimer(d, mjTIMER_POS_COLLISION);
+  mj_makeConstraint(m, d);
+  mj_transmission(m, d);
+  countTimer(d, mjTIMER_POS_MAKE);
+  mj_projectConstraint(m, d);
+  countTimer(d, mjTIMER_POS_PROJECT);
+  countTimer(d, mjTIMER_POSITION);
+}
+
+void step1WithoutCameras(const mjModel* m, mjData* d) {
+  mj_checkPos(m, d);
+  mj_checkVel(m, d);
+  fwdPositionWithoutCameras(m, d);
+  mj_sensorPos(m, d);
+  mj_energyPos(m, d);
+  mj_fwdVelocity(m, d);
+  mj_sensorVel(m, d);
+  mj_energyVel(m, d);
+  if (mjcb_control) mjcb_control(m, d);
+  countTimer(d, mjTIMER_STEP);  // mj_step1 and mj_step2 count one step together
+}
+
+void step2(const mjModel* m, mjData* d) {
+  mj_fwdActuation(m, d);
+  mj_fwdAcceleration(m, d);
+  mj_fwdConstraint(m, d);
+  mj_sensorAcc(m, d);
+  mj_checkAcc(m, d);
+  if (mjENABLED(mjENBL_FWDINV)) mj_compareFwdInv(m, d);
+  mj_Euler(m, d);
+}
+
+}  // namespace
+
 void Plant::step() {
   gate_->beforeStep(model_, data_);
-  if (!hook_) {
-    mj_step(model_, data_);
+  // Positions and velocities first, then the hook's forces, then dynamics and integration
+  // (without a hook, the same as mj_step for the Euler integrator).
+  if (mjcb_time || model_->opt.integrator != mjINT_EULER) {
+    if (!hook_) {
+      mj_step(model_, data_);
+    } else {
+      mj_step1(model_, data_);
+      hook_->beforeStep(*this);
+      mj_step2(model_, data_);
+    }
   } else {
-    // Positions and velocities first, then the hook's forces, then dynamics and integration.
-    mj_step1(model_, data_);
-    hook_->beforeStep(*this);
-    mj_step2(model_, data_);
+    step1WithoutCameras(model_, data_);
+    if (hook_) hook_->beforeStep(*this);
+    step2(model_, data_);
   }
   gate_->afterStep(model_);
 }

@@ -354,6 +354,9 @@ void Renderer::drawFrame(const mjModel* model, mjData* data, const OverlayInfo* 
   // so the camera and the arrow sit exactly on the drawn tip.
   const mjtNum* tip = tip_site_ >= 0 ? data->site_xpos + 3 * tip_site_ : nullptr;
   if (tracking_) mju_copy3(camera_.lookat, tip);
+  // The cameras' and lights' poses: sim::Plant::step leaves mj_camlight to whoever draws (it is
+  // the same pass from the same body poses that mj_step would have made).
+  mj_camlight(model, data);
   mjv_updateScene(model, data, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
   if (overlay && tip) {
     addForceArrow(scene_, Vector3d(tip[0], tip[1], tip[2]), overlay->f_S0_contact,
