@@ -19,6 +19,211 @@
 #include "remedi/controller/tick.hpp"
 
 namespace remedi::sim {
+
+// mj_kinematics of MuJoCo 2.2.2 (the calls of libmujoco.so.2.2.2's code, in their order, with
+// the same arguments: the same functions on the same numbers give the same bits), except that
+// what is welded to the world (the world's geoms, the bed, the patient: 23 of the scene's 39
+// geoms) is not placed again while the model's numbers it is placed from (body_pos,
+// body_quat, body_ipos, body_iquat of those bodies, geom_pos, geom_quat, site_pos, site_quat
+// of their geoms and sites) are those it was placed from: the poses computed then are copied
+// back. Models with other joints than hinges, or with mocap bodies, get mj_kinematics.
+class StaticPoseCache {
+ public:
+  explicit StaticPoseCache(const mjModel* m) {
+    supported_ = m->nmocap == 0;
+    for (int j = 0; j < m->njnt; ++j) supported_ = supported_ && m->jnt_type[j] == mjJNT_HINGE;
+    if (!supported_) return;
+    fixed_body_.assign(static_cast<std::size_t>(m->nbody), 0);
+    for (int b = 0; b < m->nbody; ++b) fixed_body_[index(b)] = m->body_weldid[b] == 0;
+    auto spans = [this](int n, const int* body_of) {
+      std::vector<Span> out;
+      for (int i = 0; i < n; ++i) {
+        const bool fixed = fixed_body_[index(body_of ? body_of[i] : i)] != 0;
+        if (!fixed) continue;
+        if (!out.empty() && out.back().end == i) {
+          ++out.back().end;
+        } else {
+          out.push_back({i, i + 1});
+        }
+      }
+      return out;
+    };
+    body_spans_ = spans(m->nbody, nullptr);
+    geom_spans_ = spans(m->ngeom, m->geom_bodyid);
+    site_spans_ = spans(m->nsite, m->site_bodyid);
+    auto sized = [](std::vector<mjtNum>& v, int n, int width) {
+      v.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(width), 0.0);
+    };
+    sized(body_pos_, m->nbody, 3);
+    sized(body_quat_, m->nbody, 4);
+    sized(body_ipos_, m->nbody, 3);
+    sized(body_iquat_, m->nbody, 4);
+    sized(geom_pos_, m->ngeom, 3);
+    sized(geom_quat_, m->ngeom, 4);
+    sized(site_pos_, m->nsite, 3);
+    sized(site_quat_, m->nsite, 4);
+    sized(xpos_, m->nbody, 3);
+    sized(xquat_, m->nbody, 4);
+    sized(xmat_, m->nbody, 9);
+    sized(xipos_, m->nbody, 3);
+    sized(ximat_, m->nbody, 9);
+    sized(geom_xpos_, m->ngeom, 3);
+    sized(geom_xmat_, m->ngeom, 9);
+    sized(site_xpos_, m->nsite, 3);
+    sized(site_xmat_, m->nsite, 9);
+  }
+
+  // mj_kinematics(m, d), the same numbers.
+  void kinematics(const mjModel* m, mjData* d) {
+    if (!supported_) {
+      mj_kinematics(m, d);
+      return;
+    }
+    // The world.
+    mju_zero3(d->xpos);
+    mju_unit4(d->xquat);
+    mju_zero3(d->xipos);
+    mju_zero(d->xmat, 9);
+    mju_zero(d->ximat, 9);
+    d->xmat[0] = d->xmat[4] = d->xmat[8] = 1;
+    d->ximat[0] = d->ximat[4] = d->ximat[8] = 1;
+    mj_normalizeQuat(m, d->qpos);  // (no mocap quaternions to normalise)
+    const bool reuse = saved_ && inputsUnchanged(m);
+    if (reuse) restore(d);  // before the moving bodies: a child reads its parent's pose
+    for (int i = 1; i < m->nbody; ++i) {
+      if (!(reuse && fixed_body_[index(i)])) placeBody(m, d, i);
+    }
+    for (int i = 1; i < m->nbody; ++i) {
+      if (reuse && fixed_body_[index(i)]) continue;
+      mj_local2Global(d, d->xipos + 3 * i, d->ximat + 9 * i, m->body_ipos + 3 * i,
+                      m->body_iquat + 4 * i, i, m->body_sameframe[i]);
+    }
+    for (int i = 0; i < m->ngeom; ++i) {
+      const int b = m->geom_bodyid[i];
+      if (reuse && fixed_body_[index(b)]) continue;
+      mj_local2Global(d, d->geom_xpos + 3 * i, d->geom_xmat + 9 * i, m->geom_pos + 3 * i,
+                      m->geom_quat + 4 * i, b, m->geom_sameframe[i]);
+    }
+    for (int i = 0; i < m->nsite; ++i) {
+      const int b = m->site_bodyid[i];
+      if (reuse && fixed_body_[index(b)]) continue;
+      mj_local2Global(d, d->site_xpos + 3 * i, d->site_xmat + 9 * i, m->site_pos + 3 * i,
+                      m->site_quat + 4 * i, b, m->site_sameframe[i]);
+    }
+    if (!reuse) save(m, d);
+  }
+
+ private:
+  struct Span {  // ids [begin, end), all welded to the world
+    int begin, end;
+  };
+  static std::size_t index(int i) { return static_cast<std::size_t>(i); }
+
+  // Body i (not the world) from its parent's pose and its hinges, as mj_kinematics does it.
+  static void placeBody(const mjModel* m, mjData* d, int i) {
+    mjtNum xpos[3], xquat[4], vec[3];
+    const int parent = m->body_parentid[i];
+    mju_rotVecMat(vec, m->body_pos + 3 * i, d->xmat + 9 * parent);
+    mju_add3(xpos, d->xpos + 3 * parent, vec);
+    mju_mulQuat(xquat, d->xquat + 4 * parent, m->body_quat + 4 * i);
+    for (int k = 0; k < m->body_jntnum[i]; ++k) {
+      const int j = m->body_jntadr[i] + k;
+      const int qadr = m->jnt_qposadr[j];
+      mjtNum xaxis[3], xanchor[3], qloc[4], turned[4], arm[3];
+      mju_rotVecQuat(xaxis, m->jnt_axis + 3 * j, xquat);
+      mju_rotVecQuat(xanchor, m->jnt_pos + 3 * j, xquat);
+      mju_addTo3(xanchor, xpos);
+      // A hinge: turn about the axis through the anchor.
+      mju_axisAngle2Quat(qloc, m->jnt_axis + 3 * j, d->qpos[qadr] - m->qpos0[qadr]);
+      mju_mulQuat(turned, xquat, qloc);
+      mju_copy4(xquat, turned);
+      mju_sub3(vec, xanchor, xpos);
+      mju_rotVecQuat(arm, m->jnt_pos + 3 * j, xquat);
+      for (int c = 0; c < 3; ++c) xpos[c] = (vec[c] - arm[c]) + xpos[c];
+      mju_copy3(d->xanchor + 3 * j, xanchor);
+      mju_copy3(d->xaxis + 3 * j, xaxis);
+    }
+    mju_normalize4(xquat);
+    mju_copy4(d->xquat + 4 * i, xquat);
+    mju_copy3(d->xpos + 3 * i, xpos);
+    mju_quat2Mat(d->xmat + 9 * i, xquat);
+  }
+
+  // Entries [span) of a model array (width numbers each) equal the kept ones, bit for bit.
+  static bool same(const mjtNum* now, const std::vector<mjtNum>& kept, int width,
+                   const std::vector<Span>& spans) {
+    for (const Span& s : spans) {
+      const auto from = index(s.begin * width);
+      if (std::memcmp(now + from, kept.data() + from,
+                      sizeof(mjtNum) * index((s.end - s.begin) * width)) != 0) {
+        return false;
+      }
+    }
+    return true;
+  }
+  static void copy(const mjtNum* from, mjtNum* to, int width, const std::vector<Span>& spans) {
+    for (const Span& s : spans) {
+      const auto at = index(s.begin * width);
+      std::memcpy(to + at, from + at, sizeof(mjtNum) * index((s.end - s.begin) * width));
+    }
+  }
+
+  bool inputsUnchanged(const mjModel* m) const {
+    return same(m->body_pos, body_pos_, 3, body_spans_) &&
+           same(m->body_quat, body_quat_, 4, body_spans_) &&
+           same(m->body_ipos, body_ipos_, 3, body_spans_) &&
+           same(m->body_iquat, body_iquat_, 4, body_spans_) &&
+           same(m->geom_pos, geom_pos_, 3, geom_spans_) &&
+           same(m->geom_quat, geom_quat_, 4, geom_spans_) &&
+           same(m->site_pos, site_pos_, 3, site_spans_) &&
+           same(m->site_quat, site_quat_, 4, site_spans_);
+  }
+
+  void save(const mjModel* m, const mjData* d) {
+    copy(m->body_pos, body_pos_.data(), 3, body_spans_);
+    copy(m->body_quat, body_quat_.data(), 4, body_spans_);
+    copy(m->body_ipos, body_ipos_.data(), 3, body_spans_);
+    copy(m->body_iquat, body_iquat_.data(), 4, body_spans_);
+    copy(m->geom_pos, geom_pos_.data(), 3, geom_spans_);
+    copy(m->geom_quat, geom_quat_.data(), 4, geom_spans_);
+    copy(m->site_pos, site_pos_.data(), 3, site_spans_);
+    copy(m->site_quat, site_quat_.data(), 4, site_spans_);
+    copy(d->xpos, xpos_.data(), 3, body_spans_);
+    copy(d->xquat, xquat_.data(), 4, body_spans_);
+    copy(d->xmat, xmat_.data(), 9, body_spans_);
+    copy(d->xipos, xipos_.data(), 3, body_spans_);
+    copy(d->ximat, ximat_.data(), 9, body_spans_);
+    copy(d->geom_xpos, geom_xpos_.data(), 3, geom_spans_);
+    copy(d->geom_xmat, geom_xmat_.data(), 9, geom_spans_);
+    copy(d->site_xpos, site_xpos_.data(), 3, site_spans_);
+    copy(d->site_xmat, site_xmat_.data(), 9, site_spans_);
+    saved_ = true;
+  }
+
+  void restore(mjData* d) const {
+    copy(xpos_.data(), d->xpos, 3, body_spans_);
+    copy(xquat_.data(), d->xquat, 4, body_spans_);
+    copy(xmat_.data(), d->xmat, 9, body_spans_);
+    copy(xipos_.data(), d->xipos, 3, body_spans_);
+    copy(ximat_.data(), d->ximat, 9, body_spans_);
+    copy(geom_xpos_.data(), d->geom_xpos, 3, geom_spans_);
+    copy(geom_xmat_.data(), d->geom_xmat, 9, geom_spans_);
+    copy(site_xpos_.data(), d->site_xpos, 3, site_spans_);
+    copy(site_xmat_.data(), d->site_xmat, 9, site_spans_);
+  }
+
+  bool supported_ = false;
+  bool saved_ = false;
+  std::vector<char> fixed_body_;
+  std::vector<Span> body_spans_, geom_spans_, site_spans_;
+  // The model's numbers the kept poses were placed from, and those poses: whole arrays as
+  // mjModel and mjData hold them, of which only the spans' entries are used.
+  std::vector<mjtNum> body_pos_, body_quat_, body_ipos_, body_iquat_, geom_pos_, geom_quat_,
+      site_pos_, site_quat_;
+  std::vector<mjtNum> xpos_, xquat_, xmat_, xipos_, ximat_, geom_xpos_, geom_xmat_, site_xpos_,
+      site_xmat_;
+};
+
 namespace {
 
 // The handler's record: a count, and the texts of the last kKeptWarnings warnings in fixed
@@ -198,7 +403,10 @@ Plant Plant::fromXmlString(const std::string& mjcf, const std::string& source) {
 }
 
 Plant::Plant(mjModel* model, const std::string& source)
-    : model_(model), gate_(std::make_unique<ContactGate>(model)), source_(source) {
+    : model_(model),
+      gate_(std::make_unique<ContactGate>(model)),
+      kinematics_(std::make_unique<StaticPoseCache>(model)),
+      source_(source) {
   // One mjData: gravityTorque()'s scratch is made by its first call (a run never calls it;
   // each mjData is 4.6 MB that mj_makeData clears, a page fault per 4 kB).
   data_ = mj_makeData(model_);
@@ -248,6 +456,7 @@ Plant::Plant(Plant&& other) noexcept
       scratch_(other.scratch_),
       hook_(other.hook_),
       gate_(std::move(other.gate_)),
+      kinematics_(std::move(other.kinematics_)),
       source_(std::move(other.source_)),
       qpos_adr_(other.qpos_adr_),
       dof_adr_(other.dof_adr_),
@@ -394,8 +603,8 @@ void countTimer(mjData* d, mjtTimer timer) {
   ++d->timer[timer].number;  // its duration adds 0 without mjcb_time
 }
 
-void fwdPositionWithoutCameras(const mjModel* m, mjData* d) {
-  mj_kinematics(m, d);
+void fwdPositionWithoutCameras(const mjModel* m, mjData* d, StaticPoseCache& kinematics) {
+  kinematics.kinematics(m, d);
   mj_comPos(m, d);
   mj_tendon(m, d);
   countTimer(d, mjTIMER_POS_KINEMATICS);
@@ -412,10 +621,10 @@ void fwdPositionWithoutCameras(const mjModel* m, mjData* d) {
   countTimer(d, mjTIMER_POSITION);
 }
 
-void step1WithoutCameras(const mjModel* m, mjData* d) {
+void step1WithoutCameras(const mjModel* m, mjData* d, StaticPoseCache& kinematics) {
   mj_checkPos(m, d);
   mj_checkVel(m, d);
-  fwdPositionWithoutCameras(m, d);
+  fwdPositionWithoutCameras(m, d, kinematics);
   mj_sensorPos(m, d);
   mj_energyPos(m, d);
   mj_fwdVelocity(m, d);
@@ -450,7 +659,7 @@ void Plant::step() {
       mj_step2(model_, data_);
     }
   } else {
-    step1WithoutCameras(model_, data_);
+    step1WithoutCameras(model_, data_, *kinematics_);
     if (hook_) hook_->beforeStep(*this);
     step2(model_, data_);
   }

@@ -45,28 +45,23 @@ struct Oracle {
     mj_deleteData(d);
     mj_deleteModel(m);
   }
-  // What the board and the tissue change in mjModel: brakes, friction, the breathing skin.
-  void copyModelInputs(const mjModel* pm) {
-    std::memcpy(m->dof_frictionloss, pm->dof_frictionloss,
-                sizeof(mjtNum) * static_cast<std::size_t>(m->nv));
-    std::memcpy(m->dof_damping, pm->dof_damping, sizeof(mjtNum) * static_cast<std::size_t>(m->nv));
-    std::memcpy(m->geom_size, pm->geom_size,
-                sizeof(mjtNum) * 3 * static_cast<std::size_t>(m->ngeom));
-    std::memcpy(m->geom_rbound, pm->geom_rbound,
-                sizeof(mjtNum) * static_cast<std::size_t>(m->ngeom));
-  }
-  // MuJoCo's step of what the plant's step just did: its controls, then mj_step1, then the
-  // forces and skin sizes that the plant's hook set between its two halves, then mj_step2.
+  // MuJoCo's step of what the plant's step just did: the model's numbers the board and the
+  // world's events set before it (brakes, friction, an obstacle moved) and its controls, then
+  // mj_step1, then the forces and skin sizes that the plant's hook set between its two halves,
+  // then mj_step2.
   void stepAs(const mjModel* pm, const mjData* pd) {
-    std::memcpy(d->ctrl, pd->ctrl, sizeof(mjtNum) * static_cast<std::size_t>(m->nu));
-    std::memcpy(m->dof_frictionloss, pm->dof_frictionloss,
-                sizeof(mjtNum) * static_cast<std::size_t>(m->nv));
-    std::memcpy(m->dof_damping, pm->dof_damping, sizeof(mjtNum) * static_cast<std::size_t>(m->nv));
+    copy(pm->dof_frictionloss, m->dof_frictionloss, m->nv);
+    copy(pm->dof_damping, m->dof_damping, m->nv);
+    copy(pm->geom_pos, m->geom_pos, 3 * m->ngeom);
+    copy(pd->ctrl, d->ctrl, m->nu);
     mj_step1(m, d);
-    std::memcpy(d->xfrc_applied, pd->xfrc_applied,
-                sizeof(mjtNum) * 6 * static_cast<std::size_t>(m->nbody));
-    copyModelInputs(pm);
+    copy(pd->xfrc_applied, d->xfrc_applied, 6 * m->nbody);
+    copy(pm->geom_size, m->geom_size, 3 * m->ngeom);
+    copy(pm->geom_rbound, m->geom_rbound, m->ngeom);
     mj_step2(m, d);
+  }
+  static void copy(const mjtNum* from, mjtNum* to, int n) {
+    std::memcpy(to, from, sizeof(mjtNum) * static_cast<std::size_t>(n));
   }
 };
 
@@ -205,14 +200,18 @@ TEST_CASE_METHOD(test::MujocoTest,
 
 TEST_CASE_METHOD(test::MujocoTest,
                  "A plant step equals MuJoCo's mj_step1 and mj_step2: the whole mjData, an arm "
-                 "falling onto the mattress") {
+                 "falling onto the mattress, which moves") {
   const Vector7d q =
       (Vector7d() << 0.5, 0.3316, 0.192, -0.9076, 0.0698, -0.9948, -1.710).finished();
   sim::Plant plant(kScene);
   plant.reset(q);
   Oracle oracle(q);
+  const int mattress = plant.id(mjOBJ_GEOM, "mattress");
+  const Vector3d p_mattress = Eigen::Map<const Vector3d>(plant.model()->geom_pos + 3 * mattress);
   int contact_steps = 0;
   for (int k = 0; k < 600; ++k) {
+    // The mattress rises by 2 cm while the arm falls: its geom must be placed again.
+    if (k == 250) plant.placeWorldGeom(mattress, p_mattress + Vector3d(0, 0, 0.02));
     plant.setJointTorque(Vector7d::Zero());
     plant.step();
     oracle.stepAs(plant.model(), plant.data());
@@ -221,6 +220,6 @@ TEST_CASE_METHOD(test::MujocoTest,
     REQUIRE(firstDifference(plant.model(), plant.data(), oracle.d) == "");
     if (plant.data()->ncon > 0) ++contact_steps;
   }
-  CHECK(contact_steps > 20);  // it lands at about 0.34 s
+  CHECK(contact_steps > 20);  // it lands at about 0.3 s
   requireNoWarnings(plant);
 }
