@@ -65,6 +65,43 @@ double distanceLowerBound(const mjModel* m, const mjData* d, int g, const double
   }
 }
 
+// Entries [span) of an array of `width` numbers each, now and as kept.
+template <typename Span>
+bool sameSpans(const double* now, const std::vector<double>& kept, int width,
+               const std::vector<Span>& spans) {
+  for (const Span& s : spans) {
+    const auto from = static_cast<std::size_t>(s.begin * width);
+    const auto n = static_cast<std::size_t>((s.end - s.begin) * width);
+    if (std::memcmp(now + from, kept.data() + from, n * sizeof(double)) != 0) return false;
+  }
+  return true;
+}
+
+template <typename Span>
+void keepSpans(const double* now, std::vector<double>& kept, int width,
+               const std::vector<Span>& spans) {
+  for (const Span& s : spans) {
+    const auto from = static_cast<std::size_t>(s.begin * width);
+    const auto n = static_cast<std::size_t>((s.end - s.begin) * width);
+    std::memcpy(kept.data() + from, now + from, n * sizeof(double));
+  }
+}
+
+// Runs of consecutive ids among those marked.
+template <typename Span>
+std::vector<Span> spansOf(const std::vector<char>& marked) {
+  std::vector<Span> out;
+  for (int i = 0; i < static_cast<int>(marked.size()); ++i) {
+    if (!marked[static_cast<std::size_t>(i)]) continue;
+    if (!out.empty() && out.back().end == i) {
+      ++out.back().end;
+    } else {
+      out.push_back({i, i + 1});
+    }
+  }
+  return out;
+}
+
 bool compatible(const mjModel* m, int g1, int g2) {
   return (m->geom_contype[g1] & m->geom_conaffinity[g2]) ||
          (m->geom_contype[g2] & m->geom_conaffinity[g1]);
@@ -123,6 +160,19 @@ ContactGate::ContactGate(const mjModel* m) {
       pairs_.push_back(p);
     }
   }
+  std::vector<char> static_geom(static_cast<std::size_t>(m->ngeom), 0),
+      static_body(static_cast<std::size_t>(m->nbody), 0);
+  for (const StaticGeom& s : statics_) {
+    static_geom[static_cast<std::size_t>(s.geom)] = 1;
+    static_body[static_cast<std::size_t>(s.body)] = 1;
+  }
+  geom_spans_ = spansOf<Span>(static_geom);
+  body_spans_ = spansOf<Span>(static_body);
+  geom_pos_.assign(3 * static_cast<std::size_t>(m->ngeom), 0.0);
+  geom_quat_.assign(4 * static_cast<std::size_t>(m->ngeom), 0.0);
+  geom_margin_.assign(static_cast<std::size_t>(m->ngeom), 0.0);
+  body_pos_.assign(3 * static_cast<std::size_t>(m->nbody), 0.0);
+  body_quat_.assign(4 * static_cast<std::size_t>(m->nbody), 0.0);
   contype_.assign(m->geom_contype, m->geom_contype + m->ngeom);
   conaffinity_.assign(m->geom_conaffinity, m->geom_conaffinity + m->ngeom);
   enableflags_ = m->opt.enableflags;
@@ -141,17 +191,11 @@ bool ContactGate::staticsUnchanged(const mjModel* m) const {
       std::memcmp(m->geom_conaffinity, conaffinity_.data(), n) != 0) {
     return false;
   }
-  for (const StaticGeom& s : statics_) {
-    const int g = s.geom;
-    if (std::memcmp(m->geom_pos + 3 * g, s.pos, sizeof s.pos) != 0 ||
-        std::memcmp(m->geom_quat + 4 * g, s.quat, sizeof s.quat) != 0 ||
-        m->geom_margin[g] != s.margin ||
-        std::memcmp(m->body_pos + 3 * s.body, s.body_pos, sizeof s.body_pos) != 0 ||
-        std::memcmp(m->body_quat + 4 * s.body, s.body_quat, sizeof s.body_quat) != 0) {
-      return false;
-    }
-  }
-  return true;
+  return sameSpans(m->geom_pos, geom_pos_, 3, geom_spans_) &&
+         sameSpans(m->geom_quat, geom_quat_, 4, geom_spans_) &&
+         sameSpans(m->geom_margin, geom_margin_, 1, geom_spans_) &&
+         sameSpans(m->body_pos, body_pos_, 3, body_spans_) &&
+         sameSpans(m->body_quat, body_quat_, 4, body_spans_);
 }
 
 double ContactGate::growth(const mjModel* m) const {
@@ -221,12 +265,12 @@ bool ContactGate::renew(const mjModel* m, mjData* d) {
     const int g = s.geom;
     std::memcpy(s.size, m->geom_size + 3 * g, sizeof s.size);
     s.rbound = m->geom_rbound[g];
-    std::memcpy(s.pos, m->geom_pos + 3 * g, sizeof s.pos);
-    std::memcpy(s.quat, m->geom_quat + 4 * g, sizeof s.quat);
-    s.margin = m->geom_margin[g];
-    std::memcpy(s.body_pos, m->body_pos + 3 * s.body, sizeof s.body_pos);
-    std::memcpy(s.body_quat, m->body_quat + 4 * s.body, sizeof s.body_quat);
   }
+  keepSpans(m->geom_pos, geom_pos_, 3, geom_spans_);
+  keepSpans(m->geom_quat, geom_quat_, 4, geom_spans_);
+  keepSpans(m->geom_margin, geom_margin_, 1, geom_spans_);
+  keepSpans(m->body_pos, body_pos_, 3, body_spans_);
+  keepSpans(m->body_quat, body_quat_, 4, body_spans_);
   have_reference_ = true;
   return true;
 }

@@ -64,9 +64,10 @@ class ContactGate {
   struct StaticGeom {
     int geom;
     int body;
-    double size[3], rbound;          // at the reference
-    double pos[3], quat[4], margin;  // mjModel's, must not change
-    double body_pos[3], body_quat[4];
+    double size[3], rbound;  // at the reference
+  };
+  struct Span {  // ids [begin, end) of static geoms, or of their bodies
+    int begin, end;
   };
   struct Pair {
     int a;  // index into moving_
@@ -86,6 +87,10 @@ class ContactGate {
   std::vector<Pair> pairs_;
   std::vector<int> qpos_adr_;  // per joint (njnt)
   std::vector<int> contype_, conaffinity_;
+  // mjModel's numbers of the static geoms and their bodies at the reference, which must not
+  // change (whole arrays as mjModel holds them; only the spans' entries are used).
+  std::vector<Span> geom_spans_, body_spans_;
+  std::vector<double> geom_pos_, geom_quat_, geom_margin_, body_pos_, body_quat_;
   int enableflags_ = 0;
   double o_margin_ = 0.0;
 
