@@ -85,12 +85,17 @@ double TissueContact::motion(double t) const {
 
 double TissueContact::signedDistance(int region, const Vector3d& p_S0, double t,
                                      Vector3d& normal_S0) const {
+  return signedDistanceRaised(region, p_S0, breathing(t) + motion(t), normal_S0);
+}
+
+double TissueContact::signedDistanceRaised(int region, const Vector3d& p_S0, double rise,
+                                           Vector3d& normal_S0) const {
   const mjData* d = plant_.data();
   const int g = geom_[region];
   const Vector3d c = Eigen::Map<const Vector3d>(d->geom_xpos + 3 * g);
   const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->geom_xmat + 9 * g);
   Vector3d s = semi_axes_[region];
-  s.z() += breathing(t) + motion(t);
+  s.z() += rise;
   const Vector3d p_local = R.transpose() * (p_S0 - c);
   const Vector3d scaled = p_local.cwiseQuotient(s);
   const double g_value = scaled.norm();
@@ -117,9 +122,10 @@ void TissueContact::beforeStep(Plant& plant) {
   mjData* d = plant.data();
   const double t = d->time;
   // Breathing: the skin ellipsoids grow along their normal axis (also what renders show).
+  const double rise = breathing(t) + motion(t);
   for (int r = 0; r < kRegions; ++r) {
     Vector3d size = semi_axes_[r];
-    size.z() += breathing(t) + motion(t);
+    size.z() += rise;
     plant.setEllipsoidSize(geom_[r], size);
   }
   const Vector3d p_tip = Eigen::Map<const Vector3d>(d->site_xpos + 3 * tip_site_);
@@ -128,7 +134,7 @@ void TissueContact::beforeStep(Plant& plant) {
   Vector3d normal = Vector3d::UnitZ();
   for (int r = 0; r < kRegions; ++r) {
     Vector3d n;
-    const double sd = signedDistance(r, p_tip, t, n);
+    const double sd = signedDistanceRaised(r, p_tip, rise, n);
     if (region < 0 || sd < distance) {
       region = r;
       distance = sd;

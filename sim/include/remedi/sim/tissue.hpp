@@ -29,12 +29,12 @@ inline constexpr int kCount = 2;
 /// Ground truth of the contact at the last step, for logs and tests.
 struct ContactTruth {
   bool in_contact = false;
-  int region = -1;                        ///< a skin_region:: index, -1 none
-  double indentation = 0.0;               ///< d [m]
-  double indentation_rate = 0.0;          ///< d' [m/s]
-  Vector3d normal_S0 = Vector3d::UnitZ(); ///< skin's outward normal at the contact
-  Vector3d f_S0 = Vector3d::Zero();       ///< force the patient exerts on the probe [N]
-  Vector3d p_S0 = Vector3d::Zero();       ///< where it acts (the probe tip) [m]
+  int region = -1;                         ///< a skin_region:: index, -1 none
+  double indentation = 0.0;                ///< d [m]
+  double indentation_rate = 0.0;           ///< d' [m/s]
+  Vector3d normal_S0 = Vector3d::UnitZ();  ///< skin's outward normal at the contact
+  Vector3d f_S0 = Vector3d::Zero();        ///< force the patient exerts on the probe [N]
+  Vector3d p_S0 = Vector3d::Zero();        ///< where it acts (the probe tip) [m]
 };
 
 class TissueContact : public StepHook {
@@ -75,6 +75,9 @@ class TissueContact : public StepHook {
   double normalForce(int region, double d, double d_dot) const;
 
  private:
+  // signedDistance() with the skin raised by `rise` [m] (breathing(t) + motion(t)).
+  double signedDistanceRaised(int region, const Vector3d& p_S0, double rise,
+                              Vector3d& normal_S0) const;
   Vector3d contactForce(const mjModel* m, mjData* d, int region, double depth,
                         const Vector3d& normal);
   void applyAtTip(mjData* d, const Vector3d& p_tip, const Vector3d& f);
