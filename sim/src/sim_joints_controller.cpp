@@ -267,9 +267,13 @@ hal::HalStatus SimJointsController::write(const hal::JointsCommand& command) {
   // apply (the MJCF's ranges, not the controller's URDF effort limits: they are the arm's
   // model, the MJCF is the arm), faults.
   const double dt = plant_.timestep();
-  const double a = params_.current_time_constant > 0.0
-                       ? 1.0 - std::exp(-dt / params_.current_time_constant)
-                       : 1.0;
+  if (dt != lag_dt_) {  // the current loop's factor per period, once per timestep
+    lag_dt_ = dt;
+    lag_a_ = params_.current_time_constant > 0.0
+                 ? 1.0 - std::exp(-dt / params_.current_time_constant)
+                 : 1.0;
+  }
+  const double a = lag_a_;
   const ThermalParams& th = thermal_;
   for (int i = 0; i < kNumJoints; ++i) {
     const bool faulted = drive_fault_[i] != DriveFault::kNone || over_temperature_[i];

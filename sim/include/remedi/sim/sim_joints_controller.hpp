@@ -114,6 +114,7 @@ class SimJointsController : public hal::JointsController {
   hal::JointsState state_;
   Vector7d tau_current_ = Vector7d::Zero();  // drive current-loop state [N m]
   Vector7d tau_applied_ = Vector7d::Zero();
+  double lag_dt_ = 0.0, lag_a_ = 1.0;  // the current loop's 1 - exp(-dt / T) at timestep lag_dt_
   // Issue 15.
   void applyBrake(int joint, bool engaged);
   void powerOffPeriod();
