@@ -20,6 +20,143 @@
 
 namespace remedi::sim {
 
+// mj_sensorAcc of MuJoCo 2.2.2 for a model whose acceleration-stage sensors are force and
+// torque sensors on sites of one body without children (the F/T sensor): mj_sensorAcc runs
+// mj_rnePostConstraint, the accelerations (cacc) and the interaction and external forces
+// (cfrc_int, cfrc_ext) of every body, for them; these read cfrc_int of that body only. This
+// computes what that reading depends on, with the same calls and the same arithmetic in the
+// same order (read from libmujoco.so.2.2.2's code): cacc along the body's chain from the world,
+// cfrc_ext of the body (its applied force, then its contacts in their order), cfrc_int of the
+// body, then each sensor as mj_sensorAcc transforms it. The other bodies' cacc, cfrc_int and
+// cfrc_ext are not computed (nothing else in the step or the project reads them). Models
+// with other acceleration sensors, a cutoff on them, equality constraints, sensor noise or
+// the sensors disabled get mj_sensorAcc.
+class FtSensorPath {
+ public:
+  explicit FtSensorPath(const mjModel* m) {
+    if (m->neq != 0) return;
+    for (int s = 0; s < m->nsensor; ++s) {
+      if (m->sensor_needstage[s] != mjSTAGE_ACC) continue;
+      const bool ft = m->sensor_type[s] == mjSENS_FORCE || m->sensor_type[s] == mjSENS_TORQUE;
+      if (!ft || m->sensor_objtype[s] != mjOBJ_SITE || m->sensor_cutoff[s] != 0) return;
+      const int b = m->site_bodyid[m->sensor_objid[s]];
+      if (body_ >= 0 && b != body_) return;
+      body_ = b;
+      sensors_.push_back(s);
+    }
+    if (body_ <= 0) return;
+    for (int i = 0; i < m->nbody; ++i) {
+      if (i != body_ && m->body_parentid[i] == body_) return;  // not a leaf
+    }
+    for (int b = body_; b > 0; b = m->body_parentid[b]) chain_.insert(chain_.begin(), b);
+    supported_ = true;
+  }
+
+  void sensorAcc(const mjModel* m, mjData* d) const {
+    if (!supported_ || mjENABLED(mjENBL_SENSORNOISE)) {
+      mj_sensorAcc(m, d);
+      return;
+    }
+    if (mjDISABLED(mjDSBL_SENSOR)) return;
+    const int b = body_;
+    // The world's acceleration: minus gravity.
+    mju_zero(d->cacc, 6);
+    if (!mjDISABLED(mjDSBL_GRAVITY)) mju_scl3(d->cacc + 3, m->opt.gravity, -1);
+    // The body's external force: the applied one, then its contacts'.
+    mjtNum* ext = d->cfrc_ext + 6 * b;
+    mju_zero(ext, 6);
+    mjtNum cfrc[6], com[6];
+    if (!mju_isZero(d->xfrc_applied + 6 * b, 6)) {
+      mju_copy3(cfrc, d->xfrc_applied + 6 * b + 3);
+      mju_copy3(cfrc + 3, d->xfrc_applied + 6 * b);
+      mju_transformSpatial(com, cfrc, 1, d->subtree_com + 3 * m->body_rootid[b], d->xipos + 3 * b,
+                           nullptr);
+      mju_addTo(ext, com, 6);
+    }
+    for (int i = 0; i < d->ncon; ++i) {
+      const mjContact& con = d->contact[i];
+      if (con.efc_address < 0) continue;
+      const int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+      if (b1 != b && b2 != b) continue;
+      mjtNum local[6];
+      mj_contactForce(m, d, i, local);
+      mju_rotVecMatT(cfrc, local + 3, con.frame);
+      mju_rotVecMatT(cfrc + 3, local, con.frame);
+      if (b1 == b) {
+        mju_transformSpatial(com, cfrc, 1, d->subtree_com + 3 * m->body_rootid[b1], con.pos,
+                             nullptr);
+        mju_subFrom(ext, com, 6);
+      }
+      if (b2 == b) {
+        mju_transformSpatial(com, cfrc, 1, d->subtree_com + 3 * m->body_rootid[b2], con.pos,
+                             nullptr);
+        mju_addTo(ext, com, 6);
+      }
+    }
+    // Accelerations down the chain, world first.
+    for (int i : chain_) {
+      const int dof = m->body_dofadr[i], n = m->body_dofnum[i];
+      mjtNum tmp[6];
+      mulDofVec(tmp, d->cdof_dot + 6 * dof, d->qvel + dof, n);
+      mju_add(d->cacc + 6 * i, d->cacc + 6 * m->body_parentid[i], tmp, 6);
+      mulDofVec(tmp, d->cdof + 6 * dof, d->qacc + dof, n);
+      mju_addTo(d->cacc + 6 * i, tmp, 6);
+    }
+    // The body's interaction force (a leaf: nothing from children).
+    mjtNum body[6], momentum[6], cross[6];
+    mulInertVec(body, d->cinert + 10 * b, d->cacc + 6 * b);
+    mulInertVec(momentum, d->cinert + 10 * b, d->cvel + 6 * b);
+    crossForce(cross, d->cvel + 6 * b, momentum);
+    mju_addTo(body, cross, 6);
+    mju_sub(d->cfrc_int + 6 * b, body, ext, 6);
+    // The sensors: the wrench at the site, in the site's frame.
+    for (int s : sensors_) {
+      const int site = m->sensor_objid[s];
+      mjtNum w[6];
+      mju_transformSpatial(w, d->cfrc_int + 6 * b, 1, d->site_xpos + 3 * site,
+                           d->subtree_com + 3 * m->body_rootid[b], d->site_xmat + 9 * site);
+      mju_copy3(d->sensordata + m->sensor_adr[s], m->sensor_type[s] == mjSENS_FORCE ? w + 3 : w);
+    }
+  }
+
+ private:
+  // MuJoCo's internal spatial products (engine_util_spatial.c), the same operations in the
+  // same order.
+  static void mulDofVec(mjtNum* res, const mjtNum* mat, const mjtNum* vec, int n) {
+    if (n == 1) {
+      mju_scl(res, mat, vec[0], 6);
+    } else if (n <= 0) {
+      mju_zero(res, 6);
+    } else {
+      mju_mulMatTVec(res, mat, vec, n, 6);
+    }
+  }
+  static void mulInertVec(mjtNum* res, const mjtNum* i, const mjtNum* v) {
+    res[0] = i[0] * v[0] + i[3] * v[1] + i[4] * v[2] - i[8] * v[4] + i[7] * v[5];
+    res[1] = i[3] * v[0] + i[1] * v[1] + i[5] * v[2] + i[8] * v[3] - i[6] * v[5];
+    res[2] = i[4] * v[0] + i[5] * v[1] + i[2] * v[2] - i[7] * v[3] + i[6] * v[4];
+    res[3] = i[8] * v[1] - i[7] * v[2] + i[9] * v[3];
+    res[4] = i[6] * v[2] - i[8] * v[0] + i[9] * v[4];
+    res[5] = i[7] * v[0] - i[6] * v[1] + i[9] * v[5];
+  }
+  static void crossForce(mjtNum* res, const mjtNum* v, const mjtNum* f) {
+    res[0] = v[1] * f[2] - v[2] * f[1];
+    res[1] = v[2] * f[0] - v[0] * f[2];
+    res[2] = v[0] * f[1] - v[1] * f[0];
+    res[3] = v[1] * f[5] - v[2] * f[4];
+    res[4] = v[2] * f[3] - v[0] * f[5];
+    res[5] = v[0] * f[4] - v[1] * f[3];
+    res[0] += v[4] * f[5] - v[5] * f[4];
+    res[1] += v[5] * f[3] - v[3] * f[5];
+    res[2] += v[3] * f[4] - v[4] * f[3];
+  }
+
+  bool supported_ = false;
+  int body_ = -1;
+  std::vector<int> sensors_;
+  std::vector<int> chain_;  // the body's chain from the world (excluded) down to it
+};
+
 // mj_kinematics of MuJoCo 2.2.2 (the calls of libmujoco.so.2.2.2's code, in their order, with
 // the same arguments: the same functions on the same numbers give the same bits), except that
 // what is welded to the world (the world's geoms, the bed, the patient: 23 of the scene's 39
@@ -406,6 +543,7 @@ Plant::Plant(mjModel* model, const std::string& source)
     : model_(model),
       gate_(std::make_unique<ContactGate>(model)),
       kinematics_(std::make_unique<StaticPoseCache>(model)),
+      ft_(std::make_unique<FtSensorPath>(model)),
       source_(source) {
   // One mjData: gravityTorque()'s scratch is made by its first call (a run never calls it;
   // each mjData is 4.6 MB that mj_makeData clears, a page fault per 4 kB).
@@ -457,6 +595,7 @@ Plant::Plant(Plant&& other) noexcept
       hook_(other.hook_),
       gate_(std::move(other.gate_)),
       kinematics_(std::move(other.kinematics_)),
+      ft_(std::move(other.ft_)),
       source_(std::move(other.source_)),
       qpos_adr_(other.qpos_adr_),
       dof_adr_(other.dof_adr_),
@@ -634,11 +773,11 @@ void step1WithoutCameras(const mjModel* m, mjData* d, StaticPoseCache& kinematic
   countTimer(d, mjTIMER_STEP);  // mj_step1 and mj_step2 count one step together
 }
 
-void step2(const mjModel* m, mjData* d) {
+void step2(const mjModel* m, mjData* d, const FtSensorPath& ft) {
   mj_fwdActuation(m, d);
   mj_fwdAcceleration(m, d);
   mj_fwdConstraint(m, d);
-  mj_sensorAcc(m, d);
+  ft.sensorAcc(m, d);
   mj_checkAcc(m, d);
   if (mjENABLED(mjENBL_FWDINV)) mj_compareFwdInv(m, d);
   mj_Euler(m, d);
@@ -661,7 +800,7 @@ void Plant::step() {
   } else {
     step1WithoutCameras(model_, data_, *kinematics_);
     if (hook_) hook_->beforeStep(*this);
-    step2(model_, data_);
+    step2(model_, data_, *ft_);
   }
   gate_->afterStep(model_);
 }

@@ -1,16 +1,22 @@
 // sim::Plant::step calls MuJoCo's stage functions itself (mj_step1 and mj_step2 without
-// mj_camlight, which the renderer calls before it draws). The oracle is MuJoCo's own mj_step1,
-// the same forces, mj_step2 on the same scene file loaded again: after every step the whole
-// mjData (its info header and its whole buffer: state, kinematics, inertia, contacts,
-// constraints, solver, sensors, the cameras' and lights' poses once mj_camlight has run) must
-// be equal bit for bit, with the probe pressing on the abdomen (the tissue's forces, the F/T
-// sensor loaded) and with an arm falling onto the bed (rigid contacts).
+// mj_camlight, which the renderer calls before it draws; mj_kinematics without placing again
+// what is welded to the world; mj_sensorAcc's F/T sensor without every other body's
+// mj_rnePostConstraint). The oracle is MuJoCo's own mj_step1, the same forces, mj_step2 on the
+// same scene file loaded again: after every step the whole mjData (its info header and its
+// whole buffer: state, kinematics, inertia, contacts, constraints, solver, sensors, the cameras'
+// and lights' poses once mj_camlight has run) must be equal bit for bit, but for the
+// accelerations and forces of mj_rnePostConstraint (cacc, cfrc_int, cfrc_ext), which only the
+// acceleration-stage sensors read, equal for the F/T sensor's body only. With the probe
+// pressing on the abdomen (the tissue's forces, the F/T sensor loaded) and with the arm or the
+// probe falling onto the bed (rigid contacts), the bed moving.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstring>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <mujoco/mjxmacro.h>
 
@@ -124,19 +130,42 @@ std::string firstDifference(const mjModel* m, const mjData* a, const mjData* b) 
       return "contact " + std::to_string(c);
     }
   }
+  // mj_rnePostConstraint's accelerations and forces, which only the acceleration-stage
+  // sensors read: of the F/T sensor's body (the plant computes no other body's).
+  const int ft_body = m->site_bodyid[m->sensor_objid[0]];
+  const struct {
+    const char* name;
+    const mjtNum *a, *b;
+  } rne[] = {{"cacc", a->cacc, b->cacc},
+             {"cfrc_int", a->cfrc_int, b->cfrc_int},
+             {"cfrc_ext", a->cfrc_ext, b->cfrc_ext}};
+  for (const auto& r : rne) {
+    if (std::memcmp(r.a + 6 * ft_body, r.b + 6 * ft_body, 6 * sizeof(mjtNum)) != 0) {
+      return std::string(r.name) + " of the F/T body";
+    }
+  }
+  // The rest of the buffer byte for byte: all but the contact array and those three.
   const auto* pa = static_cast<const unsigned char*>(a->buffer);
   const auto* pb = static_cast<const unsigned char*>(b->buffer);
-  const auto contact_begin =
-      static_cast<std::size_t>(reinterpret_cast<const unsigned char*>(a->contact) - pa);
-  const auto contact_end = contact_begin + sizeof(mjContact) * static_cast<std::size_t>(m->nconmax);
-  const auto n = static_cast<std::size_t>(a->nbuffer);
-  for (const auto& [from, to] :
-       {std::pair{std::size_t{0}, contact_begin}, std::pair{contact_end, n}}) {
-    if (std::memcmp(pa + from, pb + from, to - from) != 0) {
+  auto at = [pa](const void* p) {
+    return static_cast<std::size_t>(static_cast<const unsigned char*>(p) - pa);
+  };
+  const std::size_t body6 = 6 * sizeof(mjtNum) * static_cast<std::size_t>(m->nbody);
+  std::vector<std::pair<std::size_t, std::size_t>> skip = {
+      {at(a->contact), at(a->contact) + sizeof(mjContact) * static_cast<std::size_t>(m->nconmax)},
+      {at(a->cacc), at(a->cacc) + body6},
+      {at(a->cfrc_int), at(a->cfrc_int) + body6},
+      {at(a->cfrc_ext), at(a->cfrc_ext) + body6}};
+  std::sort(skip.begin(), skip.end());
+  std::size_t from = 0;
+  skip.push_back({static_cast<std::size_t>(a->nbuffer), static_cast<std::size_t>(a->nbuffer)});
+  for (const auto& [begin, end] : skip) {
+    if (begin > from && std::memcmp(pa + from, pb + from, begin - from) != 0) {
       std::size_t i = from;
       while (pa[i] == pb[i]) ++i;
       return "buffer: " + fieldAt(a, i);
     }
+    from = std::max(from, end);
   }
   return "";
 }
@@ -201,14 +230,19 @@ TEST_CASE_METHOD(test::MujocoTest,
 TEST_CASE_METHOD(test::MujocoTest,
                  "A plant step equals MuJoCo's mj_step1 and mj_step2: the whole mjData, an arm "
                  "falling onto the mattress, which moves") {
-  const Vector7d q =
-      (Vector7d() << 0.5, 0.3316, 0.192, -0.9076, 0.0698, -0.9948, -1.710).finished();
+  // Link 6 lands on it; turned the other way at joint 6, the probe does (its contacts load the
+  // F/T sensor's body).
+  Vector7d q = (Vector7d() << 0.5, 0.3316, 0.192, -0.9076, 0.0698, -0.9948, -1.710).finished();
+  const bool probe = GENERATE(false, true);
+  if (probe) q[5] = 0.0;
+  INFO((probe ? "the probe" : "link 6") << " onto the mattress");
   sim::Plant plant(kScene);
   plant.reset(q);
   Oracle oracle(q);
   const int mattress = plant.id(mjOBJ_GEOM, "mattress");
+  const int ft_body = plant.model()->site_bodyid[plant.id(mjOBJ_SITE, "ft")];
   const Vector3d p_mattress = Eigen::Map<const Vector3d>(plant.model()->geom_pos + 3 * mattress);
-  int contact_steps = 0;
+  int contact_steps = 0, probe_contact_steps = 0;
   for (int k = 0; k < 600; ++k) {
     // The mattress rises by 2 cm while the arm falls: its geom must be placed again.
     if (k == 250) plant.placeWorldGeom(mattress, p_mattress + Vector3d(0, 0, 0.02));
@@ -218,8 +252,18 @@ TEST_CASE_METHOD(test::MujocoTest,
     mj_camlight(plant.model(), plant.data());
     INFO("step " << k);
     REQUIRE(firstDifference(plant.model(), plant.data(), oracle.d) == "");
-    if (plant.data()->ncon > 0) ++contact_steps;
+    const mjData* d = plant.data();
+    if (d->ncon > 0) ++contact_steps;
+    for (int c = 0; c < d->ncon; ++c) {
+      const int b1 = plant.model()->geom_bodyid[d->contact[c].geom1];
+      const int b2 = plant.model()->geom_bodyid[d->contact[c].geom2];
+      if (b1 == ft_body || b2 == ft_body) {
+        ++probe_contact_steps;
+        break;
+      }
+    }
   }
   CHECK(contact_steps > 20);  // it lands at about 0.3 s
+  if (probe) CHECK(probe_contact_steps > 20);
   requireNoWarnings(plant);
 }

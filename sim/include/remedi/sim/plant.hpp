@@ -32,6 +32,7 @@ struct FtSample {
 
 class Plant;
 class StaticPoseCache;  // plant.cpp
+class FtSensorPath;     // plant.cpp
 
 /// Something that applies forces computed from the current state before each step (the
 /// tissue contact). Called between mj_step1 and mj_step2, so positions and velocities are
@@ -155,6 +156,8 @@ class Plant {
   std::unique_ptr<ContactGate> gate_;  // skips the collision stage where nothing can touch
   // mj_kinematics without recomputing the poses of what is welded to the world (plant.cpp)
   std::unique_ptr<StaticPoseCache> kinematics_;
+  // mj_sensorAcc for the F/T sensor without every other body's rnePostConstraint (plant.cpp)
+  std::unique_ptr<FtSensorPath> ft_;
   std::string source_;
   std::array<int, kNumJoints> qpos_adr_{};
   std::array<int, kNumJoints> dof_adr_{};
