@@ -1,6 +1,7 @@
 #include "remedi/controller/setpoint.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -129,7 +130,11 @@ const SetpointStatus& Setpoint::update(const MasterSample& master_M0, const Vect
   }
 
   const Vector3d x_m = frame_.toS0(master_M0.x_m);
-  const Matrix3d R_m = frame_.rotationToS0(master_M0.phi_m);
+  // R_m only where it is used: the press (tryCouple) and the incremental and direct methods'
+  // follow(). The mixed one follows the Euler angles alone, and R_m costs three sines and
+  // cosines a tick.
+  const bool need_R_m = rising || params_.method != OrientationMethod::kMixed;
+  const Matrix3d R_m = need_R_m ? frame_.rotationToS0(master_M0.phi_m) : Matrix3d::Identity();
   const Vector3d phi_m = frame_.eulerToS0(master_M0.phi_m);
   if (rising && !tryCouple(x_m, R_m, phi_m, R_s)) return status_;
   if (status_.coupled) {
@@ -198,7 +203,17 @@ void Setpoint::follow(const Vector3d& x_m, const Matrix3d& R_m, const Vector3d& 
     case OrientationMethod::kMixed: {
       const double turn = phi_m.x() - latch_.phi_mxl;
       const double phi_sx = latch_.phi_sxl + (params_.eq18_as_printed ? -turn : turn);  // (18)
-      R_d_ = Rz(phi_m.z()) * Ry(phi_m.y()) * Rx(phi_sx) * R_s0_;                        // eq (17)
+      // Eq (17) is a function of the three angles alone (R_s0_ is fixed): while the dummy's
+      // angles keep their bits, as between the samples of a still hand, the kept product is
+      // the one the expression would give, bit for bit.
+      const Vector3d angles(phi_m.z(), phi_m.y(), phi_sx);
+      if (!mixed_kept_ ||
+          std::memcmp(angles.data(), mixed_angles_.data(), sizeof(double) * 3) != 0) {
+        mixed_R_d_ = Rz(phi_m.z()) * Ry(phi_m.y()) * Rx(phi_sx) * R_s0_;  // eq (17)
+        mixed_angles_ = angles;
+        mixed_kept_ = true;
+      }
+      R_d_ = mixed_R_d_;
       break;
     }
   }

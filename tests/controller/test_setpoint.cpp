@@ -362,3 +362,48 @@ TEST_CASE("The setpoint allocates nothing") {
   }
   CHECK(sum.allFinite());
 }
+
+TEST_CASE("Mixed: eq (17) kept between ticks is this tick's eq (17), bit for bit") {
+  // Setpoint keeps eq (17)'s product while the three angles keep their bits. The oracle is
+  // the equation itself, evaluated here for every sample: samples that repeat (kept), that
+  // change one angle at a time (phi_mz, phi_my, and phi_mx, which moves phi_sx alone), and
+  // that come back to an earlier value (a stale product would show there).
+  SetpointParams p;
+  p.method = OrientationMethod::kMixed;
+  Setpoint sp(kRs0, p);
+  const Vector3d phi_s(1.0, 0.4, 0.3), phi0(-0.8, 0.4, 0.3);
+  const Vector3d x0(0.02, -0.01, 0.03);
+  sp.reset(Vector3d::Zero(), probe(phi_s));
+  MasterSample m;
+  m.x_m = x0;
+  m.phi_m = phi0;
+  m.pedal = false;
+  sp.update(m, sp.x_d(), sp.R_d());
+  m.pedal = true;
+  sp.update(m, sp.x_d(), sp.R_d());
+  REQUIRE(sp.coupled());
+  auto Raxis = [](double a, const Vector3d& axis) {
+    return Matrix3d(Eigen::AngleAxisd(a, axis).toRotationMatrix());
+  };
+  auto eq17 = [&](const Vector3d& phi_M0) {
+    const Vector3d phi = sp.frame().eulerToS0(phi_M0);
+    const double phi_sx = sp.latch().phi_sxl + (phi.x() - sp.latch().phi_mxl);
+    return Matrix3d(Raxis(phi.z(), Vector3d::UnitZ()) * Raxis(phi.y(), Vector3d::UnitY()) *
+                    Raxis(phi_sx, Vector3d::UnitX()) * sp.R_s_zero());
+  };
+  const Vector3d A = phi0 + Vector3d(0.1, 0.0, 0.0), B = A + Vector3d(0.0, 0.0, 0.05),
+                 C = B + Vector3d(0.0, 0.02, 0.0), D = C + Vector3d(0.03, 0.0, 0.0);
+  const std::vector<Vector3d> samples = {phi0, A, A, B, B, C, C, D, D, D, A, phi0, phi0, D};
+  Matrix3d previous = sp.R_d();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    CAPTURE(i);
+    m.phi_m = samples[i];
+    sp.update(m, sp.x_d(), sp.R_d());
+    REQUIRE(sp.coupled());
+    const Matrix3d expected = eq17(samples[i]);
+    CHECK(sp.R_d() == expected);
+    // Every change of sample moves R_d: the comparison above can tell a stale product.
+    if (i > 0 && samples[i] != samples[i - 1]) CHECK(expected != previous);
+    previous = expected;
+  }
+}

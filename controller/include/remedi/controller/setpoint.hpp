@@ -113,6 +113,11 @@ class Setpoint {
   bool has_reference_ = false;
   bool pedal_known_ = false;
   bool pedal_prev_ = false;
+  // The mixed method's eq (17) for the angles (phi_mz, phi_my, phi_sx) it was last computed
+  // from (follow()).
+  bool mixed_kept_ = false;
+  Vector3d mixed_angles_ = Vector3d::Zero();
+  Matrix3d mixed_R_d_ = Matrix3d::Identity();
 };
 
 }  // namespace remedi
