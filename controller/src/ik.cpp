@@ -136,9 +136,9 @@ const IkStatus& InverseKinematics::stepImpl(const Vector6d& twist_in) {
   const Matrix6d JJt = J_ * J_.transpose();
   const double t2 = params_.sigma_threshold * params_.sigma_threshold;
   bool regular = false;
-  shifted_.compute(JJt - t2 * Matrix6d::Identity());
+  shifted_.factor(JJt - t2 * Matrix6d::Identity());
   if (shifted_.info() == Eigen::Success) {
-    cholesky_.compute(JJt);
+    cholesky_.factor(JJt);
     regular = cholesky_.info() == Eigen::Success;
   }
   double lambda = 0.0;

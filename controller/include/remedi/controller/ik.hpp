@@ -17,6 +17,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "remedi/controller/kinematics.hpp"
+#include "remedi/controller/llt6.hpp"
 #include "remedi/controller/tick.hpp"
 
 namespace remedi {
@@ -102,7 +103,7 @@ class InverseKinematics {
   Matrix67d J_ = Matrix67d::Zero();
   Matrix76d J_pinv_ = Matrix76d::Zero();
   Eigen::SelfAdjointEigenSolver<Matrix6d> solver_;
-  Eigen::LLT<Matrix6d> shifted_, cholesky_;  // of J J^T - threshold^2 I and of J J^T
+  Llt6 shifted_, cholesky_;  // of J J^T - threshold^2 I and of J J^T
   Vector6d v_min_ = Vector6d::Unit(0);       // last estimate of J J^T's lowest eigenvector
   IkStatus status_;
 };
