@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 namespace remedi {
 
@@ -41,9 +42,9 @@ bool isUnitZ(const Vector3d& axis) {  // bit for bit (0, 0, 1): a -0 would sign 
 // off-diagonal terms are +0 - s, +0 + s, and +0 +- (+-0) = +0 elsewhere; the diagonal is
 // +0 + c = c (a double's cosine is never 0) and (1 - c) + c. Not for a non-finite q, whose
 // NaNs Eigen's products spread to the zeros too.
-Eigen::Matrix3d jointRotation(double q, const Vector3d& axis, bool about_z) {
+// s, c: std::sin(q), std::cos(q) (only read about z, for a finite q).
+Eigen::Matrix3d jointRotation(double q, const Vector3d& axis, bool about_z, double s, double c) {
   if (!about_z || !std::isfinite(q)) return Eigen::AngleAxisd(q, axis).toRotationMatrix();
-  const double s = std::sin(q), c = std::cos(q);
   Eigen::Matrix3d R;
   R << c, 0.0 - s, 0.0,  //
       0.0 + s, c, 0.0,   //
@@ -51,8 +52,14 @@ Eigen::Matrix3d jointRotation(double q, const Vector3d& axis, bool about_z) {
   return R;
 }
 
-// The chain itself.
-void computeForwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
+// The sines and cosines of one configuration's angles.
+struct JointSines {
+  std::array<double, kNumJoints> s{}, c{};
+};
+
+// The chain itself, with sc holding std::sin and std::cos of each q[i].
+void computeForwardKinematics(const RobotModel& model, const Vector7d& q, const JointSines& sc,
+                              KinematicsData& data) {
   const Vector3d zero(0.0, 0.0, 0.0);  // a joint's rotation has no translation
   Pose X_S0_parent{Eigen::Matrix3d::Identity(), zero};
   for (int i = 0; i < kNumJoints; ++i) {
@@ -60,7 +67,7 @@ void computeForwardKinematics(const RobotModel& model, const Vector7d& q, Kinema
     const Vector3d& axis = model.jointAxes()[i];
     data.axis_S0[i] = X_S0_joint.R * axis;
     data.p_S0_J[i] = X_S0_joint.t;
-    const Eigen::Matrix3d R_joint_L = jointRotation(q[i], axis, isUnitZ(axis));
+    const Eigen::Matrix3d R_joint_L = jointRotation(q[i], axis, isUnitZ(axis), sc.s[i], sc.c[i]);
     X_S0_parent = Pose{X_S0_joint.R * R_joint_L, X_S0_joint.R * zero + X_S0_joint.t};
     store(X_S0_parent, data.X_S0_L[i]);
   }
@@ -73,10 +80,14 @@ void computeForwardKinematics(const RobotModel& model, const Vector7d& q, Kinema
 // The last two results of this thread, by model and angles. A tick asks for the same FK more
 // than once: the controller at the measured angles, the IK at its command, then the board's
 // gravity compensation at the measured angles again. FK is a function of the model and the
-// bits of q alone, so a kept result is the one the chain would give, bit for bit.
+// bits of q alone, so a kept result is the one the chain would give, bit for bit. A miss
+// still reuses the sine and cosine of every angle that has the bits of the same joint's
+// angle in a kept result (an encoder that did not move since the last tick): std::sin and
+// std::cos are functions of those bits alone.
 struct KeptKinematics {
   std::uint64_t model = 0;  // RobotModel::instance(); 0: empty
   Vector7d q = Vector7d::Zero();
+  JointSines sc;
   KinematicsData data;
   std::uint64_t used = 0;
 };
@@ -103,10 +114,27 @@ void forwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsDat
       return;
     }
   }
-  computeForwardKinematics(model, q, data);
+  JointSines sc;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const KeptKinematics* same = nullptr;
+    for (const KeptKinematics& k : memo.kept) {
+      if (k.model != 0 && std::memcmp(&k.q[i], &q[i], sizeof(double)) == 0) same = &k;
+    }
+    if (!std::isfinite(q[i])) {  // jointRotation() does not read them
+      sc.s[i] = sc.c[i] = std::numeric_limits<double>::quiet_NaN();
+    } else if (same != nullptr) {
+      sc.s[i] = same->sc.s[i];
+      sc.c[i] = same->sc.c[i];
+    } else {
+      sc.s[i] = std::sin(q[i]);
+      sc.c[i] = std::cos(q[i]);
+    }
+  }
+  computeForwardKinematics(model, q, sc, data);
   KeptKinematics& oldest = memo.kept[0].used <= memo.kept[1].used ? memo.kept[0] : memo.kept[1];
   oldest.model = id;
   oldest.q = q;
+  oldest.sc = sc;
   oldest.data = data;
   oldest.used = memo.clock;
 }

@@ -1,8 +1,10 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <array>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -170,32 +172,50 @@ TEST_CASE("FK results are the model's and the angles' own: another model, other 
   }
 }
 
+namespace {
+// The chain written with Eigen's Isometry3d products (X_parent * origin, then the joint's
+// AngleAxis rotation, then the tool frames): what forwardKinematics must give bit for bit.
+void isometryChain(const RobotModel& model, const Vector7d& q, KinematicsData& out) {
+  Isometry3d X_S0_parent = Isometry3d::Identity();
+  for (int i = 0; i < kNumJoints; ++i) {
+    const Isometry3d X_S0_joint = X_S0_parent * model.jointOrigins()[i];
+    const Vector3d& axis = model.jointAxes()[i];
+    out.axis_S0[i] = X_S0_joint.linear() * axis;
+    out.p_S0_J[i] = X_S0_joint.translation();
+    Isometry3d X_joint_L = Isometry3d::Identity();
+    X_joint_L.linear() = Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
+    out.X_S0_L[i] = X_S0_joint * X_joint_L;
+    X_S0_parent = out.X_S0_L[i];
+  }
+  out.X_S0_flange = X_S0_parent * model.X_L7_flange();
+  out.X_S0_ft = X_S0_parent * model.X_L7_ft();
+  out.X_S0_P = X_S0_parent * model.X_L7_tip();
+}
+
+template <typename A>
+bool sameDoubles(const A& a, const A& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+bool sameKinematics(const KinematicsData& fast, const KinematicsData& slow) {
+  bool ok = sameDoubles(fast.X_S0_flange.matrix(), slow.X_S0_flange.matrix()) &&
+            sameDoubles(fast.X_S0_ft.matrix(), slow.X_S0_ft.matrix()) &&
+            sameDoubles(fast.X_S0_P.matrix(), slow.X_S0_P.matrix());
+  for (int i = 0; i < kNumJoints; ++i) {
+    ok = ok && sameDoubles(fast.X_S0_L[i].matrix(), slow.X_S0_L[i].matrix()) &&
+         sameDoubles(fast.axis_S0[i], slow.axis_S0[i]) &&
+         sameDoubles(fast.p_S0_J[i], slow.p_S0_J[i]);
+  }
+  return ok;
+}
+}  // namespace
+
 TEST_CASE("FK is bit for bit the chain of Isometry3d products, signed zeros included") {
   // The logs must not change by a byte: forwardKinematics computes on 3x3 rotations, and
   // every result must be the very doubles of the chain written with Eigen's Isometry3d
-  // products (X_parent * origin, then the joint's AngleAxis rotation, then the tool frames),
-  // at random angles, at zero and at angles whose sines and cosines are exact (+-0, +-pi/2).
+  // products, at random angles, at zero and at angles whose sines and cosines are exact
+  // (+-0, +-pi/2).
   const RobotModel& model = armModel();
-  auto reference = [&](const Vector7d& q, KinematicsData& out) {
-    Isometry3d X_S0_parent = Isometry3d::Identity();
-    for (int i = 0; i < kNumJoints; ++i) {
-      const Isometry3d X_S0_joint = X_S0_parent * model.jointOrigins()[i];
-      const Vector3d& axis = model.jointAxes()[i];
-      out.axis_S0[i] = X_S0_joint.linear() * axis;
-      out.p_S0_J[i] = X_S0_joint.translation();
-      Isometry3d X_joint_L = Isometry3d::Identity();
-      X_joint_L.linear() = Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
-      out.X_S0_L[i] = X_S0_joint * X_joint_L;
-      X_S0_parent = out.X_S0_L[i];
-    }
-    out.X_S0_flange = X_S0_parent * model.X_L7_flange();
-    out.X_S0_ft = X_S0_parent * model.X_L7_ft();
-    out.X_S0_P = X_S0_parent * model.X_L7_tip();
-  };
-  auto same = [](const auto& a, const auto& b) {
-    return std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) ==
-           0;
-  };
   test::RandomConfigurations random(model, 29);
   std::vector<Vector7d> qs;
   for (int k = 0; k < 2000; ++k) qs.push_back(k % 2 ? random.anyAngles() : random.withinLimits());
@@ -213,15 +233,56 @@ TEST_CASE("FK is bit for bit the chain of Isometry3d products, signed zeros incl
   for (const Vector7d& q : qs) {
     KinematicsData fast, slow;
     forwardKinematics(model, q, fast);
-    reference(q, slow);
-    bool ok = same(fast.X_S0_flange.matrix(), slow.X_S0_flange.matrix()) &&
-              same(fast.X_S0_ft.matrix(), slow.X_S0_ft.matrix()) &&
-              same(fast.X_S0_P.matrix(), slow.X_S0_P.matrix());
-    for (int i = 0; i < kNumJoints; ++i) {
-      ok = ok && same(fast.X_S0_L[i].matrix(), slow.X_S0_L[i].matrix()) &&
-           same(fast.axis_S0[i], slow.axis_S0[i]) && same(fast.p_S0_J[i], slow.p_S0_J[i]);
-    }
-    if (!ok) ++mismatches;
+    isometryChain(model, q, slow);
+    if (!sameKinematics(fast, slow)) ++mismatches;
   }
+  CHECK(mismatches == 0);
+}
+
+TEST_CASE("FK reusing the kept sines of unchanged angles is the chain, bit for bit") {
+  // forwardKinematics reuses the sine and cosine of an angle whose bits equal the same
+  // joint's angle in a kept result. Two streams in turn, as the tick asks (measured angles,
+  // then the command), each moving a random subset of its joints per call, some joints
+  // taking the other stream's angle or an older one of their own (kept, evicted, or of
+  // another joint), a third configuration now and then: every result must be the chain's.
+  const RobotModel& model = armModel();
+  test::RandomConfigurations random(model, 41);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> pick(0, 9);
+  std::array<Vector7d, 2> q = {random.withinLimits(), random.withinLimits()};
+  Vector7d old = random.withinLimits();
+  int mismatches = 0, repeated = 0, calls = 0;
+  for (int k = 0; k < 3000; ++k) {
+    Vector7d& qs = q[static_cast<std::size_t>(k % 2)];
+    const Vector7d fresh = random.withinLimits();
+    for (int i = 0; i < kNumJoints; ++i) {
+      const int p = pick(rng);
+      if (p < 3)
+        qs[i] = fresh[i];  // moved
+      else if (p == 3)
+        qs[i] = q[static_cast<std::size_t>(1 - k % 2)][i];  // the other's
+      else if (p == 4)
+        qs[i] = old[i];  // an older angle
+      else if (p == 5)
+        qs[i] = old[(i + 1) % kNumJoints];  // another joint's
+      else if (p == 6)
+        qs[i] = -qs[i];  // +-0 and sign
+      // else: unchanged, the kept sine is reused
+    }
+    if (k % 97 == 0) old = qs;
+    KinematicsData fast, slow;
+    forwardKinematics(model, qs, fast);
+    isometryChain(model, qs, slow);
+    ++calls;
+    if (!sameKinematics(fast, slow)) ++mismatches;
+    if (k % 50 == 0) {  // a third configuration in between evicts one of the streams
+      forwardKinematics(model, fresh, fast);
+      isometryChain(model, fresh, slow);
+      if (!sameKinematics(fast, slow)) ++mismatches;
+    }
+    repeated += qs != fresh;
+  }
+  CHECK(calls == 3000);
+  CHECK(repeated > 2000);
   CHECK(mismatches == 0);
 }
