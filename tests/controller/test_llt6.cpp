@@ -75,13 +75,12 @@ TEST_CASE("Llt6 on random, rank-deficient, indefinite and non-finite matrices is
   Compare c;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int k = 0; k < 20000; ++k) {
-    Eigen::Matrix<double, 6, 7> B = Eigen::Matrix<double, 6, 7>::NullaryExpr([&] {
-      return std::ldexp(u(rng), exponent(rng) / 4);
-    });
+    Eigen::Matrix<double, 6, 7> B = Eigen::Matrix<double, 6, 7>::NullaryExpr(
+        [&] { return std::ldexp(u(rng), exponent(rng) / 4); });
     const int kind = k % 6;
     if (kind == 1) B.col(k % 7).setZero(), B.row(k % 6).setZero();  // exact zeros, rank 5
     Matrix6d A = B * B.transpose();
-    if (kind == 2) A -= 0.5 * A.diagonal().mean() * Matrix6d::Identity();  // indefinite
+    if (kind == 2) A -= 0.5 * A.diagonal().mean() * Matrix6d::Identity();          // indefinite
     if (kind == 3) A = 0.5 * (A + Matrix6d::NullaryExpr([&] { return u(rng); }));  // asymmetric
     if (kind == 4) A(k % 6, (k / 6) % 6) = (k % 2) ? nan : -0.0;
     if (kind == 5) A(k % 6, (k / 6) % 6) = -0.0, A((k / 6) % 6, k % 6) = -0.0;

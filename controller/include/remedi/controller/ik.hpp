@@ -103,8 +103,8 @@ class InverseKinematics {
   Matrix67d J_ = Matrix67d::Zero();
   Matrix76d J_pinv_ = Matrix76d::Zero();
   Eigen::SelfAdjointEigenSolver<Matrix6d> solver_;
-  Llt6 shifted_, cholesky_;  // of J J^T - threshold^2 I and of J J^T
-  Vector6d v_min_ = Vector6d::Unit(0);       // last estimate of J J^T's lowest eigenvector
+  Llt6 shifted_, cholesky_;             // of J J^T - threshold^2 I and of J J^T
+  Vector6d v_min_ = Vector6d::Unit(0);  // last estimate of J J^T's lowest eigenvector
   IkStatus status_;
 };
 
