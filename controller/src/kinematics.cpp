@@ -6,6 +6,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace remedi {
 
 namespace {
@@ -30,6 +34,61 @@ inline void store(const Pose& a, Isometry3d& X) {
   X.linear() = a.R;
   X.translation() = a.t;
 }
+
+#if defined(__SSE2__)
+// The same chain on SSE2 registers. Eigen assigns a Matrix3d (or Vector3d) from a 3x3
+// product with rows 0 and 1 as one packet, summed in order ((a0 b0 + a1 b1) + a2 b2, pmadd
+// being a multiply then an add) and row 2 by coefficient, whose unrolled sum pairs the last
+// two (a0 b0 + (a1 b1 + a2 b2)); a sum with a translation is added last. These are those
+// operations on the same doubles, so the same results bit for bit (the tests compare with
+// the Isometry3d chain), without Eigen's round trips through memory between the products.
+struct PoseSse {
+  __m128d xy[3];  // rows 0 and 1 of each column of R
+  double z[3];    // row 2
+  __m128d t_xy;
+  double t_z;
+};
+
+// A B for B column-major with leading dimension ldb; or A v (+ t).
+inline void rotateSse(const PoseSse& a, const double* B, int ldb, PoseSse& out) {
+  for (int c = 0; c < 3; ++c) {
+    const double b0 = B[ldb * c], b1 = B[ldb * c + 1], b2 = B[ldb * c + 2];
+    __m128d xy = _mm_mul_pd(a.xy[0], _mm_set1_pd(b0));
+    xy = _mm_add_pd(_mm_mul_pd(a.xy[1], _mm_set1_pd(b1)), xy);
+    out.xy[c] = _mm_add_pd(_mm_mul_pd(a.xy[2], _mm_set1_pd(b2)), xy);
+    out.z[c] = a.z[0] * b0 + (a.z[1] * b1 + a.z[2] * b2);
+  }
+}
+inline __m128d applyXy(const PoseSse& a, const double* v) {
+  const __m128d xy = _mm_mul_pd(a.xy[0], _mm_set1_pd(v[0]));
+  return _mm_add_pd(_mm_mul_pd(a.xy[2], _mm_set1_pd(v[2])),
+                    _mm_add_pd(_mm_mul_pd(a.xy[1], _mm_set1_pd(v[1])), xy));
+}
+inline double applyZ(const PoseSse& a, const double* v) {
+  return a.z[0] * v[0] + (a.z[1] * v[1] + a.z[2] * v[2]);
+}
+
+// a * b for an Isometry3d b (4x4 column-major storage).
+inline void timesSse(const PoseSse& a, const Isometry3d& b, PoseSse& out) {
+  const double* m = b.matrix().data();
+  rotateSse(a, m, 4, out);
+  out.t_xy = _mm_add_pd(applyXy(a, m + 12), a.t_xy);
+  out.t_z = applyZ(a, m + 12) + a.t_z;
+}
+
+// X = a, as setIdentity() then linear() and translation() would leave it.
+inline void storeSse(const PoseSse& a, Isometry3d& X) {
+  double* m = X.matrix().data();
+  for (int c = 0; c < 3; ++c) {
+    _mm_storeu_pd(m + 4 * c, a.xy[c]);
+    m[4 * c + 2] = a.z[c];
+    m[4 * c + 3] = 0.0;
+  }
+  _mm_storeu_pd(m + 12, a.t_xy);
+  m[14] = a.t_z;
+  m[15] = 1.0;
+}
+#endif
 
 bool isUnitZ(const Vector3d& axis) {  // bit for bit (0, 0, 1): a -0 would sign the zeros
   const Vector3d z = Vector3d::UnitZ();
@@ -60,6 +119,44 @@ struct JointSines {
 // The chain itself, with sc holding std::sin and std::cos of each q[i].
 void computeForwardKinematics(const RobotModel& model, const Vector7d& q, const JointSines& sc,
                               KinematicsData& data) {
+#if defined(__SSE2__)
+  const double zero[3] = {0.0, 0.0, 0.0};  // a joint's rotation has no translation
+  PoseSse X_S0_parent;
+  X_S0_parent.xy[0] = _mm_set_pd(0.0, 1.0);  // (x, y) = (1, 0)
+  X_S0_parent.xy[1] = _mm_set_pd(1.0, 0.0);
+  X_S0_parent.xy[2] = _mm_set_pd(0.0, 0.0);
+  X_S0_parent.z[0] = X_S0_parent.z[1] = 0.0;
+  X_S0_parent.z[2] = 1.0;
+  X_S0_parent.t_xy = _mm_set_pd(0.0, 0.0);
+  X_S0_parent.t_z = 0.0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    PoseSse X_S0_joint;
+    timesSse(X_S0_parent, model.jointOrigins()[i], X_S0_joint);
+    const Vector3d& axis = model.jointAxes()[i];
+    _mm_storeu_pd(data.axis_S0[i].data(), applyXy(X_S0_joint, axis.data()));
+    data.axis_S0[i][2] = applyZ(X_S0_joint, axis.data());
+    _mm_storeu_pd(data.p_S0_J[i].data(), X_S0_joint.t_xy);
+    data.p_S0_J[i][2] = X_S0_joint.t_z;
+    if (isUnitZ(axis) && std::isfinite(q[i])) {  // jointRotation()'s entries, column-major
+      const double s = sc.s[i], c = sc.c[i];
+      const double R_joint_L[9] = {c, 0.0 + s, 0.0, 0.0 - s, c, 0.0, 0.0, 0.0, (1.0 - c) + c};
+      rotateSse(X_S0_joint, R_joint_L, 3, X_S0_parent);
+    } else {
+      const Eigen::Matrix3d R_joint_L = jointRotation(q[i], axis, false, 0.0, 0.0);
+      rotateSse(X_S0_joint, R_joint_L.data(), 3, X_S0_parent);
+    }
+    X_S0_parent.t_xy = _mm_add_pd(applyXy(X_S0_joint, zero), X_S0_joint.t_xy);
+    X_S0_parent.t_z = applyZ(X_S0_joint, zero) + X_S0_joint.t_z;
+    storeSse(X_S0_parent, data.X_S0_L[i]);
+  }
+  PoseSse X;
+  timesSse(X_S0_parent, model.X_L7_flange(), X);
+  storeSse(X, data.X_S0_flange);
+  timesSse(X_S0_parent, model.X_L7_ft(), X);
+  storeSse(X, data.X_S0_ft);
+  timesSse(X_S0_parent, model.X_L7_tip(), X);
+  storeSse(X, data.X_S0_P);
+#else
   const Vector3d zero(0.0, 0.0, 0.0);  // a joint's rotation has no translation
   Pose X_S0_parent{Eigen::Matrix3d::Identity(), zero};
   for (int i = 0; i < kNumJoints; ++i) {
@@ -75,6 +172,7 @@ void computeForwardKinematics(const RobotModel& model, const Vector7d& q, const 
   store(X_S0_L7 * model.X_L7_flange(), data.X_S0_flange);
   store(X_S0_L7 * model.X_L7_ft(), data.X_S0_ft);
   store(X_S0_L7 * model.X_L7_tip(), data.X_S0_P);
+#endif
 }
 
 // The last two results of this thread, by model and angles. A tick asks for the same FK more
