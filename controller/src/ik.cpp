@@ -210,7 +210,8 @@ const IkStatus& InverseKinematics::stepImpl(const Vector6d& twist_in) {
   }
   status_.max_velocity_ratio = ratio_out;
   q_sd_ = q_next;
-  forwardKinematics(model_, q_sd_, data_);
+  // Kept here (data_) until the next step: the thread's FK memo keeps the measured angles'.
+  forwardKinematicsUnkept(model_, q_sd_, data_);
   return status_;
 }
 

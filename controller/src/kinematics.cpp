@@ -201,6 +201,27 @@ bool sameBits(const Vector7d& a, const Vector7d& b) {
 
 }  // namespace
 
+void forwardKinematicsUnkept(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
+  KinematicsMemo& memo = t_memo;
+  const std::uint64_t id = model.instance();
+  for (const KeptKinematics& k : memo.kept) {
+    if (k.model == id && sameBits(k.q, q)) {
+      if (&data != &k.data) data = k.data;
+      return;
+    }
+  }
+  JointSines sc;
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (!std::isfinite(q[i])) {  // jointRotation() does not read them
+      sc.s[i] = sc.c[i] = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      sc.s[i] = std::sin(q[i]);
+      sc.c[i] = std::cos(q[i]);
+    }
+  }
+  computeForwardKinematics(model, q, sc, data);
+}
+
 void forwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data) {
   KinematicsMemo& memo = t_memo;
   const std::uint64_t id = model.instance();

@@ -286,3 +286,31 @@ TEST_CASE("FK reusing the kept sines of unchanged angles is the chain, bit for b
   CHECK(repeated > 2000);
   CHECK(mismatches == 0);
 }
+
+TEST_CASE("FK unkept gives the chain's results and leaves the kept ones as they were") {
+  // The IK's FK does not go into the thread's memo. Mixed with kept calls, on angles that
+  // repeat (answered from the memo) and new ones, every result of both must be the chain's,
+  // and kept results asked again after unkept calls must still be their own angles'.
+  const RobotModel& model = armModel();
+  test::RandomConfigurations random(model, 43);
+  std::vector<Vector7d> qs;
+  for (int k = 0; k < 5; ++k) qs.push_back(random.withinLimits());
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<int> pick(0, 4), how(0, 2);
+  int mismatches = 0, unkept = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Vector7d q =
+        how(rng) == 0 ? random.withinLimits() : qs[static_cast<std::size_t>(pick(rng))];
+    KinematicsData fast, slow;
+    if (k % 3 == 0) {
+      forwardKinematicsUnkept(model, q, fast);
+      ++unkept;
+    } else {
+      forwardKinematics(model, q, fast);
+    }
+    isometryChain(model, q, slow);
+    if (!sameKinematics(fast, slow)) ++mismatches;
+  }
+  CHECK(unkept == 1000);
+  CHECK(mismatches == 0);
+}

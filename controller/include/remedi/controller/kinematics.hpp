@@ -11,9 +11,9 @@ namespace remedi {
 
 /// Results of forwardKinematics() for one configuration q. All poses in S0.
 struct KinematicsData {
-  std::array<Isometry3d, kNumJoints> X_S0_L;    ///< link i+1 frame (after joint i+1 rotates)
-  std::array<Vector3d, kNumJoints> axis_S0;     ///< joint i+1 axis, unit [-]
-  std::array<Vector3d, kNumJoints> p_S0_J;      ///< a point on joint i+1 axis [m]
+  std::array<Isometry3d, kNumJoints> X_S0_L;        ///< link i+1 frame (after joint i+1 rotates)
+  std::array<Vector3d, kNumJoints> axis_S0;         ///< joint i+1 axis, unit [-]
+  std::array<Vector3d, kNumJoints> p_S0_J;          ///< a point on joint i+1 axis [m]
   Isometry3d X_S0_flange = Isometry3d::Identity();  ///< DH frame 7
   Isometry3d X_S0_ft = Isometry3d::Identity();      ///< F/T sensor measuring frame
   Isometry3d X_S0_P = Isometry3d::Identity();       ///< probe tip P (x out of the face)
@@ -21,6 +21,12 @@ struct KinematicsData {
 
 /// Fills `data` for joint angles q [rad].
 void forwardKinematics(const RobotModel& model, const Vector7d& q, KinematicsData& data);
+
+/// The same results, bit for bit, for a caller that keeps them itself and whose angles no
+/// other caller asks for (the IK at its command): forwardKinematics() keeps its last two
+/// results per thread for the next calls, this one leaves them as they are (it still
+/// answers from them), which saves copying `data` into them.
+void forwardKinematicsUnkept(const RobotModel& model, const Vector7d& q, KinematicsData& data);
 
 /// Geometric Jacobian of a point p_S0 rigidly attached to link 7, in S0: rows 0-2 map
 /// q' [rad/s] to the point's linear velocity [m/s], rows 3-5 to link 7's angular velocity
