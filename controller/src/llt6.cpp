@@ -24,6 +24,8 @@ Llt6& Llt6::factor(const Matrix6d& A) {
   double* a = m_matrix.data();  // column-major: a[i + 6 j] = (i, j)
   constexpr int n = 6;
   bool ok = true;
+  // Unrolled, the inner loops have fixed bounds: about half the instructions.
+#pragma GCC unroll 6
   for (int k = 0; k < n; ++k) {
     double x = a[k + n * k];
     if (k > 0) {
