@@ -7,6 +7,10 @@
 #include <stdexcept>
 #include <string>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "remedi/controller/admittance.hpp"
 
 namespace remedi {
@@ -19,11 +23,37 @@ void check(bool ok, const char* what, const char* expected, double got) {
 
 }  // namespace
 
+Matrix6d timesTranspose(const Matrix67d& J) {
+  // Eigen's J * J.transpose() sums each coefficient in order from its first product, and
+  // a b = b a: the product is symmetric to the bit. So only the packets of rows (0, 1),
+  // (2, 3), (4, 5) that reach the lower triangle are computed, each as Eigen computes it,
+  // then mirrored: 12 packets of Eigen's 18.
+#if defined(__SSE2__)
+  Matrix6d G;
+  const double* a = J.data();  // column-major: J(i, k) = a[i + 6 k]
+  for (int j = 0; j < 6; ++j) {
+    for (int i = (j / 2) * 2; i < 6; i += 2) {
+      __m128d s = _mm_mul_pd(_mm_loadu_pd(a + i), _mm_set1_pd(a[j]));
+      for (int k = 1; k < kNumJoints; ++k) {
+        s = _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(a + i + 6 * k), _mm_set1_pd(a[j + 6 * k])), s);
+      }
+      _mm_storeu_pd(G.data() + i + 6 * j, s);
+    }
+  }
+  for (int j = 1; j < 6; ++j) {
+    for (int i = 0; i < j; ++i) G(i, j) = G(j, i);
+  }
+  return G;
+#else
+  return J * J.transpose();
+#endif
+}
+
 double dampedPseudoInverse(const Matrix67d& J, double sigma_threshold, double lambda_max,
                            Eigen::SelfAdjointEigenSolver<Matrix6d>& solver, Matrix76d& J_pinv,
                            double& lambda) {
   // J J^T = U S^2 U^T, so J^T (J J^T + lambda^2 I)^-1 = J^T U diag(1 / (s_i^2 + lambda^2)) U^T.
-  const Matrix6d JJt = J * J.transpose();
+  const Matrix6d JJt = timesTranspose(J);
   solver.compute(JJt, Eigen::ComputeEigenvectors);
   const Vector6d s2 = solver.eigenvalues().cwiseMax(0.0);  // ascending
   const double sigma_min = std::sqrt(s2[0]);
@@ -133,7 +163,7 @@ const IkStatus& InverseKinematics::stepImpl(const Vector6d& twist_in) {
   // by Cholesky. J J^T - threshold^2 I is positive definite exactly when every singular value
   // is above the threshold, which its own Cholesky factorisation tells. Only otherwise the
   // eigenvalues are needed (sigma_min, lambda), and J# comes from them.
-  const Matrix6d JJt = J_ * J_.transpose();
+  const Matrix6d JJt = timesTranspose(J_);
   const double t2 = params_.sigma_threshold * params_.sigma_threshold;
   bool regular = false;
   shifted_.factor(JJt - t2 * Matrix6d::Identity());

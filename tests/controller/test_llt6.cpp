@@ -1,7 +1,8 @@
 // Llt6 replaces Eigen::LLT<Matrix6d>::compute() in the IK: the oracle is Eigen's LLT itself,
 // bit for bit (factor, info, solve), on the matrices the IK meets (J J^T and J J^T - t^2 I at
 // random configurations, near singularities included), random positive definite, rank-
-// deficient, indefinite and non-finite ones, and matrices with signed zeros.
+// deficient, indefinite and non-finite ones, and matrices with signed zeros. The J J^T that
+// the IK factors (timesTranspose) against Eigen's product the same way.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <limits>
 #include <random>
 
+#include "remedi/controller/ik.hpp"
 #include "remedi/controller/kinematics.hpp"
 #include "remedi/controller/llt6.hpp"
 #include "support/arm_model.hpp"
@@ -99,4 +101,30 @@ TEST_CASE("Llt6 on random, rank-deficient, indefinite and non-finite matrices is
   zeros(A, Vector6d::Ones());
   CHECK(zeros.different == 0);
   CHECK(zeros.succeeded == 1);
+}
+
+TEST_CASE("timesTranspose is Eigen's J * J^T, bit for bit") {
+  // The IK's J J^T from the packets of its lower triangle, mirrored: against Eigen's product
+  // at random configurations' Jacobians and random matrices over many magnitudes, some with
+  // signed zeros.
+  test::RandomConfigurations random(test::armModel(), 5);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-30, 30);
+  KinematicsData data;
+  int different = 0;
+  for (int k = 0; k < 20000; ++k) {
+    Matrix67d J;
+    if (k % 2 == 0) {
+      forwardKinematics(test::armModel(), random.withinLimits(), data);
+      J = tipJacobian(data);
+    } else {
+      J = Matrix67d::NullaryExpr([&] { return std::ldexp(u(rng), exponent(rng)); });
+      if (k % 6 == 1) J.col(k % 7).setConstant(-0.0);
+      if (k % 6 == 3) J.row(k % 6).setZero();
+    }
+    const Matrix6d expected = J * J.transpose();
+    if (!sameBits(timesTranspose(J), expected)) ++different;
+  }
+  CHECK(different == 0);
 }

@@ -55,6 +55,10 @@ struct IkStatus {
   double residual_orientation = 0.0;
 };
 
+/// J J^T, bit for bit Eigen's J * J.transpose(), with about two thirds of its operations
+/// (the product is symmetric to the bit).
+Matrix6d timesTranspose(const Matrix67d& J);
+
 /// Damped pseudoinverse of J as above, into J_pinv; returns sigma_min, sets lambda.
 /// Allocation-free; `solver` is the caller's workspace.
 double dampedPseudoInverse(const Matrix67d& J, double sigma_threshold, double lambda_max,
