@@ -17,6 +17,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "remedi/controller/kinematics.hpp"
+#include "remedi/controller/llt6.hpp"
 #include "remedi/controller/tick.hpp"
 
 namespace remedi {
@@ -53,6 +54,10 @@ struct IkStatus {
   double residual_position = 0.0;
   double residual_orientation = 0.0;
 };
+
+/// J J^T, bit for bit Eigen's J * J.transpose(), with about two thirds of its operations
+/// (the product is symmetric to the bit).
+Matrix6d timesTranspose(const Matrix67d& J);
 
 /// Damped pseudoinverse of J as above, into J_pinv; returns sigma_min, sets lambda.
 /// Allocation-free; `solver` is the caller's workspace.
@@ -102,8 +107,8 @@ class InverseKinematics {
   Matrix67d J_ = Matrix67d::Zero();
   Matrix76d J_pinv_ = Matrix76d::Zero();
   Eigen::SelfAdjointEigenSolver<Matrix6d> solver_;
-  Eigen::LLT<Matrix6d> shifted_, cholesky_;  // of J J^T - threshold^2 I and of J J^T
-  Vector6d v_min_ = Vector6d::Unit(0);       // last estimate of J J^T's lowest eigenvector
+  Llt6 shifted_, cholesky_;             // of J J^T - threshold^2 I and of J J^T
+  Vector6d v_min_ = Vector6d::Unit(0);  // last estimate of J J^T's lowest eigenvector
   IkStatus status_;
 };
 
