@@ -1,6 +1,10 @@
 // One ultrasound image of the abdominal exam's view (models/patient.yaml, the convex probe on
 // the abdomen, 15 mm in): the target is <= 3 ms on one core (issue 19), so that a 30 fps video
 // costs < 10 % more. BM_UltrasoundMeasure is the log columns' pass (30 Hz in a run).
+#include <cmath>
+#include <numbers>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 
 #include "exam_window.hpp"
@@ -8,6 +12,7 @@
 #include "remedi/scenarios/params_yaml.hpp"
 #include "remedi/scenarios/yaml_util.hpp"
 #include "remedi/sim/ultrasound.hpp"
+#include "remedi/sim/ultrasound_plant.hpp"
 
 using namespace remedi;
 
@@ -53,3 +58,39 @@ static void BM_UltrasoundMeasure(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_UltrasoundMeasure)->Unit(benchmark::kMillisecond);
+
+// The log columns' pass over poses of the examination's contact phase: the scan states of
+// 60 measurements (every 33 ticks from t = 20 s, as the runner measures them), the skin and
+// breathing as sim::scanState() and the tissue's breathing law give them. The probe there
+// sees more of the liver than View's pose does, so this is the pass the log pays for.
+static void BM_UltrasoundMeasureExam(benchmark::State& st) {
+  bench::ExamWindow w(20.0, 0);
+  const sim::PatientParams& patient = w.scenario().patient;
+  sim::UltrasoundImager us = sim::makeImager(w.plant(), patient, 1);
+  std::vector<sim::ScanState> states;
+  const mjData* d = w.plant().data();
+  const int body = w.plant().id(mjOBJ_BODY, "patient");
+  for (int k = 0; k < 60; ++k) {
+    for (int n = 0; n < 33; ++n) w.tick();
+    const Vector3d p_S0T = Eigen::Map<const Vector3d>(d->xpos + 3 * body);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_S0T(d->xmat + 9 * body);
+    const Isometry3d X_S0P = w.plant().X_S0_P();
+    sim::ScanState s;
+    s.R_TP = R_S0T.transpose() * X_S0P.linear();
+    s.p_TP = R_S0T.transpose() * (X_S0P.translation() - p_S0T);
+    s.skin_rise = 0.5 * patient.breathing_amplitude *
+                  (1.0 - std::cos(2.0 * std::numbers::pi * patient.breathing_rate * w.plant().time()));
+    s.breathing = patient.breathing_amplitude > 0.0 ? s.skin_rise / patient.breathing_amplitude : 0.0;
+    states.push_back(s);
+  }
+  std::size_t k = 0;
+  for (auto _ : st) {
+    us.measure(states[k]);
+    benchmark::DoNotOptimize(us.coupled());
+    k = k + 1 < states.size() ? k + 1 : 0;
+  }
+  double coupled = 0.0;
+  for (const sim::ScanState& s : states) coupled += (us.measure(s), us.coupled());
+  st.counters["coupled"] = coupled / double(states.size());
+}
+BENCHMARK(BM_UltrasoundMeasureExam)->Unit(benchmark::kMillisecond);
