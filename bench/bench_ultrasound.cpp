@@ -78,9 +78,11 @@ static void BM_UltrasoundMeasureExam(benchmark::State& st) {
     sim::ScanState s;
     s.R_TP = R_S0T.transpose() * X_S0P.linear();
     s.p_TP = R_S0T.transpose() * (X_S0P.translation() - p_S0T);
-    s.skin_rise = 0.5 * patient.breathing_amplitude *
-                  (1.0 - std::cos(2.0 * std::numbers::pi * patient.breathing_rate * w.plant().time()));
-    s.breathing = patient.breathing_amplitude > 0.0 ? s.skin_rise / patient.breathing_amplitude : 0.0;
+    s.skin_rise =
+        0.5 * patient.breathing_amplitude *
+        (1.0 - std::cos(2.0 * std::numbers::pi * patient.breathing_rate * w.plant().time()));
+    s.breathing =
+        patient.breathing_amplitude > 0.0 ? s.skin_rise / patient.breathing_amplitude : 0.0;
     states.push_back(s);
   }
   std::size_t k = 0;

@@ -149,9 +149,11 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
     }
     sh.bound_r += kBoundMargin;
   }
-  near_.resize(shapes_.size());
+  near_.reserve(shapes_.size());
+  bound_now_.assign(shapes_.size(), Vector3d::Zero());
+  c_now_.assign(shapes_.size(), Vector3d::Zero());
+  end_now_.assign(shapes_.size(), Vector3d::Zero());
   spans_.reserve(skins_.size() + shapes_.size());
-  cuts_.reserve(2 * (skins_.size() + shapes_.size()) + 2);
   labels_.assign(static_cast<std::size_t>(samples_), kAir);
   amp_.assign(static_cast<std::size_t>(samples_), 0.0f);
   base_db_.assign(static_cast<std::size_t>(samples_), 0.0f);
@@ -166,6 +168,33 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
   for (int j = 0; j < samples_; ++j) {
     sample_area_[static_cast<std::size_t>(j)] = (apex + (j + 0.5) * dr_) * dtheta * dr_;
     fan_area_ += sample_area_[static_cast<std::size_t>(j)] * lines_;
+  }
+  // sumAreas()'s tables: from the binade above the largest area (every area < 2^e, so an
+  // area is < 2^52 ulps and 320 of them fit an int64) to the one above the fan's area (the
+  // largest sum a view can reach; a sum beyond falls back to the plain loop).
+  {
+    const double a_max = *std::max_element(sample_area_.begin(), sample_area_.end());
+    area_e_min_ = std::ilogb(a_max) + 1;
+    area_binades_ = std::max(std::ilogb(fan_area_) + 2 - area_e_min_, 0);
+    // (ulps stay normal doubles' and 2^52 x samples fits an int64; else the plain loop)
+    if (area_e_min_ < -900 || samples_ > 2000) area_binades_ = 0;
+    const std::size_t row = static_cast<std::size_t>(samples_) + 1;
+    area_ulps_.assign(row * static_cast<std::size_t>(area_binades_), 0);
+    area_ties_.assign(row * static_cast<std::size_t>(area_binades_), 0);
+    for (int b = 0; b < area_binades_; ++b) {
+      const double inv_ulp = std::ldexp(1.0, 52 - (area_e_min_ + b));  // exact power of two
+      std::int64_t* ulps = area_ulps_.data() + row * static_cast<std::size_t>(b);
+      std::int32_t* ties = area_ties_.data() + row * static_cast<std::size_t>(b);
+      for (int j = 0; j < samples_; ++j) {
+        const double k = sample_area_[static_cast<std::size_t>(j)] * inv_ulp;  // exact
+        const double fl = std::floor(k);
+        const bool tie = k - fl == 0.5;
+        // round to nearest (a tie's rounding is never used: sumAreas() adds it one by one)
+        const auto r = static_cast<std::int64_t>(k - fl > 0.5 ? fl + 1.0 : fl);
+        ulps[j + 1] = ulps[j] + r;
+        ties[j + 1] = ties[j] + (tie ? 1 : 0);
+      }
+    }
   }
   // Scan conversion: square pixels that hold the fan, centred across.
   width_ = imaging_.width;
@@ -241,9 +270,9 @@ double UltrasoundImager::skinIndentation(const Vector3d& p, double rise) const {
   return best;
 }
 
-bool UltrasoundImager::intersect(const Shape& sh, const Vector3d& o, const Vector3d& d,
-                                 double breathing, double& t0, double& t1) const {
-  const Vector3d c = sh.c + breathing * sh.shift;
+bool UltrasoundImager::intersect(const Shape& sh, const Vector3d& c, const Vector3d& end,
+                                 const Vector3d& o, const Vector3d& d, double& t0,
+                                 double& t1) const {
   switch (sh.kind) {
     case OrganShapeKind::kEllipsoid: {
       const Vector3d ol = (sh.R.transpose() * (o - c)).cwiseQuotient(sh.size);
@@ -281,7 +310,6 @@ bool UltrasoundImager::intersect(const Shape& sh, const Vector3d& o, const Vecto
         t1 = std::max(t1, b);
       };
       double a, b;
-      const Vector3d end = c + ax * sh.length;
       if (sphere(o, d, c, r, a, b)) take(a, b);
       if (sphere(o, d, end, r, a, b)) take(a, b);
       const Vector3d w = o - c;
@@ -325,44 +353,90 @@ void UltrasoundImager::measure(const ScanState& s) {
   scan(s, false);
 }
 
+double UltrasoundImager::sumAreas(double sum, int a, int b) const {
+  // The plain loop `for j in a..b-1: sum += area[j]` rounds every addition to nearest. While
+  // sum stays in one binade [2^e, 2^(e+1)), the doubles there are the multiples of its ulp
+  // u = 2^(e-52); sum is one of them, so sum + area rounds to sum + (area rounded to a
+  // multiple of u), unless area is exactly half-way between two multiples (a tie: the even
+  // one wins, which depends on sum). So, from sample j with sum = S u, as long as the
+  // samples j..j'-1 hold no tie and S + their rounded ulps stays below 2^53 (all the partial
+  // sums in the binade), the loop's result is exactly (S + ulps[j'] - ulps[j]) u: an integer
+  // sum. Ties, binade crossings and sums out of the tables are added one by one.
+  const std::size_t row = static_cast<std::size_t>(samples_) + 1;
+  int j = a;
+  while (j < b) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &sum, sizeof bits);
+    const int e = static_cast<int>((bits >> 52) & 0x7ffu) - 1023;  // sum >= 0
+    const int bin = e - area_e_min_;
+    if (sum > 0.0 && bin >= 0 && bin < area_binades_) {
+      const std::int64_t* ulps = area_ulps_.data() + row * static_cast<std::size_t>(bin);
+      const std::int32_t* ties = area_ties_.data() + row * static_cast<std::size_t>(bin);
+      const auto s_ulps = static_cast<std::int64_t>((bits & 0xfffffffffffffULL) | (1ULL << 52));
+      const std::int64_t room = (std::int64_t{1} << 53) - 1 - s_ulps;
+      const std::int64_t u0 = ulps[j];
+      const std::int32_t t0 = ties[j];
+      // the largest j' in j..b with no tie before it and ulps[j'] - u0 <= room (both monotone)
+      int lo = j, hi = b;
+      if (ulps[b] - u0 > room || ties[b] != t0) {
+        while (hi - lo > 1) {
+          const int mid = lo + (hi - lo) / 2;
+          if (ulps[mid] - u0 <= room && ties[mid] == t0) {
+            lo = mid;
+          } else {
+            hi = mid;
+          }
+        }
+        hi = lo;
+      }
+      if (hi > j) {
+        const std::uint64_t u_bits = static_cast<std::uint64_t>(e - 52 + 1023) << 52;
+        double u;  // 2^(e-52), a normal double for the tables' binades
+        std::memcpy(&u, &u_bits, sizeof u);
+        sum = static_cast<double>(s_ulps + (ulps[hi] - u0)) * u;  // < 2^53 ulps: exact
+        j = hi;
+        continue;
+      }
+    }
+    sum += sample_area_[static_cast<std::size_t>(j)];
+    ++j;
+  }
+  return sum;
+}
+
 void UltrasoundImager::measureLine() {
   // The view fractions only, from the line's spans: the same sums in the same order as the
   // image's pass in scan() (the same bits), without its echo arithmetic and without a label
-  // per sample. The spans' ends cut the line into pieces each of one label (the last span
-  // that covers it); a piece's cells are summed in a register. Nothing is added after a
-  // shadow: of a reflector, its first sample only; nothing beyond air.
-  cuts_.clear();
-  cuts_.push_back(0);
-  cuts_.push_back(samples_);
-  for (const Span& sp : spans_) {
-    cuts_.push_back(sp.j0);
-    cuts_.push_back(sp.j1 + 1);
-  }
-  std::sort(cuts_.begin(), cuts_.end());
-  for (std::size_t c = 0; c + 1 < cuts_.size(); ++c) {
-    const int a = cuts_[c], b = cuts_[c + 1];
-    if (a == b) continue;
-    if (a >= samples_) break;
-    int label = kAir;
-    for (std::size_t k = spans_.size(); k-- > 0;) {
-      if (spans_[k].j0 <= a && spans_[k].j1 >= b - 1) {
-        label = spans_[k].label;
-        break;
-      }
+  // per sample. From sample a, the label is the last span that covers a; it holds up to that
+  // span's end or the first later span's start, whichever comes first: a piece, whose cells
+  // are summed at once (sumAreas()). Nothing is added after a shadow: of a reflector, its
+  // first sample only; nothing beyond air.
+  const int n_spans = static_cast<int>(spans_.size());
+  int a = 0;
+  while (a < samples_) {
+    int k = n_spans - 1;
+    while (k >= 0 && (spans_[static_cast<std::size_t>(k)].j0 > a ||
+                      spans_[static_cast<std::size_t>(k)].j1 < a)) {
+      --k;
     }
-    if (label == kAir) break;
+    if (k < 0) break;  // air
+    const Span& sp = spans_[static_cast<std::size_t>(k)];
+    int b = sp.j1 + 1;
+    for (int q = k + 1; q < n_spans; ++q) {
+      const int j0 = spans_[static_cast<std::size_t>(q)].j0;
+      if (j0 > a && j0 < b) b = j0;
+    }
+    const int label = sp.label;
     const int tissue =
         label < 0 ? anatomy_.background : shapes_[static_cast<std::size_t>(label)].tissue;
     const bool reflector = anatomy_.tissues[static_cast<std::size_t>(tissue)].reflector;
     if (label >= 0) {
       double& fraction =
           view_fraction_[static_cast<std::size_t>(shapes_[static_cast<std::size_t>(label)].view)];
-      double sum = fraction;
-      const int end = reflector ? a + 1 : b;
-      for (int j = a; j < end; ++j) sum += sample_area_[static_cast<std::size_t>(j)];
-      fraction = sum;
+      fraction = sumAreas(fraction, a, reflector ? a + 1 : b);
     }
     if (reflector) break;
+    a = b;
   }
 }
 
@@ -383,10 +457,17 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
   const double apex_r = probe_.kind == ProbeKind::kConvex ? probe_.radius : 0.0;
   const Vector3d fan_c = s.p_TP - apex_r * s.R_TP.col(0);
   const double fan_r = apex_r + probe_.depth;
+  near_.clear();
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
     const Shape& sh = shapes_[k];
-    const Vector3d w = sh.bound_c + s.breathing * sh.shift - fan_c;
-    near_[k] = std::abs(w.dot(z_plane)) <= sh.bound_r && w.norm() <= fan_r + sh.bound_r;
+    const Vector3d bound_c = sh.bound_c + s.breathing * sh.shift;
+    const Vector3d w = bound_c - fan_c;
+    if (std::abs(w.dot(z_plane)) <= sh.bound_r && w.norm() <= fan_r + sh.bound_r) {
+      near_.push_back(static_cast<int>(k));
+      bound_now_[k] = bound_c;
+      c_now_[k] = sh.c + s.breathing * sh.shift;
+      end_now_[k] = c_now_[k] + sh.axis * sh.length;
+    }
   }
   int coupled = 0;
   for (int i = 0; i < lines_; ++i) {
@@ -419,17 +500,17 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
         paint(t0, t1, kBackground);
       }
     }
-    for (std::size_t k = 0; k < shapes_.size(); ++k) {
-      if (!near_[k]) continue;
-      const Shape& sh = shapes_[k];
+    for (const int k : near_) {
+      const auto ks = static_cast<std::size_t>(k);
+      const Shape& sh = shapes_[ks];
       // The line's samples lie on the segment o .. o + depth d (d is a unit vector): skip the
       // shape when the segment misses its bounding sphere.
-      const Vector3d w = sh.bound_c + s.breathing * sh.shift - o;
+      const Vector3d w = bound_now_[ks] - o;
       const double along = std::clamp(w.dot(d), 0.0, probe_.depth);
       if ((w - along * d).squaredNorm() > sh.bound_r * sh.bound_r) continue;
       double t0, t1;
-      if (intersect(sh, o, d, s.breathing, t0, t1) && t1 >= 0.0) {
-        paint(t0, t1, static_cast<int>(k));
+      if (intersect(sh, c_now_[ks], end_now_[ks], o, d, t0, t1) && t1 >= 0.0) {
+        paint(t0, t1, k);
       }
     }
     if (!with_image) {

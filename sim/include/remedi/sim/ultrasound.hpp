@@ -96,10 +96,15 @@ class UltrasoundImager {
   };
   void scan(const ScanState& s, bool with_image);
   void measureLine();  // the view fractions of the line whose spans_ scan() made
+  // sum + sample_area_[a] + ... + sample_area_[b - 1], added one by one in double (the bits
+  // of that loop), in a few integer steps (sumAreas() in ultrasound.cpp says why it is exact).
+  double sumAreas(double sum, int a, int b) const;
   void lineGeometry(const ScanState& s, int i, Vector3d& origin, Vector3d& dir,
                     Vector3d& element) const;
-  bool intersect(const Shape& sh, const Vector3d& o, const Vector3d& d, double breathing,
-                 double& t0, double& t1) const;
+  // c: the shape's centre (capsule: end a) moved by this scan's breathing, c + breathing shift;
+  // end: a capsule's end b, c + axis length
+  bool intersect(const Shape& sh, const Vector3d& c, const Vector3d& end, const Vector3d& o,
+                 const Vector3d& d, double& t0, double& t1) const;
   double skinIndentation(const Vector3d& p, double rise) const;
 
   AnatomyParams anatomy_;
@@ -122,17 +127,26 @@ class UltrasoundImager {
   double dr_ = 0.0;  // sample spacing [m]
   double half_sector_ = 0.0;
   std::vector<double> line_cos_, line_sin_;  // line i's direction in the scan plane
-  std::vector<char> near_;  // per shape, at this scan: its bounding sphere meets the fan's
+  // At this scan: the shapes whose bounding sphere meets the fan's, in order (reserved: no
+  // allocation), and per shape the centres moved by breathing (bound_c, c, capsule end b),
+  // computed once per scan with the expressions each line used, so with the same bits.
+  std::vector<int> near_;
+  std::vector<Vector3d> bound_now_, c_now_, end_now_;
   struct Span {
     int j0, j1, label;  // samples j0..j1 painted with the label
   };
   std::vector<Span> spans_;  // one line's, in painting order (reserved: no allocation)
-  std::vector<int> cuts_;    // measureLine()'s piece boundaries
   std::vector<int> labels_;  // shape index per sample of one line, -1 background, -2 air
   std::vector<std::uint8_t> lines_grey_;  // lines x samples
   std::vector<std::uint8_t> line_coupled_;
   std::vector<double> sample_area_;  // area of sample j of a line [m^2]
   double fan_area_ = 0.0;
+  // For sumAreas(): per binade e of the sum (area_e_min_ .. area_e_min_ + n - 1), the prefix
+  // sums over samples of sample_area_ rounded to the binade's ulp 2^(e-52), in ulps, and the
+  // prefix counts of the samples whose area is half-way between two ulps (ties).
+  int area_e_min_ = 0, area_binades_ = 0;
+  std::vector<std::int64_t> area_ulps_;  // area_binades_ x (samples + 1)
+  std::vector<std::int32_t> area_ties_;  // area_binades_ x (samples + 1)
   double coupled_ = 0.0;
   // scan conversion
   int width_ = 0, height_ = 0;
