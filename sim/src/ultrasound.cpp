@@ -15,6 +15,9 @@ constexpr float kSilentDb = -1000.0f;  // anechoic: no echo at all
 constexpr int kSpeckleTable = 4096;
 constexpr int kAir = -2;
 constexpr int kBackground = -1;
+// Margin of the culling bounds (a sphere round each shape, a capsule's axis line), far above
+// rounding: a line that misses a bound by more cannot have a sample inside the shape.
+constexpr double kBoundMargin = 1e-3;  // [m]
 
 Matrix3d eulerXyz(const Vector3d& e) {
   return (Eigen::AngleAxisd(e.x(), Vector3d::UnitX()) *
@@ -131,7 +134,6 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
   }
   // A sphere round each shape (at exhalation; it moves with the shape), with a margin far
   // above rounding: a line that misses it by more cannot have a sample inside the shape.
-  constexpr double kBoundMargin = 1e-3;  // [m]
   for (Shape& sh : shapes_) {
     switch (sh.kind) {
       case OrganShapeKind::kEllipsoid:
@@ -168,33 +170,6 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
   for (int j = 0; j < samples_; ++j) {
     sample_area_[static_cast<std::size_t>(j)] = (apex + (j + 0.5) * dr_) * dtheta * dr_;
     fan_area_ += sample_area_[static_cast<std::size_t>(j)] * lines_;
-  }
-  // sumAreas()'s tables: from the binade above the largest area (every area < 2^e, so an
-  // area is < 2^52 ulps and 320 of them fit an int64) to the one above the fan's area (the
-  // largest sum a view can reach; a sum beyond falls back to the plain loop).
-  {
-    const double a_max = *std::max_element(sample_area_.begin(), sample_area_.end());
-    area_e_min_ = std::ilogb(a_max) + 1;
-    area_binades_ = std::max(std::ilogb(fan_area_) + 2 - area_e_min_, 0);
-    // (ulps stay normal doubles' and 2^52 x samples fits an int64; else the plain loop)
-    if (area_e_min_ < -900 || samples_ > 2000) area_binades_ = 0;
-    const std::size_t row = static_cast<std::size_t>(samples_) + 1;
-    area_ulps_.assign(row * static_cast<std::size_t>(area_binades_), 0);
-    area_ties_.assign(row * static_cast<std::size_t>(area_binades_), 0);
-    for (int b = 0; b < area_binades_; ++b) {
-      const double inv_ulp = std::ldexp(1.0, 52 - (area_e_min_ + b));  // exact power of two
-      std::int64_t* ulps = area_ulps_.data() + row * static_cast<std::size_t>(b);
-      std::int32_t* ties = area_ties_.data() + row * static_cast<std::size_t>(b);
-      for (int j = 0; j < samples_; ++j) {
-        const double k = sample_area_[static_cast<std::size_t>(j)] * inv_ulp;  // exact
-        const double fl = std::floor(k);
-        const bool tie = k - fl == 0.5;
-        // round to nearest (a tie's rounding is never used: sumAreas() adds it one by one)
-        const auto r = static_cast<std::int64_t>(k - fl > 0.5 ? fl + 1.0 : fl);
-        ulps[j + 1] = ulps[j] + r;
-        ties[j + 1] = ties[j] + (tie ? 1 : 0);
-      }
-    }
   }
   // Scan conversion: square pixels that hold the fan, centred across.
   width_ = imaging_.width;
@@ -353,63 +328,12 @@ void UltrasoundImager::measure(const ScanState& s) {
   scan(s, false);
 }
 
-double UltrasoundImager::sumAreas(double sum, int a, int b) const {
-  // The plain loop `for j in a..b-1: sum += area[j]` rounds every addition to nearest. While
-  // sum stays in one binade [2^e, 2^(e+1)), the doubles there are the multiples of its ulp
-  // u = 2^(e-52); sum is one of them, so sum + area rounds to sum + (area rounded to a
-  // multiple of u), unless area is exactly half-way between two multiples (a tie: the even
-  // one wins, which depends on sum). So, from sample j with sum = S u, as long as the
-  // samples j..j'-1 hold no tie and S + their rounded ulps stays below 2^53 (all the partial
-  // sums in the binade), the loop's result is exactly (S + ulps[j'] - ulps[j]) u: an integer
-  // sum. Ties, binade crossings and sums out of the tables are added one by one.
-  const std::size_t row = static_cast<std::size_t>(samples_) + 1;
-  int j = a;
-  while (j < b) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &sum, sizeof bits);
-    const int e = static_cast<int>((bits >> 52) & 0x7ffu) - 1023;  // sum >= 0
-    const int bin = e - area_e_min_;
-    if (sum > 0.0 && bin >= 0 && bin < area_binades_) {
-      const std::int64_t* ulps = area_ulps_.data() + row * static_cast<std::size_t>(bin);
-      const std::int32_t* ties = area_ties_.data() + row * static_cast<std::size_t>(bin);
-      const auto s_ulps = static_cast<std::int64_t>((bits & 0xfffffffffffffULL) | (1ULL << 52));
-      const std::int64_t room = (std::int64_t{1} << 53) - 1 - s_ulps;
-      const std::int64_t u0 = ulps[j];
-      const std::int32_t t0 = ties[j];
-      // the largest j' in j..b with no tie before it and ulps[j'] - u0 <= room (both monotone)
-      int lo = j, hi = b;
-      if (ulps[b] - u0 > room || ties[b] != t0) {
-        while (hi - lo > 1) {
-          const int mid = lo + (hi - lo) / 2;
-          if (ulps[mid] - u0 <= room && ties[mid] == t0) {
-            lo = mid;
-          } else {
-            hi = mid;
-          }
-        }
-        hi = lo;
-      }
-      if (hi > j) {
-        const std::uint64_t u_bits = static_cast<std::uint64_t>(e - 52 + 1023) << 52;
-        double u;  // 2^(e-52), a normal double for the tables' binades
-        std::memcpy(&u, &u_bits, sizeof u);
-        sum = static_cast<double>(s_ulps + (ulps[hi] - u0)) * u;  // < 2^53 ulps: exact
-        j = hi;
-        continue;
-      }
-    }
-    sum += sample_area_[static_cast<std::size_t>(j)];
-    ++j;
-  }
-  return sum;
-}
-
 void UltrasoundImager::measureLine() {
   // The view fractions only, from the line's spans: the same sums in the same order as the
   // image's pass in scan() (the same bits), without its echo arithmetic and without a label
   // per sample. From sample a, the label is the last span that covers a; it holds up to that
   // span's end or the first later span's start, whichever comes first: a piece, whose cells
-  // are summed at once (sumAreas()). Nothing is added after a shadow: of a reflector, its
+  // are summed in a register. Nothing is added after a shadow: of a reflector, its
   // first sample only; nothing beyond air.
   const int n_spans = static_cast<int>(spans_.size());
   int a = 0;
@@ -433,7 +357,10 @@ void UltrasoundImager::measureLine() {
     if (label >= 0) {
       double& fraction =
           view_fraction_[static_cast<std::size_t>(shapes_[static_cast<std::size_t>(label)].view)];
-      fraction = sumAreas(fraction, a, reflector ? a + 1 : b);
+      double sum = fraction;
+      const int end = reflector ? a + 1 : b;
+      for (int j = a; j < end; ++j) sum += sample_area_[static_cast<std::size_t>(j)];
+      fraction = sum;
     }
     if (reflector) break;
     a = b;
@@ -508,6 +435,15 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
       const Vector3d w = bound_now_[ks] - o;
       const double along = std::clamp(w.dot(d), 0.0, probe_.depth);
       if ((w - along * d).squaredNorm() > sh.bound_r * sh.bound_r) continue;
+      if (sh.kind == OrganShapeKind::kCapsule) {
+        // A long capsule (the aorta, the spine) meets most lines' segments' bounding sphere
+        // but few lines: skip the line when it passes farther than the radius (plus the
+        // margin) from the axis' line, |w.n| / |n| with n = d x axis (0 > 0 if parallel).
+        const Vector3d n_line = d.cross(sh.axis);
+        const double wn = (c_now_[ks] - o).dot(n_line);
+        const double rr = sh.size.x() + kBoundMargin;
+        if (wn * wn > rr * rr * n_line.squaredNorm()) continue;
+      }
       double t0, t1;
       if (intersect(sh, c_now_[ks], end_now_[ks], o, d, t0, t1) && t1 >= 0.0) {
         paint(t0, t1, k);

@@ -96,9 +96,6 @@ class UltrasoundImager {
   };
   void scan(const ScanState& s, bool with_image);
   void measureLine();  // the view fractions of the line whose spans_ scan() made
-  // sum + sample_area_[a] + ... + sample_area_[b - 1], added one by one in double (the bits
-  // of that loop), in a few integer steps (sumAreas() in ultrasound.cpp says why it is exact).
-  double sumAreas(double sum, int a, int b) const;
   void lineGeometry(const ScanState& s, int i, Vector3d& origin, Vector3d& dir,
                     Vector3d& element) const;
   // c: the shape's centre (capsule: end a) moved by this scan's breathing, c + breathing shift;
@@ -141,12 +138,6 @@ class UltrasoundImager {
   std::vector<std::uint8_t> line_coupled_;
   std::vector<double> sample_area_;  // area of sample j of a line [m^2]
   double fan_area_ = 0.0;
-  // For sumAreas(): per binade e of the sum (area_e_min_ .. area_e_min_ + n - 1), the prefix
-  // sums over samples of sample_area_ rounded to the binade's ulp 2^(e-52), in ulps, and the
-  // prefix counts of the samples whose area is half-way between two ulps (ties).
-  int area_e_min_ = 0, area_binades_ = 0;
-  std::vector<std::int64_t> area_ulps_;  // area_binades_ x (samples + 1)
-  std::vector<std::int32_t> area_ties_;  // area_binades_ x (samples + 1)
   double coupled_ = 0.0;
   // scan conversion
   int width_ = 0, height_ = 0;
