@@ -245,6 +245,37 @@ double UltrasoundImager::skinIndentation(const Vector3d& p, double rise) const {
   return best;
 }
 
+bool UltrasoundImager::coupledAt(const Vector3d& p, double rise) const {
+  // skinIndentation(p, rise) > coupling_indentation, decided with the same bits: the union's
+  // depth is the largest skin's (a running max, which only grows), so the first skin deeper
+  // than the limit decides. Only a later skin whose centre is at p could still change it
+  // (skinIndentation() returns that skin's smallest semi-axis then): |p - c| beyond 4e-12
+  // semi-axes in some coordinate rules that out (g > 1e-12 however it rounds).
+  const double limit = probe_.coupling_indentation;
+  double best = -kInf;
+  for (std::size_t k = 0; k < skins_.size(); ++k) {
+    const SkinEllipsoid& sk = skins_[k];
+    Vector3d s = sk.semi_axes;
+    s.z() += rise;
+    const Vector3d scaled = (p - sk.center_T).cwiseQuotient(s);
+    const double g = scaled.norm();
+    if (g < 1e-12) return s.minCoeff() > limit;
+    const Vector3d grad = scaled.cwiseQuotient(s) / g;
+    best = std::max(best, -(g - 1.0) / grad.norm());
+    if (best > limit) {
+      bool centre_later = false;
+      for (std::size_t q = k + 1; q < skins_.size(); ++q) {
+        Vector3d sq = skins_[q].semi_axes;
+        sq.z() += rise;
+        centre_later =
+            centre_later || (p - skins_[q].center_T).cwiseAbs().maxCoeff() <= 4e-12 * sq.maxCoeff();
+      }
+      if (!centre_later) return true;
+    }
+  }
+  return best > limit;
+}
+
 bool UltrasoundImager::intersect(const Shape& sh, const Vector3d& c, const Vector3d& end,
                                  const Vector3d& o, const Vector3d& d, double& t0,
                                  double& t1) const {
@@ -401,7 +432,7 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
     std::uint8_t* grey = lines_grey_.data() + static_cast<std::size_t>(i) * n;
     Vector3d o, d, e;
     lineGeometry(s, i, o, d, e);
-    const bool on = skinIndentation(e, s.skin_rise) > probe_.coupling_indentation;
+    const bool on = coupledAt(e, s.skin_rise);
     line_coupled_[static_cast<std::size_t>(i)] = on ? 1 : 0;
     if (!on) {
       if (with_image) std::memset(grey, 0, n);

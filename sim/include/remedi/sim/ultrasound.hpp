@@ -103,6 +103,9 @@ class UltrasoundImager {
   bool intersect(const Shape& sh, const Vector3d& c, const Vector3d& end, const Vector3d& o,
                  const Vector3d& d, double& t0, double& t1) const;
   double skinIndentation(const Vector3d& p, double rise) const;
+  // skinIndentation(p, rise) > probe_.coupling_indentation, without the skins after the
+  // first one that decides it
+  bool coupledAt(const Vector3d& p, double rise) const;
 
   AnatomyParams anatomy_;
   ImagingParams imaging_;
