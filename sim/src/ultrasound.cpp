@@ -15,6 +15,9 @@ constexpr float kSilentDb = -1000.0f;  // anechoic: no echo at all
 constexpr int kSpeckleTable = 4096;
 constexpr int kAir = -2;
 constexpr int kBackground = -1;
+// Margin of the culling bounds (a sphere round each shape, a capsule's axis line), far above
+// rounding: a line that misses a bound by more cannot have a sample inside the shape.
+constexpr double kBoundMargin = 1e-3;  // [m]
 
 Matrix3d eulerXyz(const Vector3d& e) {
   return (Eigen::AngleAxisd(e.x(), Vector3d::UnitX()) *
@@ -131,7 +134,6 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
   }
   // A sphere round each shape (at exhalation; it moves with the shape), with a margin far
   // above rounding: a line that misses it by more cannot have a sample inside the shape.
-  constexpr double kBoundMargin = 1e-3;  // [m]
   for (Shape& sh : shapes_) {
     switch (sh.kind) {
       case OrganShapeKind::kEllipsoid:
@@ -149,9 +151,11 @@ UltrasoundImager::UltrasoundImager(const AnatomyParams& anatomy, const ImagingPa
     }
     sh.bound_r += kBoundMargin;
   }
-  near_.resize(shapes_.size());
+  near_.reserve(shapes_.size());
+  bound_now_.assign(shapes_.size(), Vector3d::Zero());
+  c_now_.assign(shapes_.size(), Vector3d::Zero());
+  end_now_.assign(shapes_.size(), Vector3d::Zero());
   spans_.reserve(skins_.size() + shapes_.size());
-  cuts_.reserve(2 * (skins_.size() + shapes_.size()) + 2);
   labels_.assign(static_cast<std::size_t>(samples_), kAir);
   amp_.assign(static_cast<std::size_t>(samples_), 0.0f);
   base_db_.assign(static_cast<std::size_t>(samples_), 0.0f);
@@ -241,9 +245,40 @@ double UltrasoundImager::skinIndentation(const Vector3d& p, double rise) const {
   return best;
 }
 
-bool UltrasoundImager::intersect(const Shape& sh, const Vector3d& o, const Vector3d& d,
-                                 double breathing, double& t0, double& t1) const {
-  const Vector3d c = sh.c + breathing * sh.shift;
+bool UltrasoundImager::coupledAt(const Vector3d& p, double rise) const {
+  // skinIndentation(p, rise) > coupling_indentation, decided with the same bits: the union's
+  // depth is the largest skin's (a running max, which only grows), so the first skin deeper
+  // than the limit decides. Only a later skin whose centre is at p could still change it
+  // (skinIndentation() returns that skin's smallest semi-axis then): |p - c| beyond 4e-12
+  // semi-axes in some coordinate rules that out (g > 1e-12 however it rounds).
+  const double limit = probe_.coupling_indentation;
+  double best = -kInf;
+  for (std::size_t k = 0; k < skins_.size(); ++k) {
+    const SkinEllipsoid& sk = skins_[k];
+    Vector3d s = sk.semi_axes;
+    s.z() += rise;
+    const Vector3d scaled = (p - sk.center_T).cwiseQuotient(s);
+    const double g = scaled.norm();
+    if (g < 1e-12) return s.minCoeff() > limit;
+    const Vector3d grad = scaled.cwiseQuotient(s) / g;
+    best = std::max(best, -(g - 1.0) / grad.norm());
+    if (best > limit) {
+      bool centre_later = false;
+      for (std::size_t q = k + 1; q < skins_.size(); ++q) {
+        Vector3d sq = skins_[q].semi_axes;
+        sq.z() += rise;
+        centre_later =
+            centre_later || (p - skins_[q].center_T).cwiseAbs().maxCoeff() <= 4e-12 * sq.maxCoeff();
+      }
+      if (!centre_later) return true;
+    }
+  }
+  return best > limit;
+}
+
+bool UltrasoundImager::intersect(const Shape& sh, const Vector3d& c, const Vector3d& end,
+                                 const Vector3d& o, const Vector3d& d, double& t0,
+                                 double& t1) const {
   switch (sh.kind) {
     case OrganShapeKind::kEllipsoid: {
       const Vector3d ol = (sh.R.transpose() * (o - c)).cwiseQuotient(sh.size);
@@ -281,7 +316,6 @@ bool UltrasoundImager::intersect(const Shape& sh, const Vector3d& o, const Vecto
         t1 = std::max(t1, b);
       };
       double a, b;
-      const Vector3d end = c + ax * sh.length;
       if (sphere(o, d, c, r, a, b)) take(a, b);
       if (sphere(o, d, end, r, a, b)) take(a, b);
       const Vector3d w = o - c;
@@ -328,29 +362,26 @@ void UltrasoundImager::measure(const ScanState& s) {
 void UltrasoundImager::measureLine() {
   // The view fractions only, from the line's spans: the same sums in the same order as the
   // image's pass in scan() (the same bits), without its echo arithmetic and without a label
-  // per sample. The spans' ends cut the line into pieces each of one label (the last span
-  // that covers it); a piece's cells are summed in a register. Nothing is added after a
-  // shadow: of a reflector, its first sample only; nothing beyond air.
-  cuts_.clear();
-  cuts_.push_back(0);
-  cuts_.push_back(samples_);
-  for (const Span& sp : spans_) {
-    cuts_.push_back(sp.j0);
-    cuts_.push_back(sp.j1 + 1);
-  }
-  std::sort(cuts_.begin(), cuts_.end());
-  for (std::size_t c = 0; c + 1 < cuts_.size(); ++c) {
-    const int a = cuts_[c], b = cuts_[c + 1];
-    if (a == b) continue;
-    if (a >= samples_) break;
-    int label = kAir;
-    for (std::size_t k = spans_.size(); k-- > 0;) {
-      if (spans_[k].j0 <= a && spans_[k].j1 >= b - 1) {
-        label = spans_[k].label;
-        break;
-      }
+  // per sample. From sample a, the label is the last span that covers a; it holds up to that
+  // span's end or the first later span's start, whichever comes first: a piece, whose cells
+  // are summed in a register. Nothing is added after a shadow: of a reflector, its
+  // first sample only; nothing beyond air.
+  const int n_spans = static_cast<int>(spans_.size());
+  int a = 0;
+  while (a < samples_) {
+    int k = n_spans - 1;
+    while (k >= 0 && (spans_[static_cast<std::size_t>(k)].j0 > a ||
+                      spans_[static_cast<std::size_t>(k)].j1 < a)) {
+      --k;
     }
-    if (label == kAir) break;
+    if (k < 0) break;  // air
+    const Span& sp = spans_[static_cast<std::size_t>(k)];
+    int b = sp.j1 + 1;
+    for (int q = k + 1; q < n_spans; ++q) {
+      const int j0 = spans_[static_cast<std::size_t>(q)].j0;
+      if (j0 > a && j0 < b) b = j0;
+    }
+    const int label = sp.label;
     const int tissue =
         label < 0 ? anatomy_.background : shapes_[static_cast<std::size_t>(label)].tissue;
     const bool reflector = anatomy_.tissues[static_cast<std::size_t>(tissue)].reflector;
@@ -363,6 +394,7 @@ void UltrasoundImager::measureLine() {
       fraction = sum;
     }
     if (reflector) break;
+    a = b;
   }
 }
 
@@ -383,17 +415,24 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
   const double apex_r = probe_.kind == ProbeKind::kConvex ? probe_.radius : 0.0;
   const Vector3d fan_c = s.p_TP - apex_r * s.R_TP.col(0);
   const double fan_r = apex_r + probe_.depth;
+  near_.clear();
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
     const Shape& sh = shapes_[k];
-    const Vector3d w = sh.bound_c + s.breathing * sh.shift - fan_c;
-    near_[k] = std::abs(w.dot(z_plane)) <= sh.bound_r && w.norm() <= fan_r + sh.bound_r;
+    const Vector3d bound_c = sh.bound_c + s.breathing * sh.shift;
+    const Vector3d w = bound_c - fan_c;
+    if (std::abs(w.dot(z_plane)) <= sh.bound_r && w.norm() <= fan_r + sh.bound_r) {
+      near_.push_back(static_cast<int>(k));
+      bound_now_[k] = bound_c;
+      c_now_[k] = sh.c + s.breathing * sh.shift;
+      end_now_[k] = c_now_[k] + sh.axis * sh.length;
+    }
   }
   int coupled = 0;
   for (int i = 0; i < lines_; ++i) {
     std::uint8_t* grey = lines_grey_.data() + static_cast<std::size_t>(i) * n;
     Vector3d o, d, e;
     lineGeometry(s, i, o, d, e);
-    const bool on = skinIndentation(e, s.skin_rise) > probe_.coupling_indentation;
+    const bool on = coupledAt(e, s.skin_rise);
     line_coupled_[static_cast<std::size_t>(i)] = on ? 1 : 0;
     if (!on) {
       if (with_image) std::memset(grey, 0, n);
@@ -419,17 +458,26 @@ void UltrasoundImager::scan(const ScanState& s, bool with_image) {
         paint(t0, t1, kBackground);
       }
     }
-    for (std::size_t k = 0; k < shapes_.size(); ++k) {
-      if (!near_[k]) continue;
-      const Shape& sh = shapes_[k];
+    for (const int k : near_) {
+      const auto ks = static_cast<std::size_t>(k);
+      const Shape& sh = shapes_[ks];
       // The line's samples lie on the segment o .. o + depth d (d is a unit vector): skip the
       // shape when the segment misses its bounding sphere.
-      const Vector3d w = sh.bound_c + s.breathing * sh.shift - o;
+      const Vector3d w = bound_now_[ks] - o;
       const double along = std::clamp(w.dot(d), 0.0, probe_.depth);
       if ((w - along * d).squaredNorm() > sh.bound_r * sh.bound_r) continue;
+      if (sh.kind == OrganShapeKind::kCapsule) {
+        // A long capsule (the aorta, the spine) meets most lines' segments' bounding sphere
+        // but few lines: skip the line when it passes farther than the radius (plus the
+        // margin) from the axis' line, |w.n| / |n| with n = d x axis (0 > 0 if parallel).
+        const Vector3d n_line = d.cross(sh.axis);
+        const double wn = (c_now_[ks] - o).dot(n_line);
+        const double rr = sh.size.x() + kBoundMargin;
+        if (wn * wn > rr * rr * n_line.squaredNorm()) continue;
+      }
       double t0, t1;
-      if (intersect(sh, o, d, s.breathing, t0, t1) && t1 >= 0.0) {
-        paint(t0, t1, static_cast<int>(k));
+      if (intersect(sh, c_now_[ks], end_now_[ks], o, d, t0, t1) && t1 >= 0.0) {
+        paint(t0, t1, k);
       }
     }
     if (!with_image) {

@@ -98,9 +98,14 @@ class UltrasoundImager {
   void measureLine();  // the view fractions of the line whose spans_ scan() made
   void lineGeometry(const ScanState& s, int i, Vector3d& origin, Vector3d& dir,
                     Vector3d& element) const;
-  bool intersect(const Shape& sh, const Vector3d& o, const Vector3d& d, double breathing,
-                 double& t0, double& t1) const;
+  // c: the shape's centre (capsule: end a) moved by this scan's breathing, c + breathing shift;
+  // end: a capsule's end b, c + axis length
+  bool intersect(const Shape& sh, const Vector3d& c, const Vector3d& end, const Vector3d& o,
+                 const Vector3d& d, double& t0, double& t1) const;
   double skinIndentation(const Vector3d& p, double rise) const;
+  // skinIndentation(p, rise) > probe_.coupling_indentation, without the skins after the
+  // first one that decides it
+  bool coupledAt(const Vector3d& p, double rise) const;
 
   AnatomyParams anatomy_;
   ImagingParams imaging_;
@@ -122,12 +127,15 @@ class UltrasoundImager {
   double dr_ = 0.0;  // sample spacing [m]
   double half_sector_ = 0.0;
   std::vector<double> line_cos_, line_sin_;  // line i's direction in the scan plane
-  std::vector<char> near_;  // per shape, at this scan: its bounding sphere meets the fan's
+  // At this scan: the shapes whose bounding sphere meets the fan's, in order (reserved: no
+  // allocation), and per shape the centres moved by breathing (bound_c, c, capsule end b),
+  // computed once per scan with the expressions each line used, so with the same bits.
+  std::vector<int> near_;
+  std::vector<Vector3d> bound_now_, c_now_, end_now_;
   struct Span {
     int j0, j1, label;  // samples j0..j1 painted with the label
   };
   std::vector<Span> spans_;  // one line's, in painting order (reserved: no allocation)
-  std::vector<int> cuts_;    // measureLine()'s piece boundaries
   std::vector<int> labels_;  // shape index per sample of one line, -1 background, -2 air
   std::vector<std::uint8_t> lines_grey_;  // lines x samples
   std::vector<std::uint8_t> line_coupled_;
