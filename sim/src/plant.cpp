@@ -215,6 +215,8 @@ Plant::Plant(mjModel* model, const std::string& source)
       resolveMotor(i, joint);
       frictionloss_[i] = model_->dof_frictionloss[dof_adr_[i]];
       damping_[i] = model_->dof_damping[dof_adr_[i]];
+      std::copy_n(model_->dof_solref + mjNREF * dof_adr_[i], mjNREF, solref_[i].begin());
+      std::copy_n(model_->dof_solimp + mjNIMP * dof_adr_[i], mjNIMP, solimp_[i].begin());
     }
     site_flange_ = id(mjOBJ_SITE, "flange");
     site_ft_ = id(mjOBJ_SITE, "ft");
@@ -259,6 +261,8 @@ Plant::Plant(Plant&& other) noexcept
       site_tip_(other.site_tip_),
       frictionloss_(other.frictionloss_),
       damping_(other.damping_),
+      solref_(other.solref_),
+      solimp_(other.solimp_),
       friction_scale_(other.friction_scale_),
       brake_engaged_(other.brake_engaged_),
       sensor_force_adr_(other.sensor_force_adr_),
@@ -392,13 +396,22 @@ void Plant::step() {
 }
 
 void Plant::setBrake(int joint, bool engaged, double holding_torque, bool slipping) {
-  // A brake is a large dry friction plus a stiff viscous term; the damping is integrated
-  // implicitly by MuJoCo's Euler integrator, so it is stable at any value.
-  constexpr double kBrakeDamping = 1.0e6;  // [N m s/rad]
+  // A brake is a dry friction of its holding torque. A sound one also makes that friction
+  // constraint stiff (time constant two steps, impedance 0.99) so that a sustained load below
+  // the holding torque cannot creep through it. It used to be a stiff viscous term
+  // (1e6 N m s/rad) instead: integrated implicitly, the velocity stayed stable, but the
+  // acceleration stage saw the damping torque explicitly, 1e6 times the residual velocity,
+  // and the F/T sensor read its inertial force as a spike of hundreds of newtons on the step
+  // the brakes engaged.
   const int dof = dof_adr_[joint];
   brake_engaged_[joint] = engaged;
   model_->dof_frictionloss[dof] = engaged ? holding_torque : jointFrictionLoss(joint);
-  model_->dof_damping[dof] = engaged && !slipping ? kBrakeDamping : jointDamping(joint);
+  model_->dof_damping[dof] = jointDamping(joint);
+  const bool grip = engaged && !slipping;
+  mjtNum* solref = model_->dof_solref + mjNREF * dof;
+  mjtNum* solimp = model_->dof_solimp + mjNIMP * dof;
+  for (int k = 0; k < mjNREF; ++k) solref[k] = grip ? kBrakeSolref[k] : solref_[joint][k];
+  for (int k = 0; k < mjNIMP; ++k) solimp[k] = grip ? kBrakeSolimp[k] : solimp_[joint][k];
 }
 
 void Plant::setFrictionScale(int joint, double scale) {

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -169,6 +170,34 @@ TEST_CASE_METHOD(test::MujocoTest, "Brakes hold the arm against gravity - releas
   INFO("sag with brakes released over 2 s: " << relaxed << " rad");
   CHECK(relaxed > 0.05);
   CHECK_FALSE(rig.state.anyBrakeEngaged());
+}
+
+TEST_CASE_METHOD(
+    test::MujocoTest,
+    "Brakes engaging on an arm at rest: the F/T sensor still reads the tool's weight") {
+  // The oracle: a braked arm at rest in free air. The force sensor carries the probe body's
+  // weight only, m g from the model, before, at and after the step the brakes engage.
+  Rig rig;
+  rig.board.reset(rig.q_init, true);
+  rig.command.c_js = JointSpaceCommand::kTrack;
+  rig.command.q_sd = rig.q_init;
+  for (int k = 0; k < 1000; ++k) rig.tick();  // settled on its drives
+  const mjModel* m = rig.plant.model();
+  const int probe = mj_name2id(m, mjOBJ_BODY, "probe");
+  REQUIRE(probe >= 0);
+  const double weight_N = m->body_subtreemass[probe] * -m->opt.gravity[2];
+  rig.command.c_js = JointSpaceCommand::kDrivesOff;  // drives off, brakes on
+  double worst_N = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    rig.tick();
+    worst_N = std::max(worst_N, std::abs(rig.plant.ftSample().force_ft.norm() - weight_N));
+  }
+  INFO("tool weight " << weight_N << " N; worst |F| - m g over 0.2 s after engaging: " << worst_N
+                      << " N");
+  CHECK(rig.state.anyBrakeEngaged());
+  CHECK(worst_N < 0.5);
+  // And the brakes still hold it where the drives left it.
+  CHECK(maxAbs(rig.plant.q() - rig.q_init) < 1e-3);
 }
 
 TEST_CASE_METHOD(test::MujocoTest,

@@ -92,11 +92,16 @@ class Plant {
   /// Installs (or with nullptr removes) the hook called inside every step.
   void setStepHook(StepHook* hook) { hook_ = hook; }
   /// Engages or releases joint i's brake: while engaged the joint's dry friction becomes
-  /// `holding_torque` [N m] and a stiff viscous term (integrated implicitly by MuJoCo)
-  /// stops creep; released restores the MJCF's harmonic-gear friction and damping.
-  /// `slipping`: a failed brake (issue 15): its holding torque only, without the viscous
-  /// term, so the joint creeps under any load above it.
+  /// `holding_torque` [N m], through a friction constraint made stiff (kBrakeSolref,
+  /// kBrakeSolimp) so that a load below the holding torque does not creep through it;
+  /// released restores the MJCF's harmonic-gear friction and its constraint parameters.
+  /// `slipping`: a failed brake (issue 15): its holding torque only, with the MJCF's soft
+  /// friction constraint, so the joint creeps under any load above it.
   void setBrake(int joint, bool engaged, double holding_torque, bool slipping = false);
+  /// A sound brake's friction constraint: time constant 2 ms (two steps, the stiffest
+  /// MuJoCo integrates stably), damping ratio 1, impedance 0.99 at any violation.
+  static constexpr std::array<double, 2> kBrakeSolref = {0.002, 1.0};
+  static constexpr std::array<double, 5> kBrakeSolimp = {0.999, 0.999, 0.001, 0.5, 2.0};
 
   /// Scales joint i's friction in the plant (issue 18's `world` friction event): its dry
   /// friction (dof_frictionloss) and viscous damping (dof_damping) become `scale` times the
@@ -160,6 +165,8 @@ class Plant {
   int site_flange_ = -1, site_ft_ = -1, site_tip_ = -1;
   std::array<double, kNumJoints> frictionloss_{};  // MJCF values, restored on brake release
   std::array<double, kNumJoints> damping_{};
+  std::array<std::array<double, 2>, kNumJoints> solref_{};  // MJCF frictionloss solref
+  std::array<std::array<double, 5>, kNumJoints> solimp_{};  // and solimp
   std::array<double, kNumJoints> friction_scale_ = {1, 1, 1, 1, 1, 1, 1};
   std::array<bool, kNumJoints> brake_engaged_{};
   int sensor_force_adr_ = -1, sensor_torque_adr_ = -1;
