@@ -222,9 +222,10 @@ TEST_CASE("teleop_failure_feedback: nothing on the dummy uncoupled - a refused c
   CHECK(log(log.at(6.0), "coupled") == 1.0);  // the Failure's own row, then uncoupled
   CHECK(log(log.at(6.001), "coupled") == 0.0);
   CHECK(log.state[log.at(6.0)] == "Failure");
-  // What the stop looks like on the sensor: the raw sample (F/T frame, as the board sent it)
-  // jumps at the tick after the Failure by far more than the contact's 6 N, which the 30 Hz
-  // filter turns into the processed force's swing against the contact.
+  // What the stop looks like on the sensor: the probe is at rest in contact when the drives
+  // go off and the brakes grip, so by equilibrium the raw sample (F/T frame, as the board sent
+  // it) keeps the contact force and the tool's weight; the noise is about 0.05 N a channel.
+  // (A brake modelled as a stiff viscous term made it jump by 284 N for one tick.)
   const auto raw = [&log](std::size_t r) {
     return Eigen::Vector3d(log(r, "ftraw_fx"), log(r, "ftraw_fy"), log(r, "ftraw_fz"));
   };
@@ -232,7 +233,7 @@ TEST_CASE("teleop_failure_feedback: nothing on the dummy uncoupled - a refused c
   for (std::size_t r = log.at(6.0); r <= log.at(6.01); ++r)
     raw_jump = std::max(raw_jump, (raw(r) - raw(log.at(5.99))).norm());
   INFO("raw F/T jump after the Failure: " << raw_jump << " N");
-  CHECK(raw_jump > 20.0);
+  CHECK(raw_jump < 1.0);
   // FK(q_sd): in Remote Examination the IK's q_sd puts the tip on x_sd (closed-loop IK);
   // with the drives off q_sd follows q, so FK(q_sd) is the measured tip, exactly.
   for (std::size_t r = log.at(1.0); r < log.at(6.0); r += 50) {
