@@ -37,13 +37,16 @@ struct Oracle {
   // The scene loaded again, with the history of sim::Plant(path) then reset(q): a forward pass,
   // then a reset to q and another one (mjData's buffer holds what earlier steps left beyond
   // its counts, so that the two must have done the same).
-  explicit Oracle(const Vector7d& q) {
+  // `pm`: the plant's model at its reset, whose joint numbers (brakes engaged at power-up:
+  // friction and its constraint) the reset's forward pass saw; nullptr: the MJCF's.
+  explicit Oracle(const Vector7d& q, const mjModel* pm = nullptr) {
     char error[1000] = "";
     m = mj_loadXML(kScene.c_str(), nullptr, error, sizeof error);
     REQUIRE(m != nullptr);
     d = mj_makeData(m);
     mj_forward(m, d);
     mj_resetData(m, d);
+    if (pm != nullptr) copyJoints(pm);
     for (int i = 0; i < 7; ++i) d->qpos[m->jnt_qposadr[i]] = q[i];
     mj_forward(m, d);
   }
@@ -56,8 +59,7 @@ struct Oracle {
   // mj_step1, then the forces and skin sizes that the plant's hook set between its two halves,
   // then mj_step2.
   void stepAs(const mjModel* pm, const mjData* pd) {
-    copy(pm->dof_frictionloss, m->dof_frictionloss, m->nv);
-    copy(pm->dof_damping, m->dof_damping, m->nv);
+    copyJoints(pm);
     copy(pm->geom_pos, m->geom_pos, 3 * m->ngeom);
     copy(pd->ctrl, d->ctrl, m->nu);
     mj_step1(m, d);
@@ -65,6 +67,13 @@ struct Oracle {
     copy(pm->geom_size, m->geom_size, 3 * m->ngeom);
     copy(pm->geom_rbound, m->geom_rbound, m->ngeom);
     mj_step2(m, d);
+  }
+  // What the board sets on the joints: friction, damping, a gripping brake's constraint.
+  void copyJoints(const mjModel* pm) {
+    copy(pm->dof_frictionloss, m->dof_frictionloss, m->nv);
+    copy(pm->dof_damping, m->dof_damping, m->nv);
+    copy(pm->dof_solref, m->dof_solref, mjNREF * m->nv);
+    copy(pm->dof_solimp, m->dof_solimp, mjNIMP * m->nv);
   }
   static void copy(const mjtNum* from, mjtNum* to, int n) {
     std::memcpy(to, from, sizeof(mjtNum) * static_cast<std::size_t>(n));
@@ -199,7 +208,7 @@ TEST_CASE_METHOD(test::MujocoTest,
   REQUIRE(ok);
   rig.board.reset(q_above, true);
   sim::Plant& plant = rig.plant;
-  Oracle oracle(q_above);
+  Oracle oracle(q_above, plant.model());
 
   hal::JointsCommand cmd;
   cmd.c_js = JointSpaceCommand::kTrack;
