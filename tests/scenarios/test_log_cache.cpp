@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "remedi/scenarios/log.hpp"
+#include "support/run_command.hpp"
 
 using namespace remedi;
 using namespace remedi::scenarios;
@@ -34,11 +35,6 @@ fs::path tmpDir() {
       fs::temp_directory_path() / ("remedi_log_cache_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir;
-}
-
-std::string contents(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 std::string plainNumber(double v) {
@@ -188,7 +184,7 @@ std::string written(const std::vector<LogRow>& rows, LogThread thread, bool imag
     CsvLogWriter w(p.string(), 8192, thread, imaging);
     for (const LogRow& r : rows) w.write(r);
   }
-  return contents(p);
+  return test::slurp(p);
 }
 
 }  // namespace

@@ -179,15 +179,6 @@ std::string firstDifference(const mjModel* m, const mjData* a, const mjData* b) 
   return "";
 }
 
-// The probe straight down, the transducer array along +x of S0.
-Matrix3d probeDown() {
-  Matrix3d R;
-  R.col(0) = -Vector3d::UnitZ();
-  R.col(1) = Vector3d::UnitX();
-  R.col(2) = R.col(0).cross(R.col(1));
-  return R;
-}
-
 }  // namespace
 
 TEST_CASE_METHOD(test::MujocoTest,
@@ -200,11 +191,11 @@ TEST_CASE_METHOD(test::MujocoTest,
   // then driven 15 mm into the skin in 0.5 s and held there (breathing: models/patient.yaml).
   const Vector3d top(0.62, 0.2, 0.03);
   bool ok = false;
-  const Vector7d q_above =
-      test::solveTipPose(rig.model, rig.q_init, top + Vector3d(0, 0, 0.005), probeDown(), &ok);
+  const Vector7d q_above = test::solveTipPose(rig.model, rig.q_init, top + Vector3d(0, 0, 0.005),
+                                              test::probeDown(), &ok);
   REQUIRE(ok);
   const Vector7d q_in =
-      test::solveTipPose(rig.model, q_above, top - Vector3d(0, 0, 0.015), probeDown(), &ok);
+      test::solveTipPose(rig.model, q_above, top - Vector3d(0, 0, 0.015), test::probeDown(), &ok);
   REQUIRE(ok);
   rig.board.reset(q_above, true);
   sim::Plant& plant = rig.plant;

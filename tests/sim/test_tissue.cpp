@@ -18,15 +18,6 @@ namespace {
 // abdomen geom at (0, 0.2, 0) with semi-axes (0.17, 0.2, 0.2).
 const Vector3d kAbdomenTop(0.62, 0.2, 0.03);
 
-// Probe pointing straight down (x_P = -z), transducer array along +x of S0.
-Matrix3d probeDown() {
-  Matrix3d R;
-  R.col(0) = -Vector3d::UnitZ();
-  R.col(1) = Vector3d::UnitX();
-  R.col(2) = R.col(0).cross(R.col(1));
-  return R;
-}
-
 struct Rig {
   RobotModel model = RobotModel::fromUrdfFile(test::projectPath("models/remedi_arm.urdf"));
   sim::Plant plant{test::projectPath("models/remedi_scene.xml")};
@@ -84,8 +75,8 @@ TEST_CASE_METHOD(test::MujocoTest, "Quasi-static pressing follows the tissue law
   REQUIRE(board.activate() == hal::HalStatus::kOk);
 
   bool ok = false;
-  const Vector7d q_above = test::solveTipPose(rig.model, rig.q_init,
-                                              kAbdomenTop + Vector3d(0, 0, 0.01), probeDown(), &ok);
+  const Vector7d q_above = test::solveTipPose(
+      rig.model, rig.q_init, kAbdomenTop + Vector3d(0, 0, 0.01), test::probeDown(), &ok);
   REQUIRE(ok);
   board.reset(q_above, true);
   hal::JointsState state;
@@ -95,7 +86,7 @@ TEST_CASE_METHOD(test::MujocoTest, "Quasi-static pressing follows the tissue law
   int checked = 0;
   for (double target_depth : {0.005, 0.010, 0.015, 0.020, 0.025}) {
     const Vector7d q_target = test::solveTipPose(
-        rig.model, q_above, kAbdomenTop - Vector3d(0, 0, target_depth), probeDown(), &ok);
+        rig.model, q_above, kAbdomenTop - Vector3d(0, 0, target_depth), test::probeDown(), &ok);
     REQUIRE(ok);
     // Move there slowly (2 s), then settle (1 s).
     const Vector7d q_start = cmd.q_sd;
@@ -204,7 +195,7 @@ TEST_CASE_METHOD(test::MujocoTest, "Sliding across the abdomen-chest crease: no 
   bool ok = false;
   const double y0 = 0.08, y1 = -0.03;  // the crease is near y = 0.03 m
   Vector7d q = test::solveTipPose(rig.model, rig.q_init, target(y0) + Vector3d(0, 0, 0.02),
-                                  probeDown(), &ok);
+                                  test::probeDown(), &ok);
   REQUIRE(ok);
   board.reset(q, true);
   hal::JointsState state;
@@ -221,7 +212,7 @@ TEST_CASE_METHOD(test::MujocoTest, "Sliding across the abdomen-chest crease: no 
       board.write(cmd);
     }
   };
-  run(test::solveTipPose(rig.model, q, target(y0), probeDown(), &ok), 1500);
+  run(test::solveTipPose(rig.model, q, target(y0), test::probeDown(), &ok), 1500);
   REQUIRE(ok);
   double f_max = 0.0, indent_max = 0.0;
   double excess_max = -1.0;  // normal force beyond law + damping bound [N], < 0 = within
@@ -230,7 +221,7 @@ TEST_CASE_METHOD(test::MujocoTest, "Sliding across the abdomen-chest crease: no 
   const int steps = 110;  // 1 mm a step, 20 ms each: a 5 cm/s slide
   for (int i = 1; i <= steps; ++i) {
     const double y = y0 + (y1 - y0) * i / steps;
-    q = test::solveTipPose(rig.model, cmd.q_sd, target(y), probeDown(), &ok);
+    q = test::solveTipPose(rig.model, cmd.q_sd, target(y), test::probeDown(), &ok);
     REQUIRE(ok);
     const Vector7d q_from = cmd.q_sd;
     for (int k = 1; k <= 20; ++k) {

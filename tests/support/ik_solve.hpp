@@ -9,6 +9,15 @@
 
 namespace remedi::test {
 
+/// The probe pointing straight down (x_P = -z of S0), its transducer array along +x of S0.
+inline Matrix3d probeDown() {
+  Matrix3d R;
+  R.col(0) = -Vector3d::UnitZ();
+  R.col(1) = Vector3d::UnitX();
+  R.col(2) = R.col(0).cross(R.col(1));
+  return R;
+}
+
 /// Returns q with X_S0_P(q) = (p_target, R_target) starting from q0; `converged` tells.
 inline Vector7d solveTipPose(const RobotModel& model, const Vector7d& q0, const Vector3d& p_target,
                              const Matrix3d& R_target, bool* converged = nullptr) {
