@@ -197,7 +197,10 @@ TEST_CASE("An encoder that dies mid-run leaves the run going and the video repor
   CHECK(s["passed"] == false);
   CHECK(s["interrupted"] == false);
   CHECK(s["video"]["complete"] == false);
-  CHECK(s["video"]["frames"].get<int>() < 10);
+  // Stopped early: the whole run would be 61 frames. How many went out before the pipe broke
+  // depends on the pipe's and the encoder queue's buffering and on when the stand-in's shell
+  // let go of the pipe (seen: 9 frames of 115 kB on a quiet machine, 17 under CI's load).
+  CHECK(s["video"]["frames"].get<int>() < 61);
   REQUIRE(s["output_errors"].size() == 1);
   CHECK_THAT(s["output_errors"][0].get<std::string>(), Contains("video"));
   // The log is whole: all 2001 ticks.
