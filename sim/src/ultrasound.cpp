@@ -229,28 +229,14 @@ void UltrasoundImager::lineGeometry(const ScanState& s, int i, Vector3d& origin,
   }
 }
 
-double UltrasoundImager::skinIndentation(const Vector3d& p, double rise) const {
-  // Depth under the union of the skin ellipsoids, first order in the implicit function, as
-  // TissueContact::signedDistance() computes it.
-  double best = -kInf;
-  for (const SkinEllipsoid& sk : skins_) {
-    Vector3d s = sk.semi_axes;
-    s.z() += rise;
-    const Vector3d scaled = (p - sk.center_T).cwiseQuotient(s);
-    const double g = scaled.norm();
-    if (g < 1e-12) return s.minCoeff();
-    const Vector3d grad = scaled.cwiseQuotient(s) / g;
-    best = std::max(best, -(g - 1.0) / grad.norm());
-  }
-  return best;
-}
-
 bool UltrasoundImager::coupledAt(const Vector3d& p, double rise) const {
-  // skinIndentation(p, rise) > coupling_indentation, decided with the same bits: the union's
-  // depth is the largest skin's (a running max, which only grows), so the first skin deeper
-  // than the limit decides. Only a later skin whose centre is at p could still change it
-  // (skinIndentation() returns that skin's smallest semi-axis then): |p - c| beyond 4e-12
-  // semi-axes in some coordinate rules that out (g > 1e-12 however it rounds).
+  // Whether p is deeper than coupling_indentation under the union of the skin ellipsoids:
+  // the union's depth is the largest skin's, first order in the implicit function as
+  // TissueContact::signedDistance() computes it, and a skin whose centre is at p counts its
+  // smallest semi-axis. That maximum only grows, so the first skin deeper than the limit
+  // decides, unless a later skin's centre could be at p (its depth would then be that
+  // semi-axis, not the running maximum): |p - c| beyond 4e-12 semi-axes in some coordinate
+  // rules that out (g > 1e-12 however it rounds).
   const double limit = probe_.coupling_indentation;
   double best = -kInf;
   for (std::size_t k = 0; k < skins_.size(); ++k) {

@@ -23,6 +23,7 @@
 
 #include "remedi/scenarios/log.hpp"
 #include "support/run_command.hpp"
+#include "support/scenario_cli.hpp"
 
 using namespace remedi;
 using namespace remedi::scenarios;
@@ -31,10 +32,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path tmpDir() {
-  const fs::path dir =
-      fs::temp_directory_path() / ("remedi_log_cache_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
+  return test::tmpDirOf("remedi_log_cache");
 }
 
 std::string plainNumber(double v) {

@@ -14,6 +14,8 @@
 
 #include "remedi/scenarios/log.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/run_command.hpp"
+#include "support/scenario_cli.hpp"
 
 using namespace remedi;
 using namespace remedi::scenarios;
@@ -22,15 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path tmpDir() {
-  const fs::path dir =
-      fs::temp_directory_path() / ("remedi_log_thread_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string contents(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  return test::tmpDirOf("remedi_log_thread");
 }
 
 // Rows of random numbers (all magnitudes, nan, integers), states and faults.
@@ -74,7 +68,7 @@ TEST_CASE("log.csv from the writer thread is the caller's file byte for byte") {
     CHECK(counter.count() == 0);
     CHECK(w.rows() == rows.size());
   }
-  const std::string caller = contents(a), writer = contents(b);
+  const std::string caller = test::slurp(a), writer = test::slurp(b);
   CHECK(std::count(caller.begin(), caller.end(), '\n') == 10001);
   CHECK(writer.size() == caller.size());
   CHECK(writer == caller);
@@ -95,7 +89,7 @@ TEST_CASE("flush() of the threaded log writes every row given so far") {
     INFO(part << " rows");
     CHECK(wb.rowsWritten() == part);
     CHECK(wb.ok());
-    CHECK(contents(b) == contents(a));  // the file itself, while the writer still runs
+    CHECK(test::slurp(b) == test::slurp(a));  // the file itself, while the writer still runs
   }
 }
 

@@ -102,9 +102,8 @@ class UltrasoundImager {
   // end: a capsule's end b, c + axis length
   bool intersect(const Shape& sh, const Vector3d& c, const Vector3d& end, const Vector3d& o,
                  const Vector3d& d, double& t0, double& t1) const;
-  double skinIndentation(const Vector3d& p, double rise) const;
-  // skinIndentation(p, rise) > probe_.coupling_indentation, without the skins after the
-  // first one that decides it
+  // Whether p is more than probe_.coupling_indentation under the skins (their union, z
+  // semi-axes raised by `rise`), without the skins after the first one that decides it
   bool coupledAt(const Vector3d& p, double rise) const;
 
   AnatomyParams anatomy_;
