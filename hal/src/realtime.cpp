@@ -32,6 +32,13 @@ std::int64_t monotonicNs() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+int usableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
+  return CPU_COUNT(&set);
+}
+
 RealtimePolicy applyRealtimePolicy(const RealtimeOptions& o) {
   RealtimePolicy p;
   p.spin_us = std::max(0, o.spin_us);

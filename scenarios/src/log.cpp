@@ -2,14 +2,13 @@
 
 #include "remedi/scenarios/log_number.hpp"
 
-#include <sched.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 
+#include "remedi/hal/realtime.hpp"
 #include "remedi/scenarios/runner_state.hpp"
 
 namespace remedi::scenarios {
@@ -21,13 +20,6 @@ constexpr std::size_t kMaxRowBytes = 4096;  // 101 numbers of <= 16 chars, two s
 // call, not one per row). flush() and the destructor wake it whatever is waiting.
 constexpr std::size_t kRingRows = 4096;
 constexpr std::uint64_t kWakeRows = 256;
-
-bool mayRunOnTwoCpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return false;
-  return CPU_COUNT(&set) >= 2;
-}
 
 // Numbers: %.9g without printf, as std::to_chars(general, 9) writes it (log_number.hpp); the
 // row's room (kMaxRowBytes) covers the formatter's scratch past each number and the cached
@@ -75,7 +67,7 @@ CsvLogWriter::CsvLogWriter(const std::string& path, std::size_t buffer_bytes, Lo
   header += "\n";
   std::memcpy(buffer_.data(), header.data(), header.size());
   used_ = header.size();
-  if (thread == LogThread::kWriter || (thread == LogThread::kAuto && mayRunOnTwoCpus())) {
+  if (thread == LogThread::kWriter || (thread == LogThread::kAuto && hal::usableCpus() >= 2)) {
     ring_.resize(kRingRows);
     writer_ = std::thread([this] { writerLoop(); });
   }

@@ -1,11 +1,11 @@
 #include "remedi/sim/renderer.hpp"
 
+#include "remedi/hal/realtime.hpp"
 #include "remedi/sim/fxaa.hpp"
 
 #include <GL/osmesa.h>
 #include <dlfcn.h>
 #include <png.h>
-#include <sched.h>
 
 #include <time.h>
 
@@ -43,14 +43,6 @@ struct OsMesa {
   std::string error;  // why it could not be loaded; empty when loaded
 };
 
-// CPUs this process may run on (its affinity: taskset, a container's cpuset).
-int usableCpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return 0;
-  return CPU_COUNT(&set);
-}
-
 const OsMesa& osmesa() {
   static const OsMesa api = [] {
     OsMesa a;
@@ -58,7 +50,7 @@ const OsMesa& osmesa() {
     // threads only take turns with the run and ffmpeg: rasterising on the drawing thread is
     // cheaper (BM_VideoFrame pinned to one core: rasterisation 25.7 -> 19.0 ms a frame, the
     // exam's video 76.8 -> 72.9 s). Set before the library reads it; the user's value wins.
-    if (usableCpus() == 1) setenv("LP_NUM_THREADS", "0", 0);
+    if (hal::usableCpus() == 1) setenv("LP_NUM_THREADS", "0", 0);
     void* lib = nullptr;
     std::string tried;
     for (const char* name :

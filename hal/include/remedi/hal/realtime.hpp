@@ -35,6 +35,10 @@ struct RealtimePolicy {
   const char* scheduler() const { return fifo ? "SCHED_FIFO" : "SCHED_OTHER"; }
 };
 
+/// CPUs the calling process may run on (its affinity mask: taskset, a container's cpuset);
+/// 0 when the kernel does not say.
+int usableCpus();
+
 /// Applies `options` to the calling thread (scheduler, CPU) and the process (memory). Once,
 /// before the loop (it may allocate); a refusal is noted, never fatal.
 RealtimePolicy applyRealtimePolicy(const RealtimeOptions& options);
