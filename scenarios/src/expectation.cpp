@@ -54,6 +54,44 @@ bool conditionHolds(const Condition& c, const LogRow& row) {
   return compareHolds(c.compare, signalValue(c.ref, row), c.limit, c.tolerance);
 }
 
+namespace {
+
+// Whether the signal reads a column in [lo, hi).
+bool readsColumns(const SignalRef& ref, int lo, int hi) {
+  auto in = [&](int c, int n) { return c >= 0 && c < hi && c + n > lo; };
+  switch (ref.kind) {
+    case SignalRef::Kind::kColumn:
+      return in(ref.a, 1);
+    case SignalRef::Kind::kFollowing:
+      return in(ref.a, 1) || in(ref.a + (col::kQd - col::kQ), 1);
+    case SignalRef::Kind::kNorm:
+      return in(ref.a, 3);
+    case SignalRef::Kind::kDistance:
+      return in(ref.a, 3) || in(ref.b, 3);
+    case SignalRef::Kind::kState:
+    case SignalRef::Kind::kFault:
+      break;
+  }
+  return false;
+}
+
+bool readsGroundTruth(const SignalRef& ref) {
+  return readsColumns(ref, col::kFc, col::kFc + 3) ||
+         readsColumns(ref, col::kIndent, col::kIndent + 1) ||
+         readsColumns(ref, col::kUs, col::kUs + kNumUsColumns);
+}
+
+}  // namespace
+
+bool readsPlantGroundTruth(const ExpectationSpec& s) {
+  if (!s.summary.empty()) return false;
+  if (readsGroundTruth(s.ref)) return true;
+  if (!isConditionStat(s.stat)) return false;
+  return readsGroundTruth(mainCondition(s).ref) ||
+         (s.since_is_condition && readsGroundTruth(s.since.ref)) ||
+         (s.stat == Stat::kEntersOnlyWhen && readsGroundTruth(s.when.ref));
+}
+
 ExpectationChecker::ExpectationChecker(const std::vector<ExpectationSpec>& specs)
     : specs_(specs), acc_(specs.size()) {
   for (std::size_t e = 0; e < specs.size(); ++e) {
@@ -168,7 +206,10 @@ void ExpectationChecker::update(std::int64_t tick, const LogRow& row) {
       c.max = std::max(c.max, v);
       c.min = std::min(c.min, v);
       c.max_abs = std::max(c.max_abs, std::abs(v));
-      if (std::isnan(v)) c.max = c.min = c.max_abs = kNaN;  // nan must not pass silently
+      if (std::isnan(v)) {  // nan must not pass silently
+        c.max = c.min = c.max_abs = kNaN;
+        if (c.first_nan < 0) c.first_nan = tick;
+      }
       c.sum += v;
       c.sum_sq += v * v;
       c.final = v;
@@ -342,6 +383,16 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
     r.value = worst;
     if (s.joints != 0 && a.channels.size() > 1)
       r.detail = "worst joint " + std::to_string(worst_joint);
+    // Where a nan came from: the first tick of the window that had one.
+    std::int64_t first_nan = -1;
+    for (const Channel& c : a.channels) {
+      if (c.first_nan >= 0 && (first_nan < 0 || c.first_nan < first_nan)) first_nan = c.first_nan;
+    }
+    if (std::isnan(worst) && first_nan >= 0) {
+      if (!r.detail.empty()) r.detail += "; ";
+      r.detail += s.signal + " is nan from t = " +
+                  formatNumber(static_cast<double>(first_nan) * kTick) + " s";
+    }
     out.push_back(r);
   }
   return out;

@@ -574,6 +574,14 @@ RunResult ScenarioRun::finish() {
   r.log_rows = csv_->rowsWritten();
   r.interrupted = interrupted_;
   r.expectations = checker_.results();
+  if (!plant_) {  // a board behind --hal: what only the simulated plant knows is nan in the log
+    for (std::size_t i = 0; i < r.expectations.size(); ++i) {
+      ExpectationResult& e = r.expectations[i];
+      if (e.passed || !readsPlantGroundTruth(sc_.expectations[i])) continue;
+      e.detail = "not evaluable without the simulated plant (a board behind --hal): " +
+                 sc_.expectations[i].signal + " is its ground truth, nan in the log";
+    }
+  }
   if (divergence_ != PlantSide::Divergence::kNone) {
     r.divergence.kind = divergence_;
     r.divergence.t_s = static_cast<double>(divergence_tick_) * kTickSeconds;

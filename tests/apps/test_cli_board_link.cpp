@@ -76,6 +76,52 @@ TEST_CASE("emulate --stats: a lockstep emulator serves two runs, one after the o
   CHECK(emulator.err().find("no key") != std::string::npos);
 }
 
+TEST_CASE("run --hal: an expectation on the plant's ground truth is not evaluable, and fails") {
+  // Behind --hal there is no simulated plant in the run: fc (the tissue's force on the probe)
+  // is nan in every row. The expectation on it cannot pass, and its result says why instead
+  // of a bare nan; the one on the encoders is judged as usual.
+  const fs::path dir = tmpDir() / "ground_truth";
+  fs::create_directories(dir);
+  const fs::path file = dir / "hold_fc.yaml";
+  {
+    std::ifstream in(scenarioPath("joint_hold.yaml"));
+    std::ofstream out(file);
+    out << in.rdbuf();
+    out << "  - name: no contact force\n"
+           "    signal: \"norm(fc)\"\n"
+           "    stat: max\n"
+           "    below_N: 1\n";
+  }
+  Emulator emulator(tmpDir(), "ground_truth", "--lockstep --scenario " + file.string());
+  const fs::path out = dir / "out";
+  const CommandResult r = runRemedi("run " + file.string() + " --hal " + emulator.hal() +
+                                    " --quiet --no-report --set duration=1.1 --out " +
+                                    out.string());
+  emulator.stop();
+  INFO(r.err);
+  CHECK(r.status == 1);  // a failed expectation, not invalid input
+  const nlohmann::json s = jsonFile(out / "summary.json");
+  bool seen = false;
+  for (const auto& e : s["expectations"]) {
+    INFO(e.dump());
+    if (e["name"] == "no contact force") {
+      seen = true;
+      CHECK(e["passed"] == false);
+      CHECK_THAT(e["detail"].get<std::string>(),
+                 Catch::Contains("not evaluable without the simulated plant") &&
+                     Catch::Contains("norm(fc)"));
+    } else if (e["name"] == "drives enabled from the first period on") {
+      CHECK(e["passed"] == true);
+      CHECK_FALSE(e.contains("detail"));
+    }
+  }
+  CHECK(seen);
+  // In process, the same expectation is judged on the plant's force (no contact: it passes).
+  const CommandResult local = runRemedi("run " + file.string() + " --quiet --no-report " +
+                                        "--set duration=1.1 --out " + (dir / "local").string());
+  CHECK(local.status == 0);
+}
+
 TEST_CASE("emulate --once: the emulator ends after the PC disconnects") {
   const std::string file = scenarioPath("joint_hold.yaml");
   Emulator emulator(tmpDir(), "once", "--lockstep --once --scenario " + file);

@@ -5,7 +5,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 
 #include "remedi/scenarios/expectation.hpp"
@@ -74,4 +76,36 @@ TEST_CASE("holds_for needs `for`, and `for` belongs to holds_for") {
   CHECK_THROWS_WITH(
       load("duration: 1\nexpect:\n  - {signal: tip_z, above: 0, stat: max, for: 1}\n"),
       Contains("no 'for' unless stat: holds_for"));
+}
+
+TEST_CASE("a nan in an expectation's window fails it and says from when, and which signals are ground truth") {
+  const Scenario sc = load(R"yaml(duration: 2
+expect:
+  - {name: force, signal: "norm(fc)", stat: max, below_N: 40}
+  - {name: tip, signal: tip_z, stat: max, below_m: 1}
+  - {name: indentation held, signal: indent, below_m: 0.01, stat: holds_for, for: 0.1}
+  - {name: gel, signal: us_coupled, stat: min, above: 0.5}
+  - {name: tracking, signal: "distance(tip, sd)", stat: max, below_m: 0.01}
+)yaml");
+  ExpectationChecker checker(sc.expectations);
+  for (int k = 0; k <= 2000; ++k) {
+    LogRow r;
+    r.setState(ArmState::kHoldPose);
+    // fc is 5 N until 1.25 s, then nan (a plant that stopped reporting).
+    r.v[col::kFc + 2] = k < 1250 ? 5.0 : std::numeric_limits<double>::quiet_NaN();
+    r.v[col::kTip + 2] = 0.1;
+    checker.update(k, r);
+  }
+  const auto res = checker.results();
+  CHECK_FALSE(res[0].passed);
+  CHECK(std::isnan(res[0].value));
+  CHECK_THAT(res[0].detail, Contains("norm(fc) is nan from t = 1.25 s"));
+  CHECK(res[1].passed);
+  CHECK(res[1].detail.empty());
+  // Which expectations read what only the simulated plant knows (fc, indent, us_*).
+  CHECK(readsPlantGroundTruth(sc.expectations[0]));
+  CHECK_FALSE(readsPlantGroundTruth(sc.expectations[1]));
+  CHECK(readsPlantGroundTruth(sc.expectations[2]));
+  CHECK(readsPlantGroundTruth(sc.expectations[3]));
+  CHECK_FALSE(readsPlantGroundTruth(sc.expectations[4]));
 }

@@ -22,6 +22,10 @@ double signalValue(const SignalRef& ref, const LogRow& row);
 int signalCode(const SignalRef& ref, const LogRow& row);
 /// Whether the condition holds in a row.
 bool conditionHolds(const Condition& c, const LogRow& row);
+/// Whether the expectation reads the simulated plant's ground truth (fc, indent, us_*: its
+/// signal or one of its conditions), which a run without the plant (a board behind --hal)
+/// logs as nan.
+bool readsPlantGroundTruth(const ExpectationSpec& spec);
 
 /// Accumulates every expectation of a scenario over the run.
 class ExpectationChecker {
@@ -40,6 +44,7 @@ class ExpectationChecker {
     double final = std::numeric_limits<double>::quiet_NaN();
     double at = std::numeric_limits<double>::quiet_NaN();
     std::int64_t n = 0;
+    std::int64_t first_nan = -1;  // the window's first tick with a nan value
   };
   struct Acc {
     std::vector<Channel> channels;  // sized at construction, never in update()
