@@ -390,8 +390,8 @@ std::vector<ExpectationResult> ExpectationChecker::results() const {
     }
     if (std::isnan(worst) && first_nan >= 0) {
       if (!r.detail.empty()) r.detail += "; ";
-      r.detail += s.signal + " is nan from t = " +
-                  formatNumber(static_cast<double>(first_nan) * kTick) + " s";
+      r.detail += s.signal +
+                  " is nan from t = " + formatNumber(static_cast<double>(first_nan) * kTick) + " s";
     }
     out.push_back(r);
   }

@@ -94,9 +94,9 @@ TEST_CASE("run --hal: an expectation on the plant's ground truth is not evaluabl
   }
   Emulator emulator(tmpDir(), "ground_truth", "--lockstep --scenario " + file.string());
   const fs::path out = dir / "out";
-  const CommandResult r = runRemedi("run " + file.string() + " --hal " + emulator.hal() +
-                                    " --quiet --no-report --set duration=1.1 --out " +
-                                    out.string());
+  const CommandResult r =
+      runRemedi("run " + file.string() + " --hal " + emulator.hal() +
+                " --quiet --no-report --set duration=1.1 --out " + out.string());
   emulator.stop();
   INFO(r.err);
   CHECK(r.status == 1);  // a failed expectation, not invalid input

@@ -7,8 +7,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <fstream>
+#include <limits>
 
 #include "remedi/scenarios/expectation.hpp"
 #include "remedi/scenarios/scenario.hpp"
@@ -78,7 +78,7 @@ TEST_CASE("holds_for needs `for`, and `for` belongs to holds_for") {
       Contains("no 'for' unless stat: holds_for"));
 }
 
-TEST_CASE("a nan in an expectation's window fails it and says from when, and which signals are ground truth") {
+TEST_CASE("a nan result says from when, and which signals are the plant's ground truth") {
   const Scenario sc = load(R"yaml(duration: 2
 expect:
   - {name: force, signal: "norm(fc)", stat: max, below_N: 40}
