@@ -245,6 +245,51 @@ TEST_CASE("coupling: lifted, no line and a black image - tilted, the lines whose
   }
 }
 
+TEST_CASE("coupling under two overlapping skins: the union's depth, line by line") {
+  // Two spherical skins (for a sphere the first-order depth the imager computes is exact:
+  // R - |e - c|), overlapping; the probe across where the second one takes over. The
+  // imager's test stops at the first skin deep enough; the oracle takes the union's depth in
+  // full for every line's face element.
+  const std::vector<SkinEllipsoid> skins = {
+      SkinEllipsoid{Vector3d::Zero(), Vector3d::Constant(0.2)},
+      SkinEllipsoid{Vector3d(0.12, 0.0, 0.0), Vector3d::Constant(0.15)}};
+  const ProbeImagingParams p = convex();
+  UltrasoundImager us(homogeneous(), ImagingParams{}, p, skins, 1);
+  ScanState s;
+  Matrix3d R;
+  R.col(0) = Vector3d(0, 0, -1);
+  R.col(1) = Vector3d(1, 0, 0);
+  R.col(2) = R.col(0).cross(R.col(1));
+  s.R_TP = R;
+  // 3 mm under where the two skins' tops cross (x = 0.133 m, z = 0.149 m): the face's -x end
+  // is under the first skin only, a stretch beyond the centre under the second only, the +x
+  // end under neither.
+  s.p_TP = Vector3d(0.133, 0.0, 0.146);
+  us.form(s);
+  const double half = 0.5 * p.sector_deg * std::numbers::pi / 180.0;
+  const Vector3d apex = s.p_TP - p.radius * s.R_TP.col(0);
+  int first_only = 0, second_only = 0, neither = 0, agree = 0;
+  for (int i = 0; i < p.lines; ++i) {
+    const double th = -half + (i + 0.5) * 2.0 * half / p.lines;
+    const Vector3d e =
+        apex + p.radius * (std::cos(th) * s.R_TP.col(0) + std::sin(th) * s.R_TP.col(1));
+    const double d0 = 0.2 - e.norm();
+    const double d1 = 0.15 - (e - skins[1].center_T).norm();
+    const bool in0 = d0 > p.coupling_indentation, in1 = d1 > p.coupling_indentation;
+    first_only += in0 && !in1;
+    second_only += in1 && !in0;
+    neither += !in0 && !in1;
+    agree += (in0 || in1) == us.lineCoupled(i);
+  }
+  INFO("lines coupled by the first skin only " << first_only << ", by the second only "
+                                               << second_only << ", by neither " << neither);
+  // The pose exercises every case: the union is more than either skin.
+  CHECK(first_only > 0);
+  CHECK(second_only > 0);
+  CHECK(neither > 0);
+  CHECK(agree == p.lines);
+}
+
 TEST_CASE("the same seed gives the same image bytes, another seed other speckle") {
   const AnatomyParams a = homogeneous();
   UltrasoundImager one(a, ImagingParams{}, convex(), sphereSkin(), 11);
