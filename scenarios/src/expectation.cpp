@@ -22,6 +22,31 @@ bool compareHolds(Compare c, double value, double limit, double tolerance) {
   return false;
 }
 
+// Whether the signal reads a column in [lo, hi).
+bool readsColumns(const SignalRef& ref, int lo, int hi) {
+  auto in = [&](int c, int n) { return c >= 0 && c < hi && c + n > lo; };
+  switch (ref.kind) {
+    case SignalRef::Kind::kColumn:
+      return in(ref.a, 1);
+    case SignalRef::Kind::kFollowing:
+      return in(ref.a, 1) || in(ref.a + (col::kQd - col::kQ), 1);
+    case SignalRef::Kind::kNorm:
+      return in(ref.a, 3);
+    case SignalRef::Kind::kDistance:
+      return in(ref.a, 3) || in(ref.b, 3);
+    case SignalRef::Kind::kState:
+    case SignalRef::Kind::kFault:
+      break;
+  }
+  return false;
+}
+
+bool readsGroundTruth(const SignalRef& ref) {
+  return readsColumns(ref, col::kFc, col::kFc + 3) ||
+         readsColumns(ref, col::kIndent, col::kIndent + 1) ||
+         readsColumns(ref, col::kUs, col::kUs + kNumUsColumns);
+}
+
 }  // namespace
 
 double signalValue(const SignalRef& ref, const LogRow& row) {
@@ -54,41 +79,10 @@ bool conditionHolds(const Condition& c, const LogRow& row) {
   return compareHolds(c.compare, signalValue(c.ref, row), c.limit, c.tolerance);
 }
 
-namespace {
-
-// Whether the signal reads a column in [lo, hi).
-bool readsColumns(const SignalRef& ref, int lo, int hi) {
-  auto in = [&](int c, int n) { return c >= 0 && c < hi && c + n > lo; };
-  switch (ref.kind) {
-    case SignalRef::Kind::kColumn:
-      return in(ref.a, 1);
-    case SignalRef::Kind::kFollowing:
-      return in(ref.a, 1) || in(ref.a + (col::kQd - col::kQ), 1);
-    case SignalRef::Kind::kNorm:
-      return in(ref.a, 3);
-    case SignalRef::Kind::kDistance:
-      return in(ref.a, 3) || in(ref.b, 3);
-    case SignalRef::Kind::kState:
-    case SignalRef::Kind::kFault:
-      break;
-  }
-  return false;
-}
-
-bool readsGroundTruth(const SignalRef& ref) {
-  return readsColumns(ref, col::kFc, col::kFc + 3) ||
-         readsColumns(ref, col::kIndent, col::kIndent + 1) ||
-         readsColumns(ref, col::kUs, col::kUs + kNumUsColumns);
-}
-
-}  // namespace
-
 bool readsPlantGroundTruth(const ExpectationSpec& s) {
   if (!s.summary.empty()) return false;
-  if (readsGroundTruth(s.ref)) return true;
-  if (!isConditionStat(s.stat)) return false;
-  return readsGroundTruth(mainCondition(s).ref) ||
-         (s.since_is_condition && readsGroundTruth(s.since.ref)) ||
+  // s.ref is also the main condition's signal (mainCondition()).
+  return readsGroundTruth(s.ref) || (s.since_is_condition && readsGroundTruth(s.since.ref)) ||
          (s.stat == Stat::kEntersOnlyWhen && readsGroundTruth(s.when.ref));
 }
 

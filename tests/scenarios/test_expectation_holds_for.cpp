@@ -1,6 +1,7 @@
 // The `holds_for` statistic (a condition without a break for at least `for` s) and the
 // ultrasound image's columns as expectation signals: a synthetic log whose longest stretch is
-// known by construction.
+// known by construction. Also a nan in a window (the result says from when) and which
+// signals are the simulated plant's ground truth.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
